@@ -1,0 +1,116 @@
+"""What both runtimes share: the timestep template, step records and hooks.
+
+One timestep (design section 3), identical in the vectorised runtime and the reference
+interpreter:
+
+1. ``world.begin_step()`` draws the behaviors' per-agent uniforms;
+2. the transition uniforms are drawn: ``world.rng.random((n_agents, program.depth))``, one per
+   agent and per depth (each automaton instance evaluates its transition at most once a step);
+3. every agent decides, top-down: its automaton's transition, then the child's, and so on; features
+   are read from the world as it stands, since no behavior has acted yet;
+4. behaviors act: ``stop`` for agents that left a behavior, ``start`` for those that entered one,
+   ``step`` for those performing one (a one-shot behavior only on the step of entry);
+5. ``world.advance()``.
+
+Hooks registered with :meth:`Runtime.add_hook` receive a :class:`StepRecord` after every step.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from hitab.model.automaton import Automaton, Catalog
+from hitab.model.features import FloatArray, IntArray
+from hitab.model.refs import Ref
+from hitab.runtime.program import Program
+from hitab.worlds.base import World
+
+
+@dataclass(frozen=True)
+class StepRecord:
+    """What happened in one timestep.
+
+    Attributes:
+        t: the world's time after the step.
+        stacks: array of shape (n_agents, depth): the state index each agent's active automaton
+            at each depth is in after the step, -1 below the deepest active automaton. A flag
+            state shows as ``start`` (it returns there at once).
+        transitions: array of shape (n_transitions, 4), rows ``(agent, depth, from, to)`` sorted
+            lexicographically; ``to`` is the state chosen, a flag state included.
+    """
+
+    t: int
+    stacks: IntArray
+    transitions: IntArray
+
+
+Hook = Callable[["Runtime", StepRecord], None]
+
+
+class Runtime(ABC):
+    """Runs one automaton for every agent of a world.
+
+    Args:
+        world: the world; its agents all run the automaton.
+        root: the automaton, or a reference to a library automaton with bound parameters.
+        catalog: resolves names; defaults to the world's vocabulary with an empty library.
+    """
+
+    def __init__(
+        self, world: World, root: Automaton | Ref | str, catalog: Catalog | None = None
+    ) -> None:
+        self.world = world
+        self.catalog = catalog if catalog is not None else Catalog(world.vocabulary())
+        self.program = Program(root, self.catalog)
+        self.n_agents = world.n_agents
+        self._hooks: list[Hook] = []
+        self.last: StepRecord | None = None
+
+    def add_hook(self, hook: Hook) -> None:
+        """Call ``hook(runtime, record)`` after every step."""
+        self._hooks.append(hook)
+
+    def step(self) -> StepRecord:
+        """Advance the world by one timestep (see the module docstring)."""
+        self.world.begin_step()
+        u = self.world.rng.random((self.n_agents, self.program.depth))
+        transitions = self._decide(u)
+        self._act()
+        self.world.advance()
+        record = StepRecord(self.world.t, self.stacks(), _sorted_rows(transitions))
+        self.last = record
+        for h in self._hooks:
+            h(self, record)
+        return record
+
+    def run(self, steps: int) -> None:
+        """Run ``steps`` timesteps."""
+        for _ in range(steps):
+            self.step()
+
+    @abstractmethod
+    def _decide(self, u: FloatArray) -> IntArray:
+        """Update every automaton instance; return transitions as rows (agent, depth, from, to)."""
+
+    @abstractmethod
+    def _act(self) -> None:
+        """Call the behaviors' hooks for this step."""
+
+    @abstractmethod
+    def stacks(self) -> IntArray:
+        """Array of shape (n_agents, depth): current state index per depth, -1 padded."""
+
+    def stack_names(self, agent: int) -> list[str]:
+        """One agent's stack as state names, root first."""
+        return self.program.describe(self.stacks()[agent].tolist())
+
+
+def _sorted_rows(rows: IntArray) -> IntArray:
+    if rows.shape[0] == 0:
+        return rows.reshape(0, 4)
+    order = np.lexsort(rows.T[::-1])
+    return rows[order]

@@ -1,0 +1,187 @@
+"""Compiling an automaton into a flat program of nodes, grounded and learned.
+
+Because recursion is forbidden, the instances an agent can ever have form a finite tree: the root
+automaton, and one *node* per automaton state of every node, down to the leaves. Compiling grounds
+every parameter binding (``Goto(X)`` inside ``Patrol(home)`` becomes ``Goto(home)``), fits each
+automaton's classifiers once, and numbers the nodes in pre-order so the vectorised runtime can keep
+one row of state per node and per agent.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hitab.errors import DefinitionError
+from hitab.learn.base import TransitionClassifier
+from hitab.model.automaton import Automaton, Catalog, StateKind, builtin_flag
+from hitab.model.behaviors import BasicBehavior
+from hitab.model.features import FeatureSpec, FloatArray, IntArray
+from hitab.model.refs import Ref
+from hitab.worlds.base import World
+
+KIND_CODES = {k: i for i, k in enumerate(StateKind)}
+"""Integer code of each state kind, for array lookups."""
+
+
+@dataclass(frozen=True)
+class GroundFeature:
+    """A feature column of one node with every parameter bound to a target.
+
+    Exactly one of ``spec`` (a world feature) and ``builtin`` (``"flag"``, ``"counter"`` or
+    ``"child-counter"``) is set; ``flag`` names the child flag a flag column reads.
+    """
+
+    text: str
+    spec: FeatureSpec | None = None
+    args: tuple[str, ...] = ()
+    builtin: str | None = None
+    flag: str | None = None
+
+    def evaluate(self, world: World, idx: IntArray) -> FloatArray:
+        """Evaluate a world feature for agents ``idx``; shape (len(idx),)."""
+        if self.spec is None:
+            raise DefinitionError(f"{self.text!r} is built in; the runtime computes it")
+        out = np.asarray(self.spec.fn(world, idx, self.args), dtype=np.float64)
+        if out.shape != (len(idx),):
+            raise DefinitionError(
+                f"feature {self.text!r} returned shape {out.shape}, expected ({len(idx)},)"
+            )
+        return self.spec.domain.normalise(out)
+
+
+@dataclass(frozen=True)
+class Leaf:
+    """A basic behavior at one place in the tree, with grounded arguments."""
+
+    behavior: BasicBehavior
+    args: tuple[str, ...]
+    node: int
+    state: int
+
+
+@dataclass
+class Node:
+    """One automaton instance slot in the compiled tree."""
+
+    index: int
+    automaton: Automaton
+    depth: int
+    parent: int
+    parent_state: int
+    bindings: Mapping[str, str]
+    kinds: IntArray
+    start: int
+    classifiers: list[TransitionClassifier | None]
+    features: list[GroundFeature]
+    flags: tuple[str, ...]
+    children: dict[int, int] = field(default_factory=dict)
+    leaves: dict[int, int] = field(default_factory=dict)
+
+    @property
+    def classified_states(self) -> list[tuple[int, TransitionClassifier]]:
+        """``(state index, classifier)`` for the states that have one."""
+        return [(s, c) for s, c in enumerate(self.classifiers) if c is not None]
+
+
+def ground(ref: Ref, bindings: Mapping[str, str]) -> tuple[str, ...]:
+    """Replace parameter names in ``ref.args`` by the targets they are bound to."""
+    return tuple(bindings.get(a, a) for a in ref.args)
+
+
+class Program:
+    """A compiled automaton: nodes in pre-order, leaves, and the maximum depth.
+
+    Args:
+        root: the automaton to run, or a reference such as ``Ref("patrol", ("home",))`` to a
+            library automaton with its parameters bound to targets.
+        catalog: the world vocabulary and library that resolve every name.
+    """
+
+    def __init__(self, root: Automaton | Ref | str, catalog: Catalog) -> None:
+        self.catalog = catalog
+        args: tuple[str, ...] = ()
+        if isinstance(root, Automaton):
+            catalog.check(root)
+            automaton = root
+        else:
+            ref = Ref.parse(root)
+            automaton, args = catalog[ref.name], ref.args
+        if len(args) != len(automaton.params):
+            raise DefinitionError(
+                f"automaton {automaton.name!r} takes {len(automaton.params)} parameter(s) "
+                f"{list(automaton.params)}, got {len(args)}"
+            )
+        for a in args:
+            if a not in catalog.vocabulary.targets:
+                raise DefinitionError(f"cannot bind {automaton.name!r} to unknown target {a!r}")
+        self.root = automaton
+        self.nodes: list[Node] = []
+        self.leaves: list[Leaf] = []
+        self._learned: dict[int, dict[str, TransitionClassifier]] = {}
+        self._add(automaton, dict(zip(automaton.params, args, strict=True)), 0, -1, -1)
+        self.depth = 1 + max(n.depth for n in self.nodes)
+        self.max_flags = max((len(n.flags) for n in self.nodes), default=0)
+
+    def _classifiers(self, a: Automaton) -> dict[str, TransitionClassifier]:
+        key = id(a)
+        if key not in self._learned:
+            self._learned[key] = self.catalog.learn(a)
+        return self._learned[key]
+
+    def _add(
+        self, a: Automaton, bindings: dict[str, str], depth: int, parent: int, parent_state: int
+    ) -> int:
+        learned = self._classifiers(a)
+        vocab = self.catalog.vocabulary
+        feats: list[GroundFeature] = []
+        for f in a.features:
+            flag = builtin_flag(f)
+            text = str(f)
+            if flag is not None:
+                feats.append(GroundFeature(text, builtin="flag", flag=flag))
+            elif f.name in ("counter", "child-counter"):
+                feats.append(GroundFeature(text, builtin=f.name))
+            else:
+                feats.append(GroundFeature(text, vocab.features[f.name], ground(f, bindings)))
+        node = Node(
+            index=len(self.nodes),
+            automaton=a,
+            depth=depth,
+            parent=parent,
+            parent_state=parent_state,
+            bindings=bindings,
+            kinds=np.array([KIND_CODES[s.kind] for s in a.states], dtype=np.intp),
+            start=a.index("start"),
+            classifiers=[learned.get(s.name) for s in a.states],
+            features=feats,
+            flags=a.flags,
+        )
+        self.nodes.append(node)
+        for si, s in enumerate(a.states):
+            if s.run is None:
+                continue
+            args = ground(s.run, bindings)
+            if s.kind is StateKind.AUTOMATON:
+                child = self.catalog[s.run.name]
+                node.children[si] = self._add(
+                    child, dict(zip(child.params, args, strict=True)), depth + 1, node.index, si
+                )
+            else:
+                node.leaves[si] = len(self.leaves)
+                self.leaves.append(Leaf(vocab.behaviors[s.run.name], args, node.index, si))
+        return node.index
+
+    def describe(self, stack: Sequence[int]) -> list[str]:
+        """State names of one agent's stack (state indices per depth, -1 padded)."""
+        names: list[str] = []
+        node = self.nodes[0]
+        for s in stack:
+            if s < 0:
+                break
+            names.append(node.automaton.states[s].name)
+            if s in node.children:
+                node = self.nodes[node.children[s]]
+        return names

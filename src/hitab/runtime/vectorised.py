@@ -1,0 +1,162 @@
+"""The vectorised runtime: every agent stepped together, one classifier call per group.
+
+State is kept as arrays with one row per compiled node and one column per agent: the current
+state index, the counter and the raised flags. A step walks the nodes in pre-order (parents before
+children); at each node it takes the agents for which the node is active, evaluates the node's
+features for them in one call per feature, and, for each state that has a classifier, classifies
+the agents in that state in one batch. Behaviors are then applied to the index set of each leaf.
+The only Python loops are over nodes, states and leaves, never over agents.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hitab.model.automaton import Automaton, Catalog, StateKind
+from hitab.model.features import FloatArray, IntArray
+from hitab.model.refs import Ref
+from hitab.runtime.base import Runtime
+from hitab.runtime.program import KIND_CODES, Node
+from hitab.worlds.base import World
+
+_FLAG = KIND_CODES[StateKind.FLAG]
+_INC = KIND_CODES[StateKind.INCREMENT_COUNTER]
+_RESET = KIND_CODES[StateKind.RESET_COUNTER]
+_EMPTY = np.zeros(0, dtype=np.intp)
+
+
+class VectorisedRuntime(Runtime):
+    """Steps all agents of a world at once (see the module docstring)."""
+
+    def __init__(
+        self, world: World, root: Automaton | Ref | str, catalog: Catalog | None = None
+    ) -> None:
+        super().__init__(world, root, catalog)
+        p = self.program
+        n_nodes, n = len(p.nodes), self.n_agents
+        self.state = np.zeros((n_nodes, n), dtype=np.intp)
+        for node in p.nodes:
+            self.state[node.index] = node.start
+        self.counter = np.zeros((n_nodes, n), dtype=np.int64)
+        self.flags = np.zeros((n_nodes, n, max(p.max_flags, 1)), dtype=bool)
+        self.leaf = np.full(n, -1, dtype=np.intp)
+        self.prev_leaf = np.full(n, -1, dtype=np.intp)
+        self._active: list[IntArray] = [_EMPTY] * n_nodes
+        self._active[0] = np.arange(n)
+        self._flag_slot = [{f: i for i, f in enumerate(node.flags)} for node in p.nodes]
+        self._is_flag = [node.kinds == _FLAG for node in p.nodes]
+        self._flag_index = [
+            np.cumsum(node.kinds == _FLAG) - 1 for node in p.nodes
+        ]  # state index -> flag slot
+
+    def _features(self, node: Node, idx: IntArray, cur: IntArray) -> FloatArray:
+        X = np.empty((len(idx), len(node.features)))
+        for j, f in enumerate(node.features):
+            if f.spec is not None:
+                X[:, j] = f.evaluate(self.world, idx)
+            elif f.builtin == "counter":
+                X[:, j] = self.counter[node.index, idx]
+            else:
+                col = np.zeros(len(idx))
+                for s, k in node.children.items():
+                    m = cur == s
+                    if not m.any():
+                        continue
+                    if f.builtin == "child-counter":
+                        col[m] = self.counter[k, idx[m]]
+                    else:
+                        slot = self._flag_slot[k].get(f.flag or "")
+                        if slot is not None:
+                            col[m] = self.flags[k, idx[m], slot]
+                X[:, j] = col
+        return X
+
+    def _decide(self, u: FloatArray) -> IntArray:
+        p = self.program
+        self.leaf[:] = -1
+        out: list[IntArray] = []
+        active = self._active
+        for i in range(1, len(p.nodes)):
+            active[i] = _EMPTY
+        for node in p.nodes:
+            idx = active[node.index]
+            if idx.size == 0:
+                continue
+            ni = node.index
+            cur = self.state[ni, idx]
+            new = cur.copy()
+            clf_states = node.classified_states
+            if clf_states:
+                X = self._features(node, idx, cur)
+                ud = u[idx, node.depth]
+                for s, clf in clf_states:
+                    m = cur == s
+                    if m.any():
+                        new[m] = clf.choose(X[m], ud[m])
+            changed = new != cur
+            if changed.any():
+                ch = np.flatnonzero(changed)
+                agents, frm, to = idx[ch], cur[ch], new[ch]
+                out.append(np.stack([agents, np.full(len(ch), node.depth), frm, to], axis=1))
+                kinds = node.kinds[to]
+                fl = kinds == _FLAG
+                if fl.any():
+                    self.flags[ni, agents[fl], self._flag_index[ni][to[fl]]] = True
+                    new[ch[fl]] = node.start
+                inc = kinds == _INC
+                if inc.any():
+                    self.counter[ni, agents[inc]] += 1
+                rst = kinds == _RESET
+                if rst.any():
+                    self.counter[ni, agents[rst]] = 0
+            self.state[ni, idx] = new
+            for s, k in node.children.items():
+                m = new == s
+                if not m.any():
+                    continue
+                sub = idx[m]
+                fresh = sub[changed[m]]
+                if fresh.size:
+                    self.state[k, fresh] = p.nodes[k].start
+                    self.counter[k, fresh] = 0
+                    self.flags[k, fresh] = False
+                active[k] = sub
+            for s, leaf in node.leaves.items():
+                m = new == s
+                if m.any():
+                    self.leaf[idx[m]] = leaf
+        if not out:
+            return np.zeros((0, 4), dtype=np.intp)
+        return np.concatenate(out).astype(np.intp)
+
+    def _act(self) -> None:
+        leaves = self.program.leaves
+        world = self.world
+        leaf, prev = self.leaf, self.prev_leaf
+        changed = leaf != prev
+        if changed.any():
+            for lid in np.unique(prev[changed & (prev >= 0)]):
+                lf = leaves[lid]
+                lf.behavior.stop(world, np.flatnonzero(changed & (prev == lid)), lf.args)
+            for lid in np.unique(leaf[changed & (leaf >= 0)]):
+                lf = leaves[lid]
+                lf.behavior.start(world, np.flatnonzero(changed & (leaf == lid)), lf.args)
+        present = np.bincount(leaf[leaf >= 0], minlength=len(leaves))
+        for lid in np.flatnonzero(present):
+            lf = leaves[lid]
+            m = leaf == lid
+            if lf.behavior.one_shot:
+                m &= changed
+            idx = np.flatnonzero(m)
+            if idx.size:
+                lf.behavior.step(world, idx, lf.args)
+        self.prev_leaf = leaf.copy()
+
+    def stacks(self) -> IntArray:
+        p = self.program
+        out = np.full((self.n_agents, p.depth), -1, dtype=np.intp)
+        for node in p.nodes:
+            idx = self._active[node.index]
+            if idx.size:
+                out[idx, node.depth] = self.state[node.index, idx]
+        return out

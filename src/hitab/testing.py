@@ -1,0 +1,177 @@
+"""Random automata for property tests: nested libraries with flags, counters and mixed leaves.
+
+:func:`random_library` builds, from one seed, a library of automata nested ``depth`` levels deep
+over a world's vocabulary, with random states (behaviors with target or parameter bindings,
+sub-automata, flag and counter states), random feature selections (world features and the
+built-ins) and random examples. Duplicated feature vectors with different next states give
+probabilistic leaves. The tests feed it seeds from hypothesis and run the result through both
+runtimes; users can do the same with their own worlds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hitab.model.automaton import (
+    COUNTER_DOMAIN,
+    Automaton,
+    Catalog,
+    ClassifierSpec,
+    Example,
+    State,
+    StateKind,
+    Vocabulary,
+)
+from hitab.model.features import Domain, FeatureKind
+from hitab.model.refs import Ref
+
+
+@dataclass(frozen=True)
+class RandomCase:
+    """A generated library and the automaton to run."""
+
+    catalog: Catalog
+    root: Automaton
+
+
+def _value(domain: Domain, rng: np.random.Generator) -> float:
+    if domain.kind is FeatureKind.CONTINUOUS:
+        if domain == COUNTER_DOMAIN:
+            return float(rng.integers(0, 4))
+        return float(rng.uniform(domain.low or 0.0, domain.high or 1.0))
+    if domain.kind is FeatureKind.TOROIDAL:
+        return float(rng.uniform(0, domain.period or 1.0))
+    return float(rng.integers(0, domain.n_values))
+
+
+def _classifier(rng: np.random.Generator, allow_svm: bool) -> ClassifierSpec:
+    r = rng.random()
+    if r < 0.7:
+        return ClassifierSpec(
+            "c45",
+            {
+                "min_samples_leaf": int(rng.integers(1, 3)),
+                "max_depth": None if rng.random() < 0.6 else int(rng.integers(1, 4)),
+                "pruning": "pep" if rng.random() < 0.3 else "none",
+            },
+        )
+    if r < 0.95 or not allow_svm:
+        return ClassifierSpec("knn", {"k": int(rng.integers(1, 4))})
+    return ClassifierSpec("svm", {})
+
+
+def random_library(
+    vocabulary: Vocabulary,
+    seed: int,
+    *,
+    depth: int = 3,
+    per_level: int = 2,
+    allow_svm: bool = False,
+) -> RandomCase:
+    """Build a random library whose root automaton nests ``depth`` levels deep.
+
+    Args:
+        vocabulary: the world's vocabulary.
+        seed: everything is drawn from ``numpy.random.default_rng(seed)``.
+        depth: levels of automata (1 = only basic behaviors).
+        per_level: automata generated per level below the root.
+        allow_svm: also draw SVM classifiers (slower to fit).
+    """
+    rng = np.random.default_rng(seed)
+    catalog = Catalog(vocabulary)
+    targets = sorted(vocabulary.targets)
+    behaviors = sorted(vocabulary.behaviors)
+    world_features = sorted(vocabulary.features)
+    below: list[Automaton] = []
+    root: Automaton | None = None
+    for level in range(depth):
+        count = 1 if level == depth - 1 else per_level
+        made: list[Automaton] = []
+        for k in range(count):
+            name = f"a{level}-{k}"
+            params: tuple[str, ...] = ("P",) if rng.random() < 0.4 and level < depth - 1 else ()
+
+            def bind(n: int, params: tuple[str, ...] = params) -> tuple[str, ...]:
+                return tuple(
+                    params[0]
+                    if params and rng.random() < 0.5
+                    else targets[rng.integers(len(targets))]
+                    for _ in range(n)
+                )
+
+            states = [State("start", StateKind.START)]
+            for i in range(int(rng.integers(1, 4))):
+                b = vocabulary.behaviors[behaviors[rng.integers(len(behaviors))]]
+                states.append(State(f"b{i}", StateKind.BEHAVIOR, Ref(b.name, bind(len(b.params)))))
+            children: list[Automaton] = []
+            if below:
+                for i in range(int(rng.integers(1, 3))):
+                    c = below[rng.integers(len(below))]
+                    children.append(c)
+                    states.append(
+                        State(f"c{i}", StateKind.AUTOMATON, Ref(c.name, bind(len(c.params))))
+                    )
+            flag_names = ["done", "failed", "custom"]
+            for f in rng.permutation(flag_names)[: int(rng.integers(0, 3))]:
+                states.append(State(str(f), StateKind.FLAG))
+            has_counter = rng.random() < 0.5
+            if has_counter:
+                states.append(State("inc", StateKind.INCREMENT_COUNTER))
+                if rng.random() < 0.5:
+                    states.append(State("reset", StateKind.RESET_COUNTER))
+            feats: list[Ref] = []
+            for fname in rng.permutation(world_features)[: int(rng.integers(1, 4))]:
+                spec = vocabulary.features[str(fname)]
+                feats.append(Ref(spec.name, bind(len(spec.params))))
+            if has_counter:
+                feats.append(Ref("counter"))
+            if children:
+                child_flags = sorted({f for c in children for f in c.flags})
+                if child_flags and rng.random() < 0.8:
+                    feats.append(
+                        Ref("done")
+                        if "done" in child_flags and rng.random() < 0.5
+                        else Ref("flag", (child_flags[rng.integers(len(child_flags))],))
+                    )
+                if rng.random() < 0.3:
+                    feats.append(Ref("child-counter"))
+            if (
+                params
+                and not any(params[0] in s.run.args for s in states if s.run)
+                and not any(params[0] in f.args for f in feats)
+            ):
+                params = ()
+                states = [
+                    s
+                    if s.run is None or "P" not in s.run.args
+                    else State(
+                        s.name, s.kind, Ref(s.run.name, tuple(targets[0] for _ in s.run.args))
+                    )
+                    for s in states
+                ]
+            draft = Automaton(name, tuple(states), tuple(feats), params)
+            domains = {str(f): catalog.feature_domain(f, draft) for f in feats}
+            examples: list[Example] = []
+            names = [s.name for s in states]
+            for s in states:
+                if s.kind is StateKind.FLAG:
+                    continue
+                n_ex = int(rng.integers(0, 6))
+                vectors = [{k: _value(d, rng) for k, d in domains.items()} for _ in range(n_ex)]
+                for v in vectors:
+                    examples.append(Example(s.name, names[rng.integers(len(names))], v))
+                    if rng.random() < 0.4:  # same vector, another next state: a mixed leaf
+                        examples.append(Example(s.name, names[rng.integers(len(names))], v))
+            a = draft.replace(examples=tuple(examples), classifier=_classifier(rng, allow_svm))
+            catalog.add(a)
+            made.append(a)
+            root = a
+        below = made
+    if root is None:
+        raise ValueError(f"depth must be at least 1, got {depth}")
+    return RandomCase(catalog, root)
+
+
+__all__ = ["RandomCase", "random_library"]
