@@ -10,6 +10,7 @@ runtimes; users can do the same with their own worlds.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -174,4 +175,117 @@ def random_library(
     return RandomCase(catalog, root)
 
 
-__all__ = ["RandomCase", "random_library"]
+def _labelled(
+    a: Automaton,
+    catalog: Catalog,
+    rule: dict[str, Callable[[dict[str, float]], str]],
+    per_state: int,
+    rng: np.random.Generator,
+) -> Automaton:
+    """``a`` with ``per_state`` examples per state in ``rule``, labelled by that rule."""
+    domains = {str(f): catalog.feature_domain(f, a) for f in a.features}
+    examples = []
+    for state, teacher in rule.items():
+        for _ in range(per_state):
+            v = {k: _value(d, rng) for k, d in domains.items()}
+            examples.append(Example(state, teacher(v), v))
+    return a.replace(examples=tuple(examples))
+
+
+def three_level_library(vocabulary: Vocabulary, seed: int = 0, per_state: int = 10) -> RandomCase:
+    """A meaningful three-level testbed library: ``main`` runs ``patrol`` runs ``seek(X)``.
+
+    Each automaton's examples are random feature vectors labelled by a fixed rule, so its
+    classifiers are real decision trees (the benchmark's workload), not single leaves.
+    """
+    rng = np.random.default_rng(seed)
+    catalog = Catalog(vocabulary)
+    S, B, A = StateKind.START, StateKind.BEHAVIOR, StateKind.AUTOMATON
+    seek = Automaton(
+        "seek",
+        (
+            State("start", S),
+            State("go", B, Ref("goto", ("X",))),
+            State("left", B, Ref("turn-left")),
+            State("ahead", B, Ref("forward")),
+            State("done", StateKind.FLAG),
+        ),
+        (Ref("distance-to", ("X",)), Ref("direction-to", ("X",)), Ref("near", ("X",))),
+        ("X",),
+    )
+
+    def steer(v: dict[str, float]) -> str:
+        if v["near(X)"] or v["distance-to(X)"] < 1.5:
+            return "done"
+        angle = v["direction-to(X)"]
+        return (
+            "ahead"
+            if angle < 0.4 or angle > 2 * np.pi - 0.4
+            else ("left" if angle < np.pi else "go")
+        )
+
+    seek = catalog.add(
+        _labelled(
+            seek, catalog, dict.fromkeys(("start", "go", "left", "ahead"), steer), per_state, rng
+        )
+    )
+    patrol = Automaton(
+        "patrol",
+        (
+            State("start", S),
+            State("to-beacon", A, Ref("seek", ("beacon",))),
+            State("to-home", A, Ref("seek", ("home",))),
+            State("wander", B, Ref("wander")),
+            State("done", StateKind.FLAG),
+        ),
+        (Ref("done"), Ref("energy"), Ref("zone")),
+    )
+
+    def legs(v: dict[str, float]) -> str:
+        if v["energy"] < 0.2:
+            return "done"
+        if v["done"]:
+            return "wander" if v["zone"] in (0.0, 2.0) else "to-home"
+        return "to-beacon" if v["energy"] > 0.6 else "to-home"
+
+    patrol = catalog.add(
+        _labelled(
+            patrol,
+            catalog,
+            dict.fromkeys(("start", "to-beacon", "to-home", "wander"), legs),
+            per_state,
+            rng,
+        )
+    )
+    main = Automaton(
+        "main",
+        (
+            State("start", S),
+            State("patrol", A, Ref("patrol")),
+            State("rest", B, Ref("rest")),
+            State("jump", B, Ref("jump")),
+            State("count", StateKind.INCREMENT_COUNTER),
+        ),
+        (Ref("done"), Ref("energy"), Ref("counter"), Ref("near", ("beacon",))),
+    )
+
+    def top(v: dict[str, float]) -> str:
+        if v["near(beacon)"] and v["counter"] < 3:
+            return "jump"
+        if v["done"] or v["energy"] < 0.25:
+            return "rest"
+        return "patrol" if v["energy"] > 0.7 else "count"
+
+    main = catalog.add(
+        _labelled(
+            main,
+            catalog,
+            dict.fromkeys(("start", "patrol", "rest", "jump", "count"), top),
+            per_state,
+            rng,
+        )
+    )
+    return RandomCase(catalog, main)
+
+
+__all__ = ["RandomCase", "random_library", "three_level_library"]

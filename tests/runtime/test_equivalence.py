@@ -13,14 +13,26 @@ from hitab.worlds.testbed import Testbed
 STEPS = 300
 
 
-def assert_same_run(seed: int, n_agents: int, depth: int, steps: int = STEPS) -> None:
-    """Run one random case through both runtimes and compare every step."""
+def assert_same_run(
+    seed: int, n_agents: int, depth: int, steps: int = STEPS, force: float = 0.0
+) -> None:
+    """Run one random case through both runtimes and compare every step.
+
+    With ``force > 0``, each agent's root state is forced (training mode) with that probability
+    at each step, to a random state.
+    """
     case = random_library(Testbed.vocabulary(), seed, depth=depth)
     w_ref, w_vec = Testbed(n_agents, seed), Testbed(n_agents, seed)
     ref = ReferenceInterpreter(w_ref, case.root, case.catalog)
     vec = VectorisedRuntime(w_vec, case.root, case.catalog)
+    n_states = len(case.root.states)
+    demonstrator = np.random.default_rng(seed)
     for t in range(steps):
-        a, b = ref.step(), vec.step()
+        forced = None
+        if force > 0:
+            pick = demonstrator.integers(0, n_states, size=n_agents)
+            forced = np.where(demonstrator.random(n_agents) < force, pick, -1)
+        a, b = ref.step(forced), vec.step(forced)
         where = f"seed {seed}, step {t}"
         np.testing.assert_array_equal(a.stacks, b.stacks, err_msg=f"stacks differ at {where}")
         np.testing.assert_array_equal(
@@ -47,6 +59,13 @@ def assert_same_run(seed: int, n_agents: int, depth: int, steps: int = STEPS) ->
 )
 def test_vectorised_matches_reference(seed: int, n_agents: int, depth: int) -> None:
     assert_same_run(seed, n_agents, depth)
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**31 - 1), n_agents=st.integers(1, 5))
+def test_training_mode_matches_reference(seed: int, n_agents: int) -> None:
+    """Forcing root states (the demonstrator driving) keeps both runtimes in step."""
+    assert_same_run(seed, n_agents, 3, steps=150, force=0.2)
 
 
 def test_random_cases_exercise_the_model() -> None:

@@ -74,11 +74,26 @@ class Runtime(ABC):
         """Call ``hook(runtime, record)`` after every step."""
         self._hooks.append(hook)
 
-    def step(self) -> StepRecord:
-        """Advance the world by one timestep (see the module docstring)."""
+    def step(self, forced: IntArray | None = None) -> StepRecord:
+        """Advance the world by one timestep (see the module docstring).
+
+        Args:
+            forced: training mode: array of shape (n_agents,) of root state indices the
+                demonstrator chose, -1 where the agent's own root classifier decides. A forced
+                state is entered exactly as a learned transition would enter it; automata below
+                the root run autonomously.
+        """
+        if forced is not None:
+            forced = np.asarray(forced, dtype=np.intp)
+            n_states = len(self.program.nodes[0].automaton.states)
+            if forced.shape != (self.n_agents,) or forced.min() < -1 or forced.max() >= n_states:
+                raise ValueError(
+                    f"forced must have shape ({self.n_agents},) with values in [-1, {n_states}), "
+                    f"got shape {forced.shape}"
+                )
         self.world.begin_step()
         u = self.world.rng.random((self.n_agents, self.program.depth))
-        transitions = self._decide(u)
+        transitions = self._decide(u, forced)
         self._act()
         self.world.advance()
         record = StepRecord(self.world.t, self.stacks(), _sorted_rows(transitions))
@@ -93,7 +108,7 @@ class Runtime(ABC):
             self.step()
 
     @abstractmethod
-    def _decide(self, u: FloatArray) -> IntArray:
+    def _decide(self, u: FloatArray, forced: IntArray | None) -> IntArray:
         """Update every automaton instance; return transitions as rows (agent, depth, from, to)."""
 
     @abstractmethod

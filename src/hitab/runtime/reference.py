@@ -70,7 +70,12 @@ class ReferenceInterpreter(Runtime):
         return row
 
     def _decide_one(
-        self, agent: int, inst: Instance, u: FloatArray, out: list[tuple[int, int, int, int]]
+        self,
+        agent: int,
+        inst: Instance,
+        u: FloatArray,
+        out: list[tuple[int, int, int, int]],
+        forced: int = -1,
     ) -> None:
         node = inst.node
         a = node.automaton
@@ -80,6 +85,8 @@ class ReferenceInterpreter(Runtime):
         if clf is not None:
             X = self._feature_row(inst, agent)
             new = int(clf.choose(X, u[agent, node.depth : node.depth + 1])[0])
+        if forced >= 0:
+            new = forced
         if new != inst.state:
             out.append((agent, node.depth, inst.state, new))
             old_leaf = inst.leaf(self.program.leaves)
@@ -102,11 +109,12 @@ class ReferenceInterpreter(Runtime):
         if inst.child is not None:
             self._decide_one(agent, inst.child, u, out)
 
-    def _decide(self, u: FloatArray) -> IntArray:
+    def _decide(self, u: FloatArray, forced: IntArray | None) -> IntArray:
         out: list[tuple[int, int, int, int]] = []
         for agent in range(self.n_agents):
             self._queue[agent] = []
-            self._decide_one(agent, self.roots[agent], u, out)
+            f = -1 if forced is None else int(forced[agent])
+            self._decide_one(agent, self.roots[agent], u, out, f)
         return np.array(out, dtype=np.intp).reshape(-1, 4)
 
     def _act(self) -> None:

@@ -71,7 +71,7 @@ class VectorisedRuntime(Runtime):
                 X[:, j] = col
         return X
 
-    def _decide(self, u: FloatArray) -> IntArray:
+    def _decide(self, u: FloatArray, forced: IntArray | None) -> IntArray:
         p = self.program
         self.leaf[:] = -1
         out: list[IntArray] = []
@@ -93,6 +93,8 @@ class VectorisedRuntime(Runtime):
                     m = cur == s
                     if m.any():
                         new[m] = clf.choose(X[m], ud[m])
+            if forced is not None and ni == 0:
+                new = np.where(forced >= 0, forced, new)
             changed = new != cur
             if changed.any():
                 ch = np.flatnonzero(changed)

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Set up and go: `bash scripts/dev.sh demo` runs the main job, `bash scripts/dev.sh test` the
+# whole test suite (lint, types, tests). Both create .venv on first use, with only Python 3.11+
+# and pip needed on the machine.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PY=${PYTHON:-python3}
+venv() {
+  if [ ! -x .venv/bin/python ]; then
+    "$PY" -m venv .venv
+    .venv/bin/python -m pip install --quiet --upgrade pip
+  fi
+  # Reinstall when the project definition changed since the last install.
+  local stamp=".venv/.hitab-$1-$(sha1sum pyproject.toml | cut -c1-12)"
+  if [ ! -e "$stamp" ]; then
+    .venv/bin/python -m pip install --quiet -e ".[$1]"
+    touch "$stamp"
+  fi
+}
+
+cmd=${1:-demo}
+shift || true
+case "$cmd" in
+  demo)
+    venv run
+    exec .venv/bin/hitab demo "$@"
+    ;;
+  test)
+    venv test
+    .venv/bin/ruff check src tests benchmarks
+    .venv/bin/ruff format --check src tests benchmarks
+    .venv/bin/mypy
+    exec .venv/bin/python -m pytest -n auto "$@"
+    ;;
+  *)
+    echo "usage: bash scripts/dev.sh demo|test [args...]" >&2
+    exit 2
+    ;;
+esac

@@ -1,0 +1,190 @@
+"""Timestep semantics (design section 3), run against both runtimes.
+
+Every test here is parametrized over the reference interpreter and the vectorised runtime, in the
+spirit of running a flat suite against the hierarchical machine: both must pass the same cases.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hitab.model import Automaton, Catalog, Example, Ref, State, StateKind
+from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
+from hitab.worlds.testbed import Testbed
+
+S, B, A, F = StateKind.START, StateKind.BEHAVIOR, StateKind.AUTOMATON, StateKind.FLAG
+RUNTIMES = [ReferenceInterpreter, VectorisedRuntime]
+
+
+def always(frm: str, to: str) -> Example:
+    """An example that makes state ``frm`` always go to ``to`` (no features needed)."""
+    return Example(frm, to, {})
+
+
+def make(kind: type[Runtime], root: Automaton, *lib: Automaton, n: int = 3) -> Runtime:
+    return kind(Testbed(n, 0), root, Catalog(Testbed.vocabulary(), lib))
+
+
+@pytest.fixture(params=RUNTIMES, ids=["reference", "vectorised"])
+def runtime(request: pytest.FixtureRequest) -> type[Runtime]:
+    kind: type[Runtime] = request.param
+    return kind
+
+
+def test_state_without_examples_stays(runtime: type[Runtime]) -> None:
+    a = Automaton("idle", (State("start", S), State("x", B, Ref("forward"))))
+    rt = make(runtime, a)
+    rt.run(5)
+    assert (rt.stacks()[:, 0] == 0).all()
+    assert rt.last is not None
+    assert rt.last.transitions.shape == (0, 4)
+
+
+def test_flag_returns_to_start_and_parent_reads_it_next_step(runtime: type[Runtime]) -> None:
+    blink = Automaton(
+        "blink", (State("start", S), State("done", F)), (), (), (always("start", "done"),)
+    )
+    parent = Automaton(
+        "parent",
+        (State("start", S), State("c", A, Ref("blink")), State("r", B, Ref("rest"))),
+        (Ref("done"),),
+        (),
+        (
+            Example("start", "c", {"done": 0.0}),
+            Example("c", "c", {"done": 0.0}),
+            Example("c", "r", {"done": 1.0}),
+        ),
+    )
+    rt = make(runtime, parent, blink)
+    first = rt.step()
+    # The parent enters c; the fresh child decides in the same step, raises done, returns to start.
+    assert first.stacks.tolist() == [[1, 0]] * 3
+    assert sorted(first.transitions[:, 1].tolist()) == [0, 0, 0, 1, 1, 1]
+    second = rt.step()
+    # The parent sees done = true now and moves to r; the child is discarded.
+    assert second.stacks.tolist() == [[2, -1]] * 3
+
+
+def test_counter_changes_once_per_entry(runtime: type[Runtime]) -> None:
+    a = Automaton(
+        "count",
+        (State("start", S), State("inc", StateKind.INCREMENT_COUNTER)),
+        (),
+        (),
+        (always("start", "inc"), always("inc", "start")),
+    )
+    rt = make(runtime, a)
+    rt.run(10)
+    counters = (
+        rt.counter[0]
+        if isinstance(rt, VectorisedRuntime)
+        else np.array([r.counter for r in rt.roots])  # type: ignore[attr-defined]
+    )
+    assert counters.tolist() == [5, 5, 5]
+
+
+def test_counter_state_that_persists_increments_once(runtime: type[Runtime]) -> None:
+    a = Automaton(
+        "count-once",
+        (State("start", S), State("inc", StateKind.INCREMENT_COUNTER), State("x", B, Ref("rest"))),
+        (),
+        (),
+        (always("start", "inc"), always("inc", "inc")),
+    )
+    rt = make(runtime, a)
+    rt.run(6)
+    counters = (
+        rt.counter[0]
+        if isinstance(rt, VectorisedRuntime)
+        else np.array([r.counter for r in rt.roots])  # type: ignore[attr-defined]
+    )
+    assert counters.tolist() == [1, 1, 1]
+
+
+def test_one_shot_behavior_runs_once_per_entry(runtime: type[Runtime]) -> None:
+    a = Automaton(
+        "hop",
+        (State("start", S), State("jump", B, Ref("jump"))),
+        (),
+        (),
+        (always("start", "jump"), always("jump", "jump")),
+    )
+    rt = make(runtime, a)
+    rt.run(8)
+    assert isinstance(rt.world, Testbed)
+    assert rt.world.jumps.tolist() == [1, 1, 1]
+
+
+def test_start_and_stop_hooks(runtime: type[Runtime]) -> None:
+    a = Automaton(
+        "toggle",
+        (State("start", S), State("go", B, Ref("goto", ("home",))), State("r", B, Ref("rest"))),
+        (),
+        (),
+        (always("start", "go"), always("go", "r"), always("r", "go")),
+    )
+    rt = make(runtime, a)
+    rt.run(5)  # go, r, go, r, go
+    assert isinstance(rt.world, Testbed)
+    assert rt.world.starts.tolist() == [3, 3, 3]
+    assert rt.world.stops.tolist() == [2, 2, 2]
+
+
+def test_child_gets_a_fresh_instance_on_each_entry(runtime: type[Runtime]) -> None:
+    child = Automaton(
+        "tick",
+        (State("start", S), State("inc", StateKind.INCREMENT_COUNTER), State("x", B, Ref("rest"))),
+        (),
+        (),
+        (always("start", "inc"), always("inc", "x")),
+    )
+    parent = Automaton(
+        "outer",
+        (State("start", S), State("c", A, Ref("tick")), State("r", B, Ref("rest"))),
+        (),
+        (),
+        (always("start", "c"), always("c", "r"), always("r", "c")),
+    )
+    rt = make(runtime, parent, child)
+    seen = []
+    for _ in range(6):
+        rt.step()
+        seen.append(rt.stacks()[0].tolist())
+    # c (child at inc) / r / c (fresh child: inc again, counter 1 not 2) ...
+    assert seen == [[1, 1], [2, -1], [1, 1], [2, -1], [1, 1], [2, -1]]
+
+
+def test_parameter_bound_through_the_hierarchy(runtime: type[Runtime]) -> None:
+    seek = Automaton(
+        "seek",
+        (State("start", S), State("go", B, Ref("goto", ("X",)))),
+        (),
+        ("X",),
+        (always("start", "go"),),
+    )
+    top = Automaton(
+        "top",
+        (State("start", S), State("s", A, Ref("seek", ("home",)))),
+        (),
+        (),
+        (always("start", "s"),),
+    )
+    rt = make(runtime, top, seek, n=20)
+    world = rt.world
+    assert isinstance(world, Testbed)
+    before = world.feature("distance-to(home)").mean()
+    rt.run(60)
+    assert world.feature("distance-to(home)").mean() < before / 3
+
+
+def test_hooks_receive_records(runtime: type[Runtime]) -> None:
+    a = Automaton(
+        "h", (State("start", S), State("x", B, Ref("rest"))), (), (), (always("start", "x"),)
+    )
+    rt = make(runtime, a)
+    got = []
+    rt.add_hook(lambda r, rec: got.append((rec.t, rec.stacks.copy())))
+    rt.run(3)
+    assert [t for t, _ in got] == [1, 2, 3]
+    assert rt.stack_names(0) == ["x"]
