@@ -108,6 +108,8 @@ class TransitionClassifier(ABC):
         X = np.asarray(X, dtype=np.float64)
         if X.ndim != 2 or X.shape[1] != self.n_features_in_:
             raise HitabError(f"X must have shape (n, {self.n_features_in_}), got {X.shape}")
+        if not np.isfinite(X).all():
+            raise HitabError("X contains NaN or infinite values")
         if any(c.kind is FeatureKind.TOROIDAL for c in self.columns_):
             X = X.copy()
             for j, c in enumerate(self.columns_):
@@ -125,7 +127,7 @@ class TransitionClassifier(ABC):
     def predict(self, X: FloatArray) -> IntArray:
         """Most probable class per row (ties go to the smaller label), shape (n,)."""
         proba = self.predict_proba(X)
-        return self.classes_[np.argmax(proba, axis=1)]
+        return np.asarray(self.classes_[np.argmax(proba, axis=1)], dtype=np.intp)
 
     def choose(self, X: FloatArray, u: FloatArray) -> IntArray:
         """Draw one class per row from ``predict_proba`` using the given uniforms.
@@ -137,17 +139,20 @@ class TransitionClassifier(ABC):
             X: array of shape (n, n_features).
             u: array of shape (n,), uniforms in [0, 1).
         """
+        u = np.asarray(u, dtype=np.float64)
         proba = self.predict_proba(X)
+        if u.shape != (proba.shape[0],):
+            raise HitabError(f"u must have shape ({proba.shape[0]},), got {u.shape}")
         cum = np.cumsum(proba, axis=1)
         # Guard against rounding: the last cumulative value is treated as exactly 1.
         cum[:, -1] = np.inf
-        pick = np.argmax(cum > np.asarray(u, dtype=np.float64)[:, None], axis=1)
-        return self.classes_[pick]
+        pick = np.argmax(cum > u[:, None], axis=1)
+        return np.asarray(self.classes_[pick], dtype=np.intp)
 
     def sample(self, X: FloatArray, rng: np.random.Generator) -> IntArray:
         """Draw one class per row from ``predict_proba`` with ``rng``."""
         X = np.asarray(X, dtype=np.float64)
-        return self.choose(X, rng.random(X.shape[0]))
+        return self.choose(X, np.asarray(rng.random(X.shape[0]), dtype=np.float64))
 
     @abstractmethod
     def render(self, class_names: Sequence[str] | None = None) -> str:

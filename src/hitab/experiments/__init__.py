@@ -1,0 +1,1 @@
+"""Reproductions of the dissertation's experiments, with reports and plots."""
