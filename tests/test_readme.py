@@ -12,7 +12,7 @@ def test_worked_example_runs() -> None:
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
     assert blocks, "the README has no python example"
     namespace: dict[str, object] = {}
-    exec(compile(blocks[0], str(README), "exec"), namespace)  # noqa: S102 - our own README
+    exec(compile(blocks[0], str(README), "exec"), namespace)
     team = namespace["team"]
     assert team.world.t == 300  # type: ignore[attr-defined]
 

@@ -22,6 +22,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from hitab.model.automaton import Automaton, Catalog
 from hitab.model.features import FloatArray, IntArray
@@ -83,6 +84,20 @@ class Runtime(ABC):
                 state is entered exactly as a learned transition would enter it; automata below
                 the root run autonomously.
         """
+        self.world.begin_step()
+        transitions = self.decide_and_act(forced)
+        self.world.advance()
+        return self.record(transitions)
+
+    def decide_and_act(self, forced: IntArray | None = None) -> IntArray:
+        """Steps 2 to 4 of a timestep: draw the transition uniforms, decide, act.
+
+        :meth:`step` wraps this between ``world.begin_step()`` and ``world.advance()``; an agent
+        hierarchy calls it level by level within one world step.
+
+        Returns:
+            the transitions that fired, rows ``(agent, depth, from, to)``, unsorted.
+        """
         if forced is not None:
             forced = np.asarray(forced, dtype=np.intp)
             n_states = len(self.program.nodes[0].automaton.states)
@@ -91,11 +106,13 @@ class Runtime(ABC):
                     f"forced must have shape ({self.n_agents},) with values in [-1, {n_states}), "
                     f"got shape {forced.shape}"
                 )
-        self.world.begin_step()
         u = self.world.rng.random((self.n_agents, self.program.depth))
         transitions = self._decide(u, forced)
         self._act()
-        self.world.advance()
+        return transitions
+
+    def record(self, transitions: IntArray) -> StepRecord:
+        """Build this step's record and call the hooks."""
         record = StepRecord(self.world.t, self.stacks(), _sorted_rows(transitions))
         self.last = record
         for h in self._hooks:
@@ -114,6 +131,14 @@ class Runtime(ABC):
     @abstractmethod
     def _act(self) -> None:
         """Call the behaviors' hooks for this step."""
+
+    @abstractmethod
+    def child_flag(self, flag: str) -> NDArray[np.bool_]:
+        """Whether each agent's root automaton's current child has raised ``flag``.
+
+        Array of shape (n_agents,); false where the root's current state is not an automaton or
+        that automaton has no such flag. Controllers aggregate it over their subordinates.
+        """
 
     @abstractmethod
     def stacks(self) -> IntArray:

@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 
 from hitab.model.automaton import Automaton, Catalog, StateKind
 from hitab.model.features import FloatArray, IntArray
@@ -131,6 +132,11 @@ class ReferenceInterpreter(Runtime):
             leaf = self.roots[agent].leaf(self.program.leaves)
             if leaf is not None and (entered or not leaf.behavior.one_shot):
                 leaf.behavior.step(world, idx, leaf.args)
+
+    def child_flag(self, flag: str) -> NDArray[np.bool_]:
+        return np.array(
+            [r.child is not None and flag in r.child.flags for r in self.roots], dtype=bool
+        )
 
     def stacks(self) -> IntArray:
         out = np.full((self.n_agents, self.program.depth), -1, dtype=np.intp)

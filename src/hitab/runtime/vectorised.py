@@ -11,6 +11,7 @@ The only Python loops are over nodes, states and leaves, never over agents.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 
 from hitab.model.automaton import Automaton, Catalog, StateKind
 from hitab.model.features import FloatArray, IntArray
@@ -153,6 +154,18 @@ class VectorisedRuntime(Runtime):
             if idx.size:
                 lf.behavior.step(world, idx, lf.args)
         self.prev_leaf = leaf.copy()
+
+    def child_flag(self, flag: str) -> NDArray[np.bool_]:
+        root = self.program.nodes[0]
+        out = np.zeros(self.n_agents, dtype=bool)
+        cur = self.state[0]
+        for s, k in root.children.items():
+            slot = self._flag_slot[k].get(flag)
+            if slot is None:
+                continue
+            m = cur == s
+            out[m] = self.flags[k, m, slot]
+        return out
 
     def stacks(self) -> IntArray:
         p = self.program

@@ -29,6 +29,9 @@ from hitab.model.automaton import Vocabulary
 from hitab.model.features import FeatureKind, FloatArray, IntArray
 from hitab.model.refs import Ref
 
+SUPERIOR_TARGET = "from-controller"
+"""Name of the target a controller binds for its subordinates (``goto(from-controller)``)."""
+
 
 class World(ABC):
     """Base class of every world.
@@ -51,6 +54,11 @@ class World(ABC):
         self.rng = np.random.default_rng(seed)
         self.t = 0
         self.step_uniforms: FloatArray = np.zeros((self.n_agents, self.n_uniforms))
+        self.superior_target: FloatArray = np.zeros((self.n_agents, 2))
+        """Array of shape (n_agents, 2): the position each agent's controller points it to.
+
+        Written by an agent hierarchy every step; a world that can be commanded declares the
+        target :data:`SUPERIOR_TARGET` and resolves it to these rows."""
 
     @classmethod
     @abstractmethod

@@ -21,7 +21,7 @@ from hitab.errors import HitabError
 from hitab.model.automaton import Vocabulary
 from hitab.model.behaviors import FunctionBehavior, TargetSpec
 from hitab.model.features import Domain, FeatureSpec, FloatArray, IntArray
-from hitab.worlds.base import World
+from hitab.worlds.base import SUPERIOR_TARGET, World
 
 SIZE = 20.0
 TWO_PI = 2.0 * np.pi
@@ -73,7 +73,11 @@ class Testbed(World):
             return np.broadcast_to(HOME, (len(idx), 2)).copy()
         if target == "beacon":
             return np.broadcast_to(self.beacon, (len(idx), 2)).copy()
-        raise HitabError(f"world 'testbed' has no target {target!r}, expected home or beacon")
+        if target == SUPERIOR_TARGET:
+            return self.superior_target[idx].copy()
+        raise HitabError(
+            f"world 'testbed' has no target {target!r}, expected home, beacon or {SUPERIOR_TARGET}"
+        )
 
     def advance(self) -> None:
         self.pos = (self.pos + self.vel + self.rng.normal(0.0, 0.01, size=self.pos.shape)) % SIZE
@@ -249,5 +253,6 @@ _VOCABULARY = Vocabulary.build(
     targets=[
         TargetSpec("home", "the centre of the field"),
         TargetSpec("beacon", "a point circling home"),
+        TargetSpec(SUPERIOR_TARGET, "the point this agent's controller points it to"),
     ],
 )
