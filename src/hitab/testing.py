@@ -25,8 +25,17 @@ from hitab.model.automaton import (
     StateKind,
     Vocabulary,
 )
-from hitab.model.features import Domain, FeatureKind
+from hitab.model.behaviors import TargetSpec
+from hitab.model.features import Domain, FeatureKind, FloatArray, IntArray
 from hitab.model.refs import Ref
+from hitab.teams.hierarchy import (
+    ControllerLayer,
+    ControllerSpec,
+    all_flag,
+    any_feature,
+    any_flag,
+    mean_feature,
+)
 
 
 @dataclass(frozen=True)
@@ -70,6 +79,7 @@ def random_library(
     depth: int = 3,
     per_level: int = 2,
     allow_svm: bool = False,
+    prefix: str = "a",
 ) -> RandomCase:
     """Build a random library whose root automaton nests ``depth`` levels deep.
 
@@ -79,6 +89,7 @@ def random_library(
         depth: levels of automata (1 = only basic behaviors).
         per_level: automata generated per level below the root.
         allow_svm: also draw SVM classifiers (slower to fit).
+        prefix: automaton names are ``{prefix}{level}-{k}``.
     """
     rng = np.random.default_rng(seed)
     catalog = Catalog(vocabulary)
@@ -91,7 +102,7 @@ def random_library(
         count = 1 if level == depth - 1 else per_level
         made: list[Automaton] = []
         for k in range(count):
-            name = f"a{level}-{k}"
+            name = f"{prefix}{level}-{k}"
             params: tuple[str, ...] = ("P",) if rng.random() < 0.4 and level < depth - 1 else ()
 
             def bind(n: int, params: tuple[str, ...] = params) -> tuple[str, ...]:
@@ -159,7 +170,8 @@ def random_library(
             for s in states:
                 if s.kind is StateKind.FLAG:
                     continue
-                n_ex = int(rng.integers(0, 6))
+                # The start state always has examples, so every automaton gets going.
+                n_ex = int(rng.integers(1 if s.kind is StateKind.START else 0, 6))
                 vectors = [{k: _value(d, rng) for k, d in domains.items()} for _ in range(n_ex)]
                 for v in vectors:
                     examples.append(Example(s.name, names[rng.integers(len(names))], v))
@@ -288,4 +300,35 @@ def three_level_library(vocabulary: Vocabulary, seed: int = 0, per_state: int = 
     return RandomCase(catalog, main)
 
 
-__all__ = ["RandomCase", "random_library", "three_level_library"]
+def controllers_for_testbed(level: int = 1) -> ControllerSpec:
+    """Controller features and targets for testbed hierarchies (tests and benchmarks).
+
+    Features: ``someone-done`` and ``everyone-done`` (flags of the subordinates' commanded
+    behaviors), ``someone-near-home`` (level 1: a subordinate's ``near(home)``; above: a
+    subordinate controller's ``someone-near-home``), ``mean-energy`` (the mean of the agents'
+    ``energy``, or of the subordinate controllers' ``mean-energy``). Target: ``group-centre``,
+    the mean position of the agents under the controller.
+    """
+    from hitab.worlds.testbed import Testbed
+
+    def centre(layer: ControllerLayer, idx: IntArray) -> FloatArray:
+        base = layer.base
+        if not isinstance(base, Testbed):
+            raise ValueError(f"testbed controllers over world {base.name!r}")
+        pos: FloatArray = base.pos[layer.leaves[idx]].mean(axis=1)
+        return pos
+
+    return ControllerSpec(
+        features=(
+            any_flag("someone-done", "done"),
+            all_flag("everyone-done", "done"),
+            any_feature("someone-near-home", "near(home)" if level == 1 else "someone-near-home"),
+            mean_feature(
+                "mean-energy", "energy" if level == 1 else "mean-energy", Domain.continuous(0, 1)
+            ),
+        ),
+        targets=((TargetSpec("group-centre", "mean position of my agents"), centre),),
+    )
+
+
+__all__ = ["RandomCase", "controllers_for_testbed", "random_library", "three_level_library"]

@@ -1,0 +1,454 @@
+"""Agent hierarchies (dissertation chapter 7): controller agents over subordinates, at any depth.
+
+A hierarchy is a tree whose leaves are the world's agents and whose inner nodes are controller
+agents. The controllers of one level form a :class:`ControllerLayer`, which the runtimes treat as
+a world of its own: its agents are the controllers, its features are statistics over each
+controller's subordinates, and its basic behaviors are *wrappers*. A controller performing the
+wrapper ``forage`` makes all its subordinates run their ``forage`` as their top-level behavior;
+``goto(closest-attached-agent)`` makes them run ``goto(from-controller)`` with the position of
+that controller target written into their :attr:`~hitab.worlds.base.World.superior_target`.
+
+How a command reaches the level below: the subordinates' root is a *commanded* automaton with a
+``start`` state and one state per (behavior, binding) the controllers' automata can command. Each
+step, after the controllers act, the hierarchy forces every subordinate's root into the state its
+controller's current wrapper names (``start`` when the controller performs no wrapper). Forcing
+is training mode's mechanism, so a command is entered exactly as a learned transition would be:
+a subordinate whose controller keeps the same wrapper keeps running, one whose controller
+switches gets a fresh instance of the new behavior.
+
+Order within a timestep: controllers decide top-down, then agents act, then the world advances.
+Statistics therefore describe the subordinates as they stood at the end of the previous step.
+
+**Choice**: a wrapper may bind at most one of its parameters to a controller target (there is
+one ``from-controller`` position per agent); parameters bound to targets of the level below pass
+through unchanged (``goto(deposit)`` commands ``goto(deposit)``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hitab.errors import DefinitionError, HitabError
+from hitab.model.automaton import Automaton, Catalog, State, StateKind, Vocabulary
+from hitab.model.behaviors import BasicBehavior, TargetSpec
+from hitab.model.features import BOOLEAN, Domain, FeatureSpec, FloatArray, IntArray
+from hitab.model.refs import Ref
+from hitab.runtime.base import Runtime
+from hitab.runtime.vectorised import VectorisedRuntime
+from hitab.worlds.base import SUPERIOR_TARGET, World
+
+TargetFn = Callable[["ControllerLayer", IntArray], FloatArray]
+"""``fn(layer, controller_idx) -> positions of shape (len(idx), 2)``."""
+
+
+def parse_structure(spec: str) -> tuple[int, ...]:
+    """Branching factors from a spec such as ``"5x5x5x5"`` (agents per level-1 controller first).
+
+    Returns:
+        one factor per controller level; ``()`` for ``""`` or ``"flat"`` (independent agents).
+    """
+    text = spec.strip().lower()
+    if text in ("", "flat", "none"):
+        return ()
+    try:
+        factors = tuple(int(p) for p in text.split("x"))
+    except ValueError:
+        raise HitabError(
+            f"bad hierarchy structure {spec!r}, expected e.g. '5x5' or 'flat'"
+        ) from None
+    if any(f < 1 for f in factors):
+        raise HitabError(f"bad hierarchy structure {spec!r}: every factor must be at least 1")
+    return factors
+
+
+class Wrapper(BasicBehavior):
+    """A controller's basic behavior that commands its subordinates to run ``name``."""
+
+    def __init__(self, name: str, params: tuple[str, ...]) -> None:
+        self.name = name
+        self.params = params
+        self.doc = f"all subordinates run {name}"
+
+    def step(self, world: World, idx: IntArray, args: tuple[str, ...]) -> None:
+        if not isinstance(world, ControllerLayer):
+            raise HitabError(f"wrapper {self.name!r} run outside a controller layer")
+        world.command(idx, self.name, args)
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """What the controllers of one level can observe and do, beyond the wrappers.
+
+    Args:
+        features: statistical (or local) features, functions of ``(layer, idx, args)``.
+        targets: controller targets, by name, with their position functions.
+        behaviors: the controller's own basic behaviors (rarely needed).
+    """
+
+    features: Sequence[FeatureSpec] = ()
+    targets: Sequence[tuple[TargetSpec, TargetFn]] = ()
+    behaviors: Sequence[BasicBehavior] = ()
+
+
+def controller_vocabulary(
+    below: Catalog, spec: ControllerSpec, *, has_superior: bool
+) -> Vocabulary:
+    """The vocabulary of a controller level: wrappers, statistics and targets.
+
+    Wrappers: one per basic behavior and per library automaton of the level below, with the same
+    parameters. Targets: the spec's controller targets, ``from-controller`` when a level above
+    exists, and the targets of the level below (bindings to those pass through unchanged).
+    Available before the hierarchy is built, so controller automata can be defined and checked.
+    """
+    wrappers: list[BasicBehavior] = [
+        Wrapper(b.name, b.params) for b in below.vocabulary.behaviors.values()
+    ]
+    wrappers += [Wrapper(a.name, a.params) for a in below.automata.values()]
+    targets = [t for t, _ in spec.targets]
+    if has_superior:
+        targets.append(TargetSpec(SUPERIOR_TARGET, "the point my controller points me to"))
+    own = {t.name for t in targets}
+    passthrough = [t for t in below.vocabulary.targets.values() if t.name not in own]
+    return Vocabulary.build(
+        [*spec.features], [*wrappers, *spec.behaviors], [*targets, *passthrough]
+    )
+
+
+class ControllerLayer(World):
+    """The controllers of one level, presented to the runtimes as a world.
+
+    Args:
+        base: the agents' world (geometry, shared generator).
+        level: 1 for controllers of agents, 2 for controllers of level-1 controllers, ...
+        subordinates: array of shape (n_controllers, branching), indices into the level below.
+        below: the vocabulary and library of the level below (what can be commanded).
+        spec: the controller features and targets of this level.
+        has_superior: whether a level above commands this one (adds ``from-controller``).
+        leaves: array of shape (n_controllers, m): the world agents under each controller
+            (defaults to ``subordinates``, right for level 1).
+    """
+
+    name: ClassVar[str] = "controllers"
+
+    def __init__(
+        self,
+        base: World,
+        level: int,
+        subordinates: IntArray,
+        below: Catalog,
+        spec: ControllerSpec,
+        *,
+        has_superior: bool,
+        leaves: IntArray | None = None,
+    ) -> None:
+        super().__init__(int(subordinates.shape[0]), None)
+        self.rng = base.rng  # one seeded generator drives the whole hierarchy
+        self.base = base
+        self.level = level
+        self.subordinates = subordinates
+        self.superior_of = np.repeat(np.arange(self.n_agents), subordinates.shape[1])
+        self.below_catalog = below
+        self.spec = spec
+        self.below_runtime: Runtime | None = None
+        self.below_world: World | None = None
+        self._targets = {t.name: fn for t, fn in spec.targets}
+        self.vocab = controller_vocabulary(below, spec, has_superior=has_superior)
+        self.own_targets = {t.name for t, _ in spec.targets}
+        if has_superior:
+            self.own_targets.add(SUPERIOR_TARGET)
+        self.leaves = leaves if leaves is not None else subordinates
+        """Array of shape (n_controllers, agents per controller): the world agents under each."""
+        self.codes: dict[tuple[str, tuple[str, ...]], int] = {}
+        n_below = len(self.superior_of)
+        self.commands = np.zeros(n_below, dtype=np.intp)
+        self.command_pos = np.zeros((n_below, 2))
+        self.memory: dict[str, IntArray] = {}
+
+    @classmethod
+    def vocabulary(cls) -> Vocabulary:
+        raise HitabError("a controller layer's vocabulary belongs to the instance: use layer.vocab")
+
+    def translate(
+        self, name: str, args: tuple[str, ...]
+    ) -> tuple[str, tuple[str, ...], str | None]:
+        """The subordinate behavior a wrapper commands, and the controller target it points to."""
+        sub_args = []
+        pointed: str | None = None
+        for a in args:
+            if a in self.own_targets:
+                if pointed is not None and pointed != a:
+                    raise DefinitionError(
+                        f"wrapper {name}({', '.join(args)}) binds two controller targets; at most "
+                        "one parameter may point subordinates to a controller target"
+                    )
+                pointed = a
+                sub_args.append(SUPERIOR_TARGET)
+            else:
+                sub_args.append(a)
+        return name, tuple(sub_args), pointed
+
+    def command(self, idx: IntArray, name: str, args: tuple[str, ...]) -> None:
+        """Make the subordinates of controllers ``idx`` run ``name(args)`` (wrapper hook)."""
+        sub_name, sub_args, pointed = self.translate(name, args)
+        code = self.codes.get((sub_name, sub_args))
+        if code is None:
+            raise HitabError(f"no commanded state for {sub_name}({', '.join(sub_args)})")
+        subs = self.subordinates[idx].ravel()
+        self.commands[subs] = code
+        if pointed is not None:
+            pos = self.resolve(pointed, idx)
+            self.command_pos[subs] = np.repeat(pos, self.subordinates.shape[1], axis=0)
+
+    def resolve(self, target: str, idx: IntArray) -> FloatArray:
+        if target == SUPERIOR_TARGET:
+            return self.superior_target[idx].copy()
+        fn = self._targets.get(target)
+        if fn is None:
+            raise HitabError(f"controller level {self.level} has no target {target!r}")
+        return fn(self, idx)
+
+    def advance(self) -> None:
+        self.t += 1
+
+    def snapshot(self) -> dict[str, Any]:
+        return {"level": self.level, "t": self.t, "n": self.n_agents}
+
+    def subordinate_values(self, values: NDArray[Any], idx: IntArray) -> NDArray[Any]:
+        """Rows of a per-subordinate array for controllers ``idx``: shape (len(idx), branching)."""
+        return values[self.subordinates[idx]]
+
+
+def commanded_root(
+    level_name: str, codes: dict[tuple[str, tuple[str, ...]], int], catalog: Catalog
+) -> Automaton:
+    """The subordinates' root: ``start`` plus one state per commandable (behavior, binding)."""
+    states = [State("start", StateKind.START)]
+    for (name, args), _ in sorted(codes.items(), key=lambda kv: kv[1]):
+        kind = catalog.resolve_run(Ref(name, args))
+        label = "-".join([name, *args]) if args else name
+        states.append(State(label, kind, Ref(name, args)))
+    return Automaton(f"commanded-{level_name}", tuple(states))
+
+
+@dataclass
+class Level:
+    """One level of a running hierarchy."""
+
+    world: World
+    runtime: Runtime
+    catalog: Catalog
+
+
+class Hierarchy:
+    """A world's agents under ``len(branching)`` levels of controllers, stepped together.
+
+    Args:
+        world: the agents' world; its agents are the leaves.
+        agent_root: the agents' top-level automaton when there are no controllers (ignored
+            otherwise: controllers choose the agents' behavior).
+        agent_catalog: the agents' vocabulary and library (what controllers can command).
+        branching: subordinates per controller, level 1 first (``parse_structure("5x5")``).
+            The top level has ``n_agents / prod(branching)`` independent controllers: 50 agents
+            with ``(5,)`` make ten level-1 controllers; with ``(5, 5)``, two level-2 ones.
+        top: the top controller level's automaton (or a reference to one in its library). The
+            levels below it are commanded from above, so their root is never their own choice.
+        controller_libraries: each level's library of controller automata, level 1 first: what
+            the level above can command (and what ``top`` may use).
+        specs: each level's :class:`ControllerSpec`, level 1 first.
+        runtime: the runtime class for every level (vectorised by default; the reference
+            interpreter for the equivalence tests).
+    """
+
+    def __init__(
+        self,
+        world: World,
+        agent_catalog: Catalog,
+        *,
+        agent_root: Automaton | Ref | str | None = None,
+        branching: Sequence[int] = (),
+        top: Automaton | Ref | str | None = None,
+        controller_libraries: Sequence[Sequence[Automaton]] = (),
+        specs: Sequence[ControllerSpec] = (),
+        runtime: type[Runtime] = VectorisedRuntime,
+    ) -> None:
+        n_levels = len(branching)
+        if len(specs) != n_levels:
+            raise HitabError(
+                f"{n_levels} controller level(s) need {n_levels} controller specs, got {len(specs)}"
+            )
+        if n_levels and top is None:
+            raise HitabError("a hierarchy with controllers needs the top level's automaton")
+        libraries = list(controller_libraries) or [()] * n_levels
+        if len(libraries) != n_levels:
+            raise HitabError(f"expected {n_levels} controller libraries, got {len(libraries)}")
+        group = int(np.prod(branching)) if n_levels else 1
+        if world.n_agents % group:
+            raise HitabError(
+                f"structure {'x'.join(map(str, branching))} needs a multiple of {group} agents, "
+                f"the world has {world.n_agents}"
+            )
+        self.world = world
+        # Build layers bottom-up (each needs the catalog of the level below) ...
+        layers: list[ControllerLayer] = []
+        catalogs: list[Catalog] = [agent_catalog]
+        n_below = world.n_agents
+        leaves: IntArray | None = None
+        for k in range(n_levels):
+            b = branching[k]
+            n = n_below // b
+            subs = np.arange(n * b).reshape(n, b)
+            leaves = subs if leaves is None else leaves[subs].reshape(n, -1)
+            layer = ControllerLayer(
+                world,
+                k + 1,
+                subs,
+                catalogs[-1],
+                specs[k],
+                has_superior=k + 1 < n_levels,
+                leaves=leaves,
+            )
+            layers.append(layer)
+            catalogs.append(Catalog(layer.vocab, libraries[k]))
+            n_below = n
+        self.layers = layers
+        # ... and programs top-down (each level's commands define the root of the one below).
+        runtimes: list[Runtime] = [None] * (n_levels + 1)  # type: ignore[list-item]
+        worlds: list[World] = [world, *layers]
+        root: Automaton | Ref | str | None = top if n_levels else agent_root
+        if root is None:
+            raise HitabError("independent agents need an agent_root automaton")
+        for k in range(n_levels, -1, -1):
+            rt = runtime(worlds[k], root, catalogs[k])
+            runtimes[k] = rt
+            if k == 0:
+                break
+            layer = layers[k - 1]
+            for leaf in rt.program.leaves:
+                if isinstance(leaf.behavior, Wrapper):
+                    sub = layer.translate(leaf.behavior.name, leaf.args)[:2]
+                    layer.codes.setdefault(sub, len(layer.codes) + 1)
+            # Below the top, a level's root is its commanded automaton: the level above chooses.
+            root = commanded_root(f"L{k - 1}", layer.codes, catalogs[k - 1])
+        for k, layer in enumerate(layers, start=1):
+            layer.below_runtime = runtimes[k - 1]
+            layer.below_world = worlds[k - 1]
+        self.runtimes = runtimes
+        self.levels = [Level(w, r, c) for w, r, c in zip(worlds, runtimes, catalogs, strict=True)]
+
+    @property
+    def n_levels(self) -> int:
+        """Number of controller levels (0 for independent agents)."""
+        return len(self.layers)
+
+    def step(self) -> None:
+        """One timestep: controllers decide and command top-down, agents act, the world advances."""
+        self.world.begin_step()
+        forced: IntArray | None = None
+        for k in range(self.n_levels, 0, -1):
+            layer = self.layers[k - 1]
+            layer.begin_step()
+            layer.commands[:] = 0  # start: idle unless a wrapper commands otherwise
+            self.runtimes[k].decide_and_act(forced)
+            below = self.levels[k - 1].world
+            below.superior_target[:] = layer.command_pos
+            forced = layer.commands
+        self.runtimes[0].decide_and_act(forced)
+        self.world.advance()
+        for layer in self.layers:
+            layer.advance()
+
+    def run(self, steps: int) -> None:
+        """Run ``steps`` timesteps."""
+        for _ in range(steps):
+            self.step()
+
+    def stacks(self) -> list[IntArray]:
+        """Each level's stacks (level 0, the agents, first)."""
+        return [rt.stacks() for rt in self.runtimes]
+
+
+def any_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
+    """Controller feature: some subordinate's commanded behavior has raised ``flag``."""
+
+    def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
+        ly = _layer(layer)
+        raised = ly.below_runtime.child_flag(flag) if ly.below_runtime is not None else None
+        if raised is None:
+            return np.zeros(len(idx))
+        return np.asarray(ly.subordinate_values(raised, idx).any(axis=1), dtype=np.float64)
+
+    return FeatureSpec(name, BOOLEAN, fn, (), doc or f"a subordinate raised {flag}")
+
+
+def all_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
+    """Controller feature: every subordinate's commanded behavior has raised ``flag``."""
+
+    def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
+        ly = _layer(layer)
+        if ly.below_runtime is None:
+            return np.zeros(len(idx))
+        raised = ly.below_runtime.child_flag(flag)
+        return np.asarray(ly.subordinate_values(raised, idx).all(axis=1), dtype=np.float64)
+
+    return FeatureSpec(name, BOOLEAN, fn, (), doc or f"every subordinate raised {flag}")
+
+
+def any_feature(name: str, feature: str, doc: str = "") -> FeatureSpec:
+    """Controller feature: a boolean feature of the level below is true for some subordinate."""
+    ref = Ref.parse(feature)
+
+    def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
+        ly = _layer(layer)
+        values = _below_feature(ly, ref)
+        return np.asarray((ly.subordinate_values(values, idx) > 0.5).any(axis=1), dtype=np.float64)
+
+    return FeatureSpec(name, BOOLEAN, fn, (), doc or f"some subordinate has {feature}")
+
+
+def mean_feature(name: str, feature: str, domain: Domain, doc: str = "") -> FeatureSpec:
+    """Controller feature: the mean over subordinates of a feature of the level below."""
+    ref = Ref.parse(feature)
+
+    def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
+        ly = _layer(layer)
+        return np.asarray(ly.subordinate_values(_below_feature(ly, ref), idx).mean(axis=1))
+
+    return FeatureSpec(name, domain, fn, (), doc or f"mean of {feature} over subordinates")
+
+
+def count_feature(name: str, feature: str, high: float, doc: str = "") -> FeatureSpec:
+    """Controller feature: how many subordinates have a boolean feature of the level below."""
+    ref = Ref.parse(feature)
+
+    def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
+        ly = _layer(layer)
+        vals = ly.subordinate_values(_below_feature(ly, ref), idx) > 0.5
+        return np.asarray(vals.sum(axis=1), dtype=np.float64)
+
+    return FeatureSpec(name, Domain.continuous(0.0, high), fn, (), doc or f"count of {feature}")
+
+
+def _layer(world: World) -> ControllerLayer:
+    if not isinstance(world, ControllerLayer):
+        raise HitabError(f"a controller feature was evaluated on world {world.name!r}")
+    return world
+
+
+def _below_feature(layer: ControllerLayer, ref: Ref) -> FloatArray:
+    below = layer.below_world
+    if below is None:
+        raise HitabError("controller layer is not attached to a level below")
+    if isinstance(below, ControllerLayer):
+        spec = below.vocab.features.get(ref.name)
+        if spec is None:
+            raise DefinitionError(f"level {below.level} has no feature {ref.name!r}")
+        out: FloatArray = np.asarray(
+            spec.fn(below, np.arange(below.n_agents), ref.args), dtype=np.float64
+        )
+        return out
+    return below.feature(ref)
