@@ -65,6 +65,11 @@ class SplitKind(IntEnum):
     """Categorical or boolean: child ``i`` for value index ``i``."""
 
 
+# Plain ints for the prediction hot path (enum attribute access costs more than the comparison).
+_THRESHOLD = int(SplitKind.THRESHOLD)
+_ARC = int(SplitKind.ARC)
+
+
 def entropy(counts: ArrayLike) -> float:
     """Shannon entropy in bits of a class distribution given by counts.
 
@@ -166,9 +171,7 @@ def branch_offsets(x: FloatArray, kind: IntArray, lo: FloatArray, hi: FloatArray
     above = x > lo
     in_arc = np.where(lo <= hi, (x >= lo) & (x < hi), (x >= lo) | (x < hi))
     value = np.floor(x + 0.5)
-    off = np.where(
-        kind == SplitKind.THRESHOLD, above, np.where(kind == SplitKind.ARC, ~in_arc, value)
-    )
+    off = np.where(kind == _THRESHOLD, above, np.where(kind == _ARC, ~in_arc, value))
     return off.astype(np.intp)
 
 
@@ -756,6 +759,22 @@ class C45(TransitionClassifier):
     def _set_tree(self, tree: Tree) -> None:
         self.tree_ = tree
         self._proba = tree.proba()
+        cum = np.cumsum(self._proba, axis=1)
+        cum[:, -1] = np.inf  # the last class takes whatever rounding leaves over
+        self._cum = cum
+
+    def choose(self, X: FloatArray, u: FloatArray) -> IntArray:
+        """Draw one class per row from its leaf's class counts (see the base class).
+
+        Same draws as the base implementation, from cumulative leaf distributions computed once
+        at fit time instead of per call: this is the runtime's hot path.
+        """
+        u = np.asarray(u, dtype=np.float64)
+        leaves = self.leaf_index(X)
+        if u.shape != leaves.shape:
+            raise HitabError(f"u must have shape {leaves.shape}, got {u.shape}")
+        pick = np.argmax(self._cum[leaves] > u[:, None], axis=1)
+        return np.asarray(self.classes_[pick], dtype=np.intp)
 
     def leaf_index(self, X: FloatArray) -> IntArray:
         """The leaf each row reaches.
