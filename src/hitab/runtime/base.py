@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from hitab.errors import DefinitionError
 from hitab.model.automaton import Automaton, Catalog
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
@@ -118,6 +119,40 @@ class Runtime(ABC):
         for h in self._hooks:
             h(self, record)
         return record
+
+    def replace_root(self, root: Automaton | Ref | str) -> None:
+        """Swap in a new version of the root automaton without resetting any agent.
+
+        Training uses this: while a demonstrator adds examples or changes the selected features,
+        every agent keeps its current states, counters, flags and child instances, and the next
+        step uses the root's new classifiers. Only the root's examples, features and classifier
+        may differ; its states, parameters and bindings must be the same.
+
+        Args:
+            root: the new version, as :class:`Runtime` accepts it (an automaton, or a reference to
+                a library automaton of :attr:`catalog`).
+
+        Raises:
+            DefinitionError: the states, parameters or bindings differ.
+        """
+        new = Program(root, self.catalog)
+        old, fresh = self.program.nodes[0], new.nodes[0]
+        if fresh.automaton.states != old.automaton.states:
+            raise DefinitionError(
+                f"replace_root needs the same states, got {list(fresh.automaton.state_names)}, "
+                f"expected {list(old.automaton.state_names)}"
+            )
+        if fresh.automaton.params != old.automaton.params or fresh.bindings != old.bindings:
+            raise DefinitionError(
+                f"replace_root needs the same parameters and bindings, got "
+                f"{dict(fresh.bindings)}, expected {dict(old.bindings)}"
+            )
+        # Node 0 is updated in place: both runtimes read its classifiers and features every step,
+        # and the reference interpreter's instances hold the node object itself.
+        old.automaton = fresh.automaton
+        old.classifiers = fresh.classifiers
+        old.features = fresh.features
+        self.program.root = new.root
 
     def run(self, steps: int) -> None:
         """Run ``steps`` timesteps."""

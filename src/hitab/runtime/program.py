@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -24,6 +25,9 @@ from hitab.worlds.base import World
 
 KIND_CODES = {k: i for i, k in enumerate(StateKind)}
 """Integer code of each state kind, for array lookups."""
+_SPECIAL_CODES = [
+    KIND_CODES[k] for k in (StateKind.FLAG, StateKind.INCREMENT_COUNTER, StateKind.RESET_COUNTER)
+]
 
 
 @dataclass(frozen=True)
@@ -80,10 +84,15 @@ class Node:
     children: dict[int, int] = field(default_factory=dict)
     leaves: dict[int, int] = field(default_factory=dict)
 
-    @property
-    def classified_states(self) -> list[tuple[int, TransitionClassifier]]:
-        """``(state index, classifier)`` for the states that have one."""
-        return [(s, c) for s, c in enumerate(self.classifiers) if c is not None]
+    @cached_property
+    def has_classifiers(self) -> bool:
+        """Whether any state has a classifier (otherwise the node never changes by itself)."""
+        return any(c is not None for c in self.classifiers)
+
+    @cached_property
+    def has_special(self) -> bool:
+        """Whether the automaton has flag or counter states."""
+        return bool(np.isin(self.kinds, _SPECIAL_CODES).any())
 
 
 def ground(ref: Ref, bindings: Mapping[str, str]) -> tuple[str, ...]:

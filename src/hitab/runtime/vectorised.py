@@ -26,6 +26,23 @@ _RESET = KIND_CODES[StateKind.RESET_COUNTER]
 _EMPTY = np.zeros(0, dtype=np.intp)
 
 
+def _groups(values: IntArray, n: int) -> list[tuple[int, IntArray]]:
+    """Positions of each value present in ``values`` (ints in ``[0, n)``), ascending.
+
+    One stable argsort instead of a mask per possible value: the groups come out in value
+    order, each listing its positions in increasing order (as a boolean mask would).
+    """
+    if values.size == 0:
+        return []
+    counts = np.bincount(values, minlength=n)
+    present = np.flatnonzero(counts)
+    if present.size == 1:
+        return [(int(present[0]), np.arange(values.size))]
+    order = np.argsort(values, kind="stable")
+    ends = np.cumsum(counts)
+    return [(int(v), order[ends[v] - counts[v] : ends[v]]) for v in present]
+
+
 class VectorisedRuntime(Runtime):
     """Steps all agents of a world at once (see the module docstring)."""
 
@@ -84,50 +101,51 @@ class VectorisedRuntime(Runtime):
             if idx.size == 0:
                 continue
             ni = node.index
+            n_states = len(node.kinds)
             cur = self.state[ni, idx]
             new = cur.copy()
-            clf_states = node.classified_states
-            if clf_states:
-                X = self._features(node, idx, cur)
-                ud = u[idx, node.depth]
-                for s, clf in clf_states:
-                    m = cur == s
-                    if m.any():
-                        new[m] = clf.choose(X[m], ud[m])
+            if node.has_classifiers:
+                groups = _groups(cur, n_states)
+                todo = [(g, node.classifiers[s]) for s, g in groups if node.classifiers[s]]
+                if todo:
+                    X = self._features(node, idx, cur)
+                    ud = u[idx, node.depth]
+                    for g, clf in todo:
+                        new[g] = clf.choose(X[g], ud[g])  # type: ignore[union-attr]
             if forced is not None and ni == 0:
                 new = np.where(forced >= 0, forced, new)
             changed = new != cur
-            if changed.any():
-                ch = np.flatnonzero(changed)
+            ch = np.flatnonzero(changed)
+            if ch.size:
                 agents, frm, to = idx[ch], cur[ch], new[ch]
                 out.append(np.stack([agents, np.full(len(ch), node.depth), frm, to], axis=1))
-                kinds = node.kinds[to]
-                fl = kinds == _FLAG
-                if fl.any():
-                    self.flags[ni, agents[fl], self._flag_index[ni][to[fl]]] = True
-                    new[ch[fl]] = node.start
-                inc = kinds == _INC
-                if inc.any():
-                    self.counter[ni, agents[inc]] += 1
-                rst = kinds == _RESET
-                if rst.any():
-                    self.counter[ni, agents[rst]] = 0
+                if node.has_special:
+                    kinds = node.kinds[to]
+                    fl = kinds == _FLAG
+                    if fl.any():
+                        self.flags[ni, agents[fl], self._flag_index[ni][to[fl]]] = True
+                        new[ch[fl]] = node.start
+                    inc = kinds == _INC
+                    if inc.any():
+                        self.counter[ni, agents[inc]] += 1
+                    rst = kinds == _RESET
+                    if rst.any():
+                        self.counter[ni, agents[rst]] = 0
             self.state[ni, idx] = new
-            for s, k in node.children.items():
-                m = new == s
-                if not m.any():
-                    continue
-                sub = idx[m]
-                fresh = sub[changed[m]]
-                if fresh.size:
-                    self.state[k, fresh] = p.nodes[k].start
-                    self.counter[k, fresh] = 0
-                    self.flags[k, fresh] = False
-                active[k] = sub
-            for s, leaf in node.leaves.items():
-                m = new == s
-                if m.any():
-                    self.leaf[idx[m]] = leaf
+            for s, g in _groups(new, n_states):
+                k = node.children.get(s)
+                if k is not None:
+                    sub = idx[g]
+                    fresh = sub[changed[g]]
+                    if fresh.size:
+                        self.state[k, fresh] = p.nodes[k].start
+                        self.counter[k, fresh] = 0
+                        self.flags[k, fresh] = False
+                    active[k] = sub
+                else:
+                    leaf = node.leaves.get(s)
+                    if leaf is not None:
+                        self.leaf[idx[g]] = leaf
         if not out:
             return np.zeros((0, 4), dtype=np.intp)
         return np.concatenate(out).astype(np.intp)
@@ -136,23 +154,28 @@ class VectorisedRuntime(Runtime):
         leaves = self.program.leaves
         world = self.world
         leaf, prev = self.leaf, self.prev_leaf
+        n_leaves = len(leaves)
         changed = leaf != prev
+        # Leaf ids shifted by one so that "no leaf" (-1) is group 0 and can be skipped.
         if changed.any():
-            for lid in np.unique(prev[changed & (prev >= 0)]):
-                lf = leaves[lid]
-                lf.behavior.stop(world, np.flatnonzero(changed & (prev == lid)), lf.args)
-            for lid in np.unique(leaf[changed & (leaf >= 0)]):
-                lf = leaves[lid]
-                lf.behavior.start(world, np.flatnonzero(changed & (leaf == lid)), lf.args)
-        present = np.bincount(leaf[leaf >= 0], minlength=len(leaves))
-        for lid in np.flatnonzero(present):
-            lf = leaves[lid]
-            m = leaf == lid
+            ch = np.flatnonzero(changed)
+            for lid, g in _groups(prev[ch] + 1, n_leaves + 1):
+                if lid:
+                    lf = leaves[lid - 1]
+                    lf.behavior.stop(world, ch[g], lf.args)
+            for lid, g in _groups(leaf[ch] + 1, n_leaves + 1):
+                if lid:
+                    lf = leaves[lid - 1]
+                    lf.behavior.start(world, ch[g], lf.args)
+        for lid, idx in _groups(leaf + 1, n_leaves + 1):
+            if not lid:
+                continue
+            lf = leaves[lid - 1]
             if lf.behavior.one_shot:
-                m &= changed
-            idx = np.flatnonzero(m)
-            if idx.size:
-                lf.behavior.step(world, idx, lf.args)
+                idx = idx[changed[idx]]
+                if not idx.size:
+                    continue
+            lf.behavior.step(world, idx, lf.args)
         self.prev_leaf = leaf.copy()
 
     def child_flag(self, flag: str) -> NDArray[np.bool_]:
