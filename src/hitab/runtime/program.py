@@ -84,14 +84,17 @@ class Node:
     children: dict[int, int] = field(default_factory=dict)
     leaves: dict[int, int] = field(default_factory=dict)
 
-    @cached_property
+    @property
     def has_classifiers(self) -> bool:
-        """Whether any state has a classifier (otherwise the node never changes by itself)."""
+        """Whether any state has a classifier (otherwise the node never changes by itself).
+
+        A plain property, not cached: training replaces a node's classifiers in place.
+        """
         return any(c is not None for c in self.classifiers)
 
     @cached_property
     def has_special(self) -> bool:
-        """Whether the automaton has flag or counter states."""
+        """Whether the automaton has flag or counter states (states never change in place)."""
         return bool(np.isin(self.kinds, _SPECIAL_CODES).any())
 
 
