@@ -173,6 +173,20 @@ class ControllerLayer(World):
     def vocabulary(cls) -> Vocabulary:
         raise HitabError("a controller layer's vocabulary belongs to the instance: use layer.vocab")
 
+    def feature(self, ref: Ref | str, idx: IntArray | None = None) -> FloatArray:
+        """Evaluate a controller feature by reference text (see :meth:`World.feature`)."""
+        ref = Ref.parse(ref)
+        spec = self.vocab.features.get(ref.name)
+        if spec is None:
+            raise DefinitionError(f"controller level {self.level} has no feature {ref.name!r}")
+        if idx is None:
+            idx = np.arange(self.n_agents)
+        out = np.asarray(spec.fn(self, idx, ref.args), dtype=np.float64)
+        return spec.domain.normalise(out)
+
+    def snapshot(self) -> dict[str, Any]:
+        return {"level": self.level, "t": self.t, "n": self.n_agents}
+
     def translate(
         self, name: str, args: tuple[str, ...]
     ) -> tuple[str, tuple[str, ...], str | None]:
@@ -214,9 +228,6 @@ class ControllerLayer(World):
 
     def advance(self) -> None:
         self.t += 1
-
-    def snapshot(self) -> dict[str, Any]:
-        return {"level": self.level, "t": self.t, "n": self.n_agents}
 
     def subordinate_values(self, values: NDArray[Any], idx: IntArray) -> NDArray[Any]:
         """Rows of a per-subordinate array for controllers ``idx``: shape (len(idx), branching)."""
@@ -345,10 +356,19 @@ class Hierarchy:
         """Number of controller levels (0 for independent agents)."""
         return len(self.layers)
 
-    def step(self) -> None:
-        """One timestep: controllers decide and command top-down, agents act, the world advances."""
+    def step(self, forced: IntArray | None = None) -> None:
+        """One timestep: controllers decide and command top-down, agents act, the world advances.
+
+        Args:
+            forced: training mode for the top level: array of shape (n_top,) of root state
+                indices the demonstrator chose, -1 where the learned automaton decides (see
+                :meth:`Runtime.step`).
+        """
         self.world.begin_step()
-        forced: IntArray | None = None
+        if self.n_levels == 0:
+            self.runtimes[0].decide_and_act(forced)
+            self.world.advance()
+            return
         for k in range(self.n_levels, 0, -1):
             layer = self.layers[k - 1]
             layer.begin_step()

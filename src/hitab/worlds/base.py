@@ -77,6 +77,17 @@ class World(ABC):
     def snapshot(self) -> dict[str, Any]:
         """A JSON-able picture of the world for drawing and for comparing runs."""
 
+    def place(self, kind: str, index: int, x: float, y: float) -> None:
+        """Move agent (``kind="agent"``) or object ``index`` to ``(x, y)``: the trainer's drag.
+
+        Optional: the default refuses. Worlds that support it move the thing and keep
+        everything else as it is.
+
+        Raises:
+            HitabError: the world cannot move that kind of thing, or the index is out of range.
+        """
+        raise HitabError(f"world {self.name!r} does not support moving {kind}s")
+
     @abstractmethod
     def resolve(self, target: str, idx: IntArray) -> FloatArray:
         """Where ``target`` is for each agent in ``idx``: array of shape (len(idx), 2).

@@ -79,6 +79,13 @@ class Testbed(World):
             f"world 'testbed' has no target {target!r}, expected home, beacon or {SUPERIOR_TARGET}"
         )
 
+    def place(self, kind: str, index: int, x: float, y: float) -> None:
+        if kind != "agent":
+            raise HitabError(f"world 'testbed' can move agents, not {kind}s")
+        if not 0 <= index < self.n_agents:
+            raise HitabError(f"agent index must be in [0, {self.n_agents}), got {index}")
+        self.pos[index] = (x % SIZE, y % SIZE)
+
     def advance(self) -> None:
         self.pos = (self.pos + self.vel + self.rng.normal(0.0, 0.01, size=self.pos.shape)) % SIZE
         self.vel[:] = 0.0
