@@ -17,6 +17,7 @@ from hitab.errors import HitabError
 
 if TYPE_CHECKING:
     from hitab.model.automaton import Automaton, Catalog
+    from hitab.training.storage import Database
 
 app = typer.Typer(
     name="hitab",
@@ -84,12 +85,191 @@ def demo(
     run_demo(agents=agents, steps=steps, seed=seed, save=save, console=out)
 
 
+DbOption = Annotated[
+    Path,
+    typer.Option(envvar="HITAB_DB", help="SQLite database of sessions and library (env HITAB_DB)"),
+]
+train_app = typer.Typer(help="Train behaviors with scripted demonstrators into the library.")
+experiment_app = typer.Typer(help="Reproduce the dissertation's experiments and write reports.")
+app.add_typer(train_app, name="train")
+app.add_typer(experiment_app, name="experiment")
+
+
+@train_app.command("servo")
+def train_servo(
+    db: DbOption = Path("hitab.sqlite"),
+    seed: Annotated[int, typer.Option(help="training seed")] = 0,
+) -> None:
+    """Train the four ball-servoing behaviors (section 4.2.1) into the library."""
+    from rich.progress import Progress
+
+    from hitab.experiments.servo import TASKS, train_all
+    from hitab.training.library import Library
+    from hitab.training.storage import Database
+
+    with Database(db) as database, Progress(console=err, transient=True) as bar:
+        library = Library(database, "servo")
+        task = bar.add_task("training", total=len(TASKS))
+        done = 0
+
+        def step(name: str) -> None:
+            nonlocal done
+            bar.update(task, description=f"training {name}", completed=done)
+            done += 1
+
+        trained = train_all(library, seed, curve_trials=None, progress=step)
+    out.print(f"trained into {db} (world servo):", markup=False)
+    for name, t in trained.items():
+        c = t.saved.counts
+        out.print(
+            f"  {name} v{t.saved.version}: {c.total} samples, {c.provided} provided, "
+            f"{len(t.logs)} episodes, {t.corrections} corrections",
+            markup=False,
+        )
+
+
+@experiment_app.command("servo")
+def experiment_servo(
+    db: DbOption = Path("hitab.sqlite"),
+    seed: Annotated[int, typer.Option(help="training seed")] = 0,
+    trials: Annotated[int, typer.Option(help="test trials per starting position")] = 10,
+    sweep: Annotated[int, typer.Option(help="extra training seeds to report")] = 9,
+    report: Annotated[Path, typer.Option(help="folder of the report")] = Path("docs/results"),
+) -> None:
+    """Train the servo behaviors into the library, test them, and write the report."""
+    import json
+
+    from rich.progress import Progress
+
+    from hitab.experiments.servo import TASKS, run, write_report
+    from hitab.training.library import Library
+    from hitab.training.storage import Database
+
+    with Database(db) as database, Progress(console=err, transient=True) as bar:
+        total = 2 * len(TASKS) + sweep
+        task = bar.add_task("servo experiment", total=total)
+
+        def step(label: str) -> None:
+            bar.update(task, description=label, advance=1)
+
+        result = run(
+            Library(database, "servo"), seed=seed, trials=trials, sweep=sweep, progress=step
+        )
+    for path in write_report(result, report):
+        out.print(f"wrote {path}", markup=False)
+    out.print(json.dumps(result.summary()), markup=False)
+
+
+def _existing(db: Path) -> Database:
+    """Open a database that must exist already (listing or exporting creates nothing)."""
+    from hitab.training.storage import Database
+
+    if str(db) != ":memory:" and not db.exists():
+        raise HitabError(f"no database at {db} (train or import something first, or pass --db)")
+    return Database(db)
+
+
+def _world_of_name(database: Database, name: str, world: str | None) -> str:
+    rows = [r for r in database.latest(world) if r.name == name]
+    if not rows:
+        have = sorted({r.name for r in database.latest(world)})
+        where = f" of world {world!r}" if world else ""
+        raise HitabError(
+            f"no automaton {name!r} in the library{where} of {database.path} "
+            f"(automata: {', '.join(have) or 'none'})"
+        )
+    worlds = sorted({r.world for r in rows})
+    if len(worlds) > 1:
+        raise HitabError(f"{name!r} exists in worlds {', '.join(worlds)}: choose one with --world")
+    return worlds[0]
+
+
+@app.command("library")
+def library_list(
+    db: DbOption = Path("hitab.sqlite"),
+    world: Annotated[str | None, typer.Option(help="only this world's automata")] = None,
+) -> None:
+    """List the library's automata (latest versions) with their sample counts."""
+    from rich.table import Table
+
+    from hitab.training.library import Library
+
+    with _existing(db) as database:
+        worlds = sorted({r.world for r in database.latest(world)})
+        table = Table("world", "automaton", "version", "samples", "provided", "states", "uses")
+        n = 0
+        for w in worlds:
+            for e in Library(database, w).entries():
+                n += 1
+                table.add_row(
+                    w,
+                    e.name,
+                    f"{e.version} of {e.versions}",
+                    str(e.counts.total),
+                    str(e.counts.provided),
+                    str(e.states),
+                    ", ".join(e.uses) or "-",
+                )
+    if not n:
+        out.print(f"the library in {db} is empty", markup=False)
+        return
+    out.print(table)
+
+
+@app.command("export")
+def export(
+    name: Annotated[str, typer.Argument(help="library automaton to export")],
+    db: DbOption = Path("hitab.sqlite"),
+    world: Annotated[str | None, typer.Option(help="its world, if the name is ambiguous")] = None,
+    version: Annotated[int | None, typer.Option(help="a version (default: latest)")] = None,
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="write here instead of stdout")
+    ] = None,
+) -> None:
+    """Export a library automaton, with everything it runs, as a hitab.automaton/1 document."""
+    from hitab.training.library import Library
+
+    with _existing(db) as database:
+        w = _world_of_name(database, name, world)
+        text = Library(database, w).export_text(name, version)
+    if output is None:
+        sys.stdout.write(text)
+        return
+    try:
+        output.write_text(text, encoding="utf-8")
+    except OSError as e:
+        raise HitabError(f"cannot write {output}: {e.strerror or e}") from None
+    out.print(f"wrote {name} to {output}", markup=False)
+
+
+@app.command("import")
+def import_(
+    file: Annotated[Path, typer.Argument(help="a hitab.automaton/1 JSON document")],
+    db: DbOption = Path("hitab.sqlite"),
+) -> None:
+    """Validate a document and add its automata to the library as new versions."""
+    from hitab.model.document import loads, world_of
+    from hitab.training.library import Library
+    from hitab.training.storage import Database
+
+    try:
+        data = file.read_bytes()
+    except OSError as e:
+        raise HitabError(f"cannot read {file}: {e.strerror or e}") from None
+    doc = loads(data)
+    with Database(db) as database:
+        done = Library(database, world_of(doc)).import_document(doc)
+    for item in done:
+        what = "imported as" if item.stored else "unchanged,"
+        out.print(f"{item.name}: {what} version {item.version}", markup=False)
+
+
 def main() -> None:
     """Entry point: run the app, turning user errors into one-line messages."""
     try:
         app()
     except HitabError as e:
-        err.print(f"error: {e}", markup=False)
+        err.print(f"error: {e}", markup=False, soft_wrap=True)  # one line, however long
         sys.exit(1)
 
 

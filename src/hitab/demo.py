@@ -5,14 +5,17 @@ The behavior taught on the testbed world is stateful: *seek* the beacon while en
 is high again. Whether a tired agent half-way home should keep going home or rest depends on the
 state it is in, not only on the features: that is what the automaton's states are for.
 
-The demonstrator records examples exactly as a human would: only when it changes the agent's
-state, plus the default "keep doing this" example unless the new state is one-shot.
+The demonstrator drives a :class:`~hitab.training.session.TrainingSession` through
+:func:`~hitab.training.teacher.run_teacher`, so examples are recorded exactly as for a human: only
+when it changes the agent's state, plus the default "keep doing this" example unless the new state
+is one-shot, and an explicit "keep doing this" now and then.
 """
 
 from __future__ import annotations
 
 import json
 import time
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +26,8 @@ from hitab.model.document import dumps, to_document
 from hitab.model.refs import Ref
 from hitab.render import describe
 from hitab.runtime import VectorisedRuntime
+from hitab.training.session import TrainingSession
+from hitab.training.teacher import FunctionTeacher, run_teacher
 from hitab.worlds.testbed import Testbed
 
 FEATURES = ("energy", "near(beacon)", "near(home)", "distance-to(home)")
@@ -43,7 +48,7 @@ def draft() -> Automaton:
     )
 
 
-def teacher(state: str, f: dict[str, float]) -> str:
+def teacher(state: str, f: Mapping[str, float]) -> str:
     """The scripted demonstrator: which state it would choose now.
 
     Seek the beacon; jump when near it; then go home and rest until energy is back.
@@ -63,41 +68,14 @@ the agent learns, e.g., to rest until energy is high, not until the midpoint of 
 
 
 def demonstrate(steps: int, seed: int) -> list[Example]:
-    """Drive one agent with :func:`teacher` and record examples on every change of state."""
-    a = draft()
-    world = Testbed(1, seed)
-    vocab = world.vocabulary()
-    idx = np.array([0])
-    all_features = [
-        Ref(s.name, (t,) * len(s.params))
-        for s in vocab.features.values()
-        for t in (sorted(vocab.targets) if s.params else [""])
-    ]
-    examples: list[Example] = []
-    state = "start"
-    since = 0
-    for _ in range(steps):
-        world.begin_step()
-        values = {str(r): float(world.feature(r, idx)[0]) for r in all_features}
-        new = teacher(state, values)
-        since = since + 1 if new == state else 0
-        if new != state:
-            examples.append(Example(state, new, values))
-            st = a.state(new)
-            if st.run is None or not vocab.behaviors[st.run.name].one_shot:
-                examples.append(Example(new, new, values))
-        elif new != "start" and since % KEEP_EVERY == 0:
-            examples.append(Example(new, new, values))
-        st = a.state(new)
-        if st.run is not None:
-            b = vocab.behaviors[st.run.name]
-            if new != state:
-                b.start(world, idx, st.run.args)
-            if not (b.one_shot and new == state):
-                b.step(world, idx, st.run.args)
-        state = new
-        world.advance()
-    return examples
+    """Drive one agent with :func:`teacher` in a training session; return the examples recorded.
+
+    The session records examples exactly as for a human demonstrator: on every change of state
+    (plus the default example unless the new state is one-shot) and on explicit "keep doing this".
+    """
+    session = TrainingSession(Testbed(1, seed), draft())
+    run_teacher(session, FunctionTeacher(teacher, keep_every=KEEP_EVERY), steps)
+    return list(session.automaton.examples)
 
 
 def run_demo(

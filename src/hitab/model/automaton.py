@@ -107,14 +107,20 @@ class Example:
         to_state: the state the demonstrator chose.
         values: the value of every feature available to the trainee, keyed by its reference text
             (``"distance-to(home)"``). The automaton's selected features are a projection of it.
+        provided: True if the demonstrator gave this example (a change of state or an explicit
+            "keep doing this"); False for the default example recorded automatically after a
+            change (Table 4.3 of the dissertation counts both kinds).
     """
 
     from_state: str
     to_state: str
     values: Mapping[str, float] = field(hash=False)
+    provided: bool = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "values", MappingProxyType(dict(self.values)))
+        if not isinstance(self.provided, bool):
+            raise DefinitionError(f"provided must be a boolean, got {self.provided!r}")
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ A state either has a ``kind`` (``start``, ``flag``, ``increment-counter``, ``res
 ``run``s a reference to a basic behavior or an automaton (the kind is then inferred from the
 name). Examples keep the values of every
 feature that was recorded, keyed by reference text; the classifiers are rebuilt from them on load.
+A default example (recorded automatically after a change of state) carries ``"provided": false``.
 
 Loading checks the structure strictly (unknown keys, wrong types, NaN, sizes) and then every
 reference through :class:`~hitab.model.automaton.Catalog`; every failure is a
@@ -38,10 +39,11 @@ from __future__ import annotations
 
 import json
 import math
+from collections import Counter
 from collections.abc import Mapping
 from typing import Any
 
-from hitab.errors import DefinitionError, FormatError
+from hitab.errors import DefinitionError, FormatError, HitabError
 from hitab.model.automaton import (
     Automaton,
     Catalog,
@@ -82,11 +84,19 @@ def automaton_to_dict(a: Automaton) -> dict[str, Any]:
         "states": states,
         "features": [str(f) for f in a.features],
         "classifier": {"type": a.classifier.type, "params": dict(a.classifier.params)},
-        "examples": [
-            {"from": e.from_state, "to": e.to_state, "values": dict(sorted(e.values.items()))}
-            for e in a.examples
-        ],
+        "examples": [_example_to_dict(e) for e in a.examples],
     }
+
+
+def _example_to_dict(e: Example) -> dict[str, Any]:
+    d: dict[str, Any] = {
+        "from": e.from_state,
+        "to": e.to_state,
+        "values": dict(sorted(e.values.items())),
+    }
+    if not e.provided:
+        d["provided"] = False  # written only for default examples, so older documents are unchanged
+    return d
 
 
 def to_document(main: Automaton, catalog: Catalog, world: str) -> dict[str, Any]:
@@ -109,8 +119,21 @@ def _reject_constant(name: str) -> float:
     raise FormatError(f"JSON constant {name} is not allowed (values must be finite numbers)")
 
 
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in pairs:
+        if k in out:
+            raise FormatError(f"duplicate key {k[:60]!r} in a JSON object")
+        out[k] = v
+    return out
+
+
 def loads(text: str | bytes) -> dict[str, Any]:
-    """Parse document text with size, depth and NaN limits (the structure: :func:`parse`)."""
+    """Parse document text with size, depth and NaN limits (the structure: :func:`parse`).
+
+    Duplicate keys in an object are refused (JSON parsers disagree on which one wins), and so are
+    numbers too long to convert.
+    """
     if isinstance(text, bytes):
         if len(text) > MAX_DOCUMENT_BYTES:
             raise FormatError(f"document is {len(text)} bytes, the limit is {MAX_DOCUMENT_BYTES}")
@@ -140,9 +163,13 @@ def loads(text: str | bytes) -> dict[str, Any]:
         elif ch in "]}":
             depth -= 1
     try:
-        doc = json.loads(text, parse_constant=_reject_constant)
+        doc = json.loads(text, parse_constant=_reject_constant, object_pairs_hook=_unique_keys)
     except json.JSONDecodeError as e:
         raise FormatError(f"not valid JSON: {e.msg} at line {e.lineno}, column {e.colno}") from None
+    except FormatError:
+        raise
+    except ValueError as e:  # e.g. an integer literal longer than Python converts
+        raise FormatError(f"not a valid JSON document: {e}") from None
     if not isinstance(doc, dict):
         raise FormatError(f"a document must be a JSON object, got {type(doc).__name__}")
     return doc
@@ -226,7 +253,7 @@ def automaton_from_dict(d: Any, where: str = "automaton") -> Automaton:
         _expect(clf["type"], str, f"{where}: classifier type"),
         _expect(clf.get("params", {}), dict, f"{where}: classifier params"),
     )
-    spec.make()  # rejects unknown types and hyperparameters now, with a clear message
+    _probe(spec, where)
     examples: list[Example] = []
     raw_examples = _expect(d.get("examples", []), list, f"{where}: examples")
     if len(raw_examples) > MAX_ITEMS:
@@ -234,7 +261,8 @@ def automaton_from_dict(d: Any, where: str = "automaton") -> Automaton:
     for i, e in enumerate(raw_examples):
         ew = f"{where}, example {i}"
         _expect(e, dict, ew)
-        _keys(e, {"from", "to", "values"}, {"from", "to", "values"}, ew)
+        _keys(e, {"from", "to", "values", "provided"}, {"from", "to", "values"}, ew)
+        provided = _expect(e.get("provided", True), bool, f"{ew}: provided")
         values = _expect(e["values"], dict, f"{ew}: values")
         for k, v in values.items():
             _expect(v, (int, float), f"{ew}: value of {k!r}")
@@ -245,9 +273,33 @@ def automaton_from_dict(d: Any, where: str = "automaton") -> Automaton:
                 _expect(e["from"], str, f"{ew}: from"),
                 _expect(e["to"], str, f"{ew}: to"),
                 {str(k): float(v) for k, v in values.items()},
+                provided,
             )
         )
     return Automaton(name, tuple(states), tuple(features), tuple(params), tuple(examples), spec)
+
+
+def _probe(spec: ClassifierSpec, where: str) -> None:
+    """Reject unknown classifier types and bad hyperparameters now, with a clear message.
+
+    Classifiers check their hyperparameters when fitted, so a document whose states have no
+    examples yet would otherwise carry a bad value unnoticed: fit once on two probe rows.
+    """
+    import numpy as np
+
+    from hitab.model.features import Column, Domain
+
+    clf = spec.make()
+    try:
+        clf.fit(
+            np.array([[0.0], [1.0]]), np.array([0, 1]), [Column("probe", Domain.continuous(0, 1))]
+        )
+    except HitabError as e:
+        raise FormatError(f"{where}: classifier {spec.type!r}: {e}") from None
+    except (TypeError, ValueError) as e:
+        raise FormatError(
+            f"{where}: classifier {spec.type!r} has bad hyperparameters: {e}"
+        ) from None
 
 
 def world_of(doc: Any) -> str:
@@ -268,7 +320,12 @@ def world_of(doc: Any) -> str:
 
 
 def parse(
-    doc: Any, vocabulary: Vocabulary, library: Catalog | None = None, world: str | None = None
+    doc: Any,
+    vocabulary: Vocabulary,
+    library: Catalog | None = None,
+    world: str | None = None,
+    *,
+    replace: bool = False,
 ) -> tuple[Automaton, Catalog]:
     """Check a document and return its main automaton and a catalog holding its automata.
 
@@ -277,6 +334,9 @@ def parse(
         vocabulary: the vocabulary of the document's world.
         library: automata already known (the document's automata are added to a copy of it).
         world: the expected world name; None accepts any.
+        replace: a document automaton named like a library automaton replaces it (a new
+            version), and every library automaton is checked again against the replacement, so
+            recursion through the library is found; without it, that is an error.
 
     Raises:
         FormatError: malformed structure or wrong format version.
@@ -291,13 +351,13 @@ def parse(
         raise FormatError(f"document holds {len(raw)} automata, the limit is 10000")
     automata = [automaton_from_dict(a, f"automata[{i}]") for i, a in enumerate(raw)]
     names = [a.name for a in automata]
-    dup = sorted({n for n in names if names.count(n) > 1})
+    dup = sorted(n for n, k in Counter(names).items() if k > 1)
     if dup:
         raise FormatError(f"document defines automaton {dup[0]!r} twice")
     if main not in names:
         raise FormatError(f"document's main automaton {main!r} is not among its automata")
-    catalog = Catalog(vocabulary, library.automata.values() if library is not None else ())
-    known = set(catalog.automata) | set(names)
+    base = dict(library.automata) if library is not None else {}
+    known = set(base) | set(names)
     fixed = []
     for a in automata:
         states = []
@@ -312,8 +372,13 @@ def parse(
                 s = State(s.name, kind, s.run)
             states.append(s)
         fixed.append(a.replace(states=tuple(states)))
+    if replace:
+        catalog = Catalog(vocabulary)
+        catalog.add_all([*(a for n, a in base.items() if n not in names), *fixed])
+        return catalog[main], catalog
     for a in fixed:
-        if a.name in catalog:
+        if a.name in base:
             raise DefinitionError(f"automaton {a.name!r} is already in the library")
+    catalog = Catalog(vocabulary, base.values())
     catalog.add_all(fixed)
     return catalog[main], catalog

@@ -1,0 +1,689 @@
+"""Training sessions: a demonstrator drives a trainee, hitab records examples and learns.
+
+A :class:`TrainingSession` follows design section 4 and section 4.1 of the dissertation:
+
+- **Training mode.** The demonstrator chooses the trainee's state with :meth:`~TrainingSession.
+  select`; the state is entered at the next :meth:`~TrainingSession.step` exactly as a learned
+  transition would enter it (automata below run autonomously). Each change from ``S_t`` to
+  ``S_t+1`` records ``<S_t, f_t, S_t+1>`` and, unless ``S_t+1`` is one-shot (a one-shot behavior,
+  a counter or a flag state), the default example ``<S_t+1, f_t, S_t+1>``. Selecting the state
+  the trainee is already in records nothing; :meth:`~TrainingSession.keep_doing` records an
+  explicit ``<S_t, f_t, S_t>``.
+- **What is recorded.** ``f_t`` holds *every* feature available to the trainee (every world
+  feature under every binding of its parameters to the world's targets and to the automaton's own
+  parameters, and the built-ins), not only the selected ones, so the automaton's features are a
+  projection that can change later (:meth:`~TrainingSession.set_features`) without
+  demonstrating again.
+- **Acknowledgement.** Every recorded example is committed to the database, in its own
+  transaction, before ``select`` or ``keep_doing`` returns its id.
+- **Delete and undo.** :meth:`~TrainingSession.delete` removes one example;
+  :meth:`~TrainingSession.undo` reverts the last recording or deletion (examples only: the world
+  is not rewound).
+- **Testing mode.** Switching to it learns one classifier per state; the trainee then runs the
+  learned automaton. Switching back to training lets the demonstrator correct it.
+- **Saving.** :meth:`~TrainingSession.save` trims the states no example uses and the features no
+  classifier reads (:func:`trim`), keeps the examples, and stores a new library version.
+  :meth:`TrainingSession.resume` continues training a library automaton.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from enum import StrEnum
+
+import numpy as np
+
+from hitab.errors import DefinitionError, FormatError, HitabError
+from hitab.learn.base import TransitionClassifier
+from hitab.model.automaton import START, Automaton, Catalog, Example, State, StateKind
+from hitab.model.document import automaton_from_dict, automaton_to_dict
+from hitab.model.refs import Ref
+from hitab.runtime.base import Hook, StepRecord
+from hitab.runtime.vectorised import VectorisedRuntime
+from hitab.training.library import Library, SampleCounts
+from hitab.training.storage import Database
+from hitab.worlds.base import World
+
+
+class Mode(StrEnum):
+    """Who decides the trainee's state."""
+
+    TRAINING = "training"
+    """The demonstrator chooses the state; examples are recorded on every change."""
+    TESTING = "testing"
+    """The trainee runs the learned automaton while the demonstrator watches."""
+
+
+@dataclass(frozen=True)
+class Recorded:
+    """An example of the session with its database id.
+
+    Attributes:
+        id: the id the database acknowledged.
+        example: the example.
+        action: the demonstrator action that recorded it (0: inherited from the library).
+    """
+
+    id: int
+    example: Example
+    action: int
+
+
+@dataclass(frozen=True)
+class TrimResult:
+    """What :func:`trim` removed.
+
+    Attributes:
+        automaton: the trimmed automaton.
+        states: names of the states removed.
+        features: the features removed, as reference text.
+        params: the parameters removed (nothing was bound to them any more).
+    """
+
+    automaton: Automaton
+    states: tuple[str, ...]
+    features: tuple[str, ...]
+    params: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Saved:
+    """The result of :meth:`TrainingSession.save`.
+
+    Attributes:
+        automaton: the automaton as stored (trimmed).
+        version: its library version.
+        trimmed: what trimming removed.
+        counts: its sample counts.
+    """
+
+    automaton: Automaton
+    version: int
+    trimmed: TrimResult
+    counts: SampleCounts
+
+
+@dataclass
+class _Action:
+    kind: str  # "record" or "delete"
+    items: list[Recorded]
+
+
+def available_features(catalog: Catalog, draft: Automaton) -> list[Ref]:
+    """Every feature reference the trainee of ``draft`` can read, in a stable order.
+
+    World features are bound in every way their parameters can be bound: to each world target
+    and to each parameter of ``draft``. Built-ins: ``counter`` always; ``done``, ``failed``,
+    ``child-counter`` and ``flag(x)`` (for every flag of a child automaton) when a state runs an
+    automaton.
+    """
+    vocab = catalog.vocabulary
+    names = sorted(vocab.targets) + list(draft.params)
+    out: list[Ref] = []
+    for spec in vocab.features.values():
+        for args in itertools.product(names, repeat=len(spec.params)):
+            out.append(Ref(spec.name, tuple(args)))
+    out.append(Ref("counter"))
+    children = [
+        catalog[s.run.name]
+        for s in draft.states
+        if s.kind is StateKind.AUTOMATON and s.run is not None
+    ]
+    if children:
+        out += [Ref("done"), Ref("failed"), Ref("child-counter")]
+        flags = sorted({f for c in children for f in c.flags})
+        out += [Ref("flag", (f,)) for f in flags]
+    return out
+
+
+def one_shot(catalog: Catalog, automaton: Automaton, state: str) -> bool:
+    """Whether entering ``state`` is a one-shot event, which gets no default example.
+
+    One-shot: flag states (they return to ``start`` at once), counter states, and states running
+    a basic behavior declared one-shot.
+    """
+    s = automaton.state(state)
+    if s.kind is StateKind.FLAG or s.one_shot_kind:
+        return True
+    if s.kind is StateKind.BEHAVIOR and s.run is not None:
+        return catalog.vocabulary.behaviors[s.run.name].one_shot
+    return False
+
+
+def _used_columns(clf: TransitionClassifier, n_features: int) -> set[int]:
+    """Columns a fitted classifier reads: a decision tree's split columns; all for the others."""
+    tree = getattr(clf, "tree_", None)
+    feature = getattr(tree, "feature", None)
+    if feature is not None:
+        return {int(j) for j in np.asarray(feature) if j >= 0}
+    return set(range(n_features))
+
+
+def _renders(a: Automaton, catalog: Catalog) -> dict[str, str]:
+    learned = catalog.learn(a)
+    names = list(a.state_names)
+    return {s: clf.render(names) for s, clf in learned.items()}
+
+
+def trim(automaton: Automaton, catalog: Catalog) -> TrimResult:
+    """Remove the states and features the learned automaton never uses (dissertation 4.1).
+
+    A state is kept if it is ``start``, a flag state (flags are what a parent reads), or named by
+    an example. A feature is kept if a learned classifier reads it: a C4.5 tree reads the
+    features it splits on, K-NN and SVM read all. C4.5 compares gains across the features it is
+    offered, so dropping an unread feature could in principle change a tree; each candidate
+    removal is therefore kept only if every state's learned rules stay exactly the same.
+    Parameters nothing is bound to any more are removed too. The examples are kept whole.
+
+    Args:
+        automaton: the automaton with its examples.
+        catalog: resolves what its states run.
+    """
+    used = {START} | {e.from_state for e in automaton.examples}
+    used |= {e.to_state for e in automaton.examples}
+    states = tuple(s for s in automaton.states if s.name in used or s.kind is StateKind.FLAG)
+    removed_states = tuple(s.name for s in automaton.states if s not in states)
+    bound = {arg for s in states if s.run for arg in s.run.args}
+
+    def without_unbound(x: Automaton) -> Automaton:
+        params = tuple(p for p in x.params if p in bound or any(p in f.args for f in x.features))
+        return x if params == x.params else x.replace(params=params)
+
+    a = without_unbound(automaton.replace(states=states))
+    reference = _renders(a, catalog)
+    read: set[int] = set()
+    for clf in catalog.learn(a).values():
+        read |= _used_columns(clf, len(a.features))
+    candidate = a.replace(features=tuple(f for j, f in enumerate(a.features) if j in read))
+    if _renders(candidate, catalog) != reference:
+        # Fall back to removing unread features one at a time, keeping each removal only if
+        # the rules stay the same.
+        candidate = a
+        for j, f in enumerate(a.features):
+            if j not in read:
+                trial = candidate.replace(features=tuple(g for g in candidate.features if g != f))
+                if _renders(trial, catalog) == reference:
+                    candidate = trial
+    candidate = without_unbound(candidate)
+    kept = {str(f) for f in candidate.features}
+    return TrimResult(
+        candidate,
+        removed_states,
+        tuple(str(f) for f in automaton.features if str(f) not in kept),
+        tuple(p for p in automaton.params if p not in candidate.params),
+    )
+
+
+class TrainingSession:
+    """One demonstrator training one automaton for one trainee agent of a world.
+
+    Args:
+        world: the world; agent ``trainee`` is trained, other agents (if any) run the learned
+            automaton.
+        draft: the automaton's structure (states, features, parameters, classifier); its examples,
+            if any, are inherited (as when continuing a library automaton).
+        library: where library automata come from and where :meth:`save` stores; default: a
+            private in-memory database.
+        trainee: index of the trained agent.
+        bindings: the target each parameter of ``draft`` is bound to while training.
+        base_version: the library version the draft continues (recorded with the session).
+        session_id: record into this stored session instead of a new one; its live examples
+            are loaded from the database (see :meth:`reopen`) and ``draft``'s are ignored.
+
+    Raises:
+        DefinitionError: the draft does not check against the library, or a parameter is not
+            bound to a target.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        draft: Automaton,
+        *,
+        library: Library | None = None,
+        trainee: int = 0,
+        bindings: Mapping[str, str] | None = None,
+        base_version: int | None = None,
+        session_id: int | None = None,
+    ) -> None:
+        if library is None:
+            library = Library(Database(":memory:"), type(world))
+        if library.world != world.name:
+            raise HitabError(
+                f"the library is for world {library.world!r}, the session's world is {world.name!r}"
+            )
+        if not 0 <= trainee < world.n_agents:
+            raise HitabError(f"trainee must be in [0, {world.n_agents}), got {trainee}")
+        self.world = world
+        self.library = library
+        self.trainee = trainee
+        bindings = dict(bindings or {})
+        targets = world.vocabulary().targets
+        for p in draft.params:
+            if bindings.get(p) not in targets:
+                raise DefinitionError(
+                    f"parameter {p!r} of {draft.name!r} must be bound to a target for training, "
+                    f"got {bindings.get(p)!r} (targets: {', '.join(sorted(targets))})"
+                )
+        self.bindings = {p: bindings[p] for p in draft.params}
+        lib = library.catalog()
+        deps: dict[str, Automaton] = {}
+        for s in draft.states:
+            if s.kind is StateKind.AUTOMATON and s.run is not None:
+                child = lib[s.run.name]
+                for x in [*lib.dependencies(child), child]:
+                    if x.name != draft.name:
+                        deps.setdefault(x.name, x)
+        self._draft = draft.replace(examples=())
+        self.catalog = Catalog(lib.vocabulary)
+        """The session's private catalog: the draft and the library automata it runs."""
+        self.catalog.add_all([*deps.values(), self._draft])
+        self._root = Ref(draft.name, tuple(self.bindings[p] for p in draft.params))
+        self._features = available_features(self.catalog, self._draft)
+        self._hooks: list[Hook] = []
+        self._rt = VectorisedRuntime(world, self._root, self.catalog)
+        self._examples: dict[int, Recorded] = {}
+        self._undo: list[_Action] = []
+        self._next_action = 1
+        self._automaton: Automaton | None = None
+        self._learned: dict[str, TransitionClassifier] = {}
+        self._mode = Mode.TRAINING
+        self._selected = START
+        db = library.db
+        if session_id is not None:
+            self.id = db.session(session_id).id
+            for row in db.examples(self.id):
+                self._examples[row.id] = Recorded(row.id, row.example, row.action)
+                self._next_action = max(self._next_action, row.action + 1)
+            self.automaton  # noqa: B018 - checks the stored examples against the draft now
+            return
+        self.id = db.new_session(
+            world.name, draft.name, automaton_to_dict(self._draft), base_version
+        )
+        if draft.examples:
+            ids = db.add_examples(self.id, 0, draft.examples)
+            for i, e in zip(ids, draft.examples, strict=True):
+                self._examples[i] = Recorded(i, e, 0)
+
+    @classmethod
+    def resume(
+        cls,
+        world: World,
+        library: Library,
+        name: str,
+        version: int | None = None,
+        *,
+        trainee: int = 0,
+        bindings: Mapping[str, str] | None = None,
+        structure: Automaton | None = None,
+    ) -> TrainingSession:
+        """Continue training a library automaton: a session whose draft is that version.
+
+        The version's examples are inherited; :meth:`save` stores the next version.
+
+        Args:
+            world: the world to train in.
+            library: the library holding the automaton.
+            name: its name.
+            version: the version to continue (default: the latest).
+            trainee: the trained agent.
+            bindings: targets for the automaton's parameters.
+            structure: states, features, parameters and classifier to continue with instead of
+                the saved (trimmed) ones, e.g. to bring back a state trimmed as unused; the saved
+                examples must fit it.
+        """
+        draft = library.get(name, version)
+        if structure is not None:
+            draft = structure.replace(name=name, examples=draft.examples)
+        base = version if version is not None else library.latest_version(name)
+        return cls(
+            world, draft, library=library, trainee=trainee, bindings=bindings, base_version=base
+        )
+
+    @classmethod
+    def reopen(
+        cls,
+        world: World,
+        library: Library,
+        session_id: int,
+        *,
+        trainee: int = 0,
+        bindings: Mapping[str, str] | None = None,
+    ) -> TrainingSession:
+        """Continue a stored session (after a crash, or another day) with its live examples.
+
+        The examples are those the database holds for the session, every acknowledged one
+        included; new examples are recorded into the same session. The world, the trainee's
+        state and the undo history start afresh.
+
+        Raises:
+            HitabError: no such session, or it belongs to another world.
+            FormatError: the stored draft is malformed.
+        """
+        row = library.db.session(session_id)
+        if row.world != world.name:
+            raise HitabError(
+                f"session {session_id} trained in world {row.world!r}, not {world.name!r}"
+            )
+        try:
+            draft = automaton_from_dict(dict(row.draft), f"session {session_id} draft")
+        except HitabError as e:
+            raise FormatError(f"session {session_id}: stored draft is malformed: {e}") from None
+        catalog = library.catalog()
+        states = []
+        for s in draft.states:
+            if s.run is not None:
+                kind = StateKind.AUTOMATON if s.run.name in catalog else StateKind.BEHAVIOR
+                s = State(s.name, kind, s.run)
+            states.append(s)
+        return cls(
+            world,
+            draft.replace(states=tuple(states)),
+            library=library,
+            trainee=trainee,
+            bindings=bindings,
+            session_id=session_id,
+        )
+
+    # -- what the demonstrator sees -----------------------------------------------------------
+
+    @property
+    def runtime(self) -> VectorisedRuntime:
+        """The runtime stepping the world (replaced by :meth:`restart`)."""
+        return self._rt
+
+    @property
+    def mode(self) -> Mode:
+        """Training or testing; setting it to testing learns the classifiers."""
+        return self._mode
+
+    @mode.setter
+    def mode(self, mode: Mode | str) -> None:
+        try:
+            new = Mode(mode)
+        except ValueError:
+            raise HitabError(f"mode must be 'training' or 'testing', got {mode!r}") from None
+        if new is Mode.TESTING:
+            self.learn()
+        else:
+            self._selected = self._runtime_state()
+        self._mode = new
+
+    @property
+    def state(self) -> str:
+        """The trainee's current root state (in training mode: the one selected)."""
+        if self._mode is Mode.TRAINING:
+            return self._selected
+        return self._runtime_state()
+
+    def _runtime_state(self) -> str:
+        index = int(self._rt.stacks()[self.trainee, 0])
+        return self._draft.states[index].name
+
+    @property
+    def stack(self) -> list[str]:
+        """The trainee's state names from the root down, as the runtime has them."""
+        return self._rt.stack_names(self.trainee)
+
+    @property
+    def feature_refs(self) -> tuple[Ref, ...]:
+        """Every feature recorded with each example (see :func:`available_features`)."""
+        return tuple(self._features)
+
+    def features(self) -> dict[str, float]:
+        """The value of every available feature for the trainee now, keyed by reference text."""
+        rt, agent = self._rt, self.trainee
+        idx = np.array([agent])
+        root = rt.program.nodes[0]
+        cur = int(rt.stacks()[agent, 0])
+        child = root.children.get(cur)
+        out: dict[str, float] = {}
+        for ref in self._features:
+            text = str(ref)
+            if ref.name == "counter":
+                out[text] = float(rt.counter[0, agent])
+            elif ref.name == "child-counter":
+                out[text] = float(rt.counter[child, agent]) if child is not None else 0.0
+            elif ref.name in ("done", "failed") and not ref.args:
+                out[text] = float(rt.child_flag(ref.name)[agent])
+            elif ref.name == "flag":
+                out[text] = float(rt.child_flag(ref.args[0])[agent])
+            else:
+                args = tuple(self.bindings.get(a, a) for a in ref.args)
+                out[text] = float(self.world.feature(Ref(ref.name, args), idx)[0])
+        return out
+
+    @property
+    def examples(self) -> list[Recorded]:
+        """The session's live examples with their ids, in recording order."""
+        return list(self._examples.values())
+
+    @property
+    def automaton(self) -> Automaton:
+        """The draft with the session's examples (not trimmed)."""
+        if self._automaton is None:
+            self._automaton = self._draft.replace(
+                examples=tuple(r.example for r in self._examples.values())
+            )
+        return self._automaton
+
+    @property
+    def counts(self) -> SampleCounts:
+        """Sample counts of the session's examples (Table 4.3's two columns)."""
+        return SampleCounts.of(self.automaton)
+
+    def one_shot(self, state: str) -> bool:
+        """Whether ``state`` is one-shot (no default example is recorded on entering it)."""
+        return one_shot(self.catalog, self._draft, state)
+
+    def proposal(self) -> str:
+        """The state the learned automaton would most likely choose now (its current state if
+        that state has no classifier). Uses the classifiers of the last :meth:`learn`."""
+        cur = self.state
+        clf = self._learned.get(cur)
+        if clf is None:
+            return cur
+        values = self.features()
+        row = np.array([[values[str(f)] for f in self._draft.features]])
+        return self._draft.states[int(clf.predict(row)[0])].name
+
+    # -- what the demonstrator does -----------------------------------------------------------
+
+    def _require_training(self, what: str) -> None:
+        if self._mode is not Mode.TRAINING:
+            raise HitabError(f"{what} needs training mode, the session is in {self._mode} mode")
+
+    def _record(self, examples: Sequence[Example]) -> list[int]:
+        action = self._next_action
+        self._next_action += 1
+        ids = self.library.db.add_examples(self.id, action, examples)
+        items = [Recorded(i, e, action) for i, e in zip(ids, examples, strict=True)]
+        for r in items:
+            self._examples[r.id] = r
+        self._undo.append(_Action("record", items))
+        self._automaton = None
+        return ids
+
+    def select(self, state: str) -> list[int]:
+        """The demonstrator chooses the trainee's state; it is entered at the next step.
+
+        Records ``<S_t, f_t, state>`` and, unless ``state`` is one-shot, the default example
+        ``<state, f_t, state>``; nothing if ``state`` is already the current state.
+
+        Returns:
+            the ids of the recorded examples, committed to the database.
+
+        Raises:
+            HitabError: not in training mode, or no such state.
+        """
+        self._require_training("select")
+        target = self._draft.state(state).name
+        cur = self._selected
+        if target == cur:
+            return []
+        values = self.features()
+        examples = [Example(cur, target, values, True)]
+        if not self.one_shot(target):
+            examples.append(Example(target, target, values, False))
+        ids = self._record(examples)
+        self._selected = target
+        return ids
+
+    def keep_doing(self) -> int:
+        """Record an explicit "keep doing this" example ``<S_t, f_t, S_t>``; return its id."""
+        self._require_training("keep_doing")
+        cur = self._selected
+        return self._record([Example(cur, cur, self.features(), True)])[0]
+
+    def delete(self, example_id: int) -> None:
+        """Delete one example of the session (undoable)."""
+        item = self._examples.get(example_id)
+        if item is None:
+            raise HitabError(
+                f"session {self.id} has no example {example_id} "
+                f"(ids: {', '.join(map(str, self._examples)) or 'none'})"
+            )
+        self.library.db.set_deleted([example_id], True)
+        del self._examples[example_id]
+        self._undo.append(_Action("delete", [item]))
+        self._automaton = None
+
+    def undo(self) -> list[int]:
+        """Revert the last recording (select or keep-doing) or deletion; return the ids touched.
+
+        Only examples are reverted: the world and the trainee's state stay as they are.
+
+        Raises:
+            HitabError: nothing to undo.
+        """
+        if not self._undo:
+            raise HitabError("nothing to undo")
+        action = self._undo.pop()
+        ids = [r.id for r in action.items]
+        if action.kind == "record":
+            self.library.db.set_deleted(ids, True)
+            for i in ids:
+                self._examples.pop(i, None)
+        else:
+            self.library.db.set_deleted(ids, False)
+            for r in action.items:
+                self._examples[r.id] = r
+            self._examples = dict(sorted(self._examples.items()))
+        self._automaton = None
+        return ids
+
+    def set_features(self, features: Sequence[Ref | str]) -> None:
+        """Change the selected features: a new projection of the recorded values.
+
+        Raises:
+            DefinitionError: a feature that is not available, or that an example lacks.
+        """
+        draft = self._draft.replace(features=tuple(Ref.parse(f) for f in features))
+        available = {str(f) for f in self._features}
+        for f in draft.features:
+            if str(f) not in available:
+                raise DefinitionError(
+                    f"feature {str(f)!r} is not available to the trainee "
+                    f"(available: {', '.join(sorted(available))})"
+                )
+        old = self._draft
+        self._draft, self._automaton = draft, None
+        try:
+            self.learn()
+        except HitabError:
+            self._draft, self._automaton = old, None
+            self.learn()
+            raise
+
+    def learn(self) -> dict[str, TransitionClassifier]:
+        """Learn one classifier per state from the examples; the runtime uses them from now on.
+
+        Returns:
+            the classifier of each state that has examples.
+        """
+        a = self.automaton
+        self.catalog.add(a, replace=True)
+        self._rt.replace_root(self._root)
+        self._learned = self.catalog.learn(a)
+        return dict(self._learned)
+
+    def step(self, hold: np.ndarray | None = None) -> StepRecord:
+        """Advance the world by one step.
+
+        In training mode the trainee is forced into the selected state (entered exactly as a
+        learned transition would enter it); in testing mode it runs the learned automaton. Other
+        agents run the learned automaton too, unless held.
+
+        Args:
+            hold: optional boolean array of shape (n_agents,): agents kept in the start state
+                this step (idle), e.g. the rest of a team while only the trainee is trained. The
+                trainee is never held in training mode.
+        """
+        n = self.world.n_agents
+        forced = np.full(n, -1, dtype=np.intp)
+        if hold is not None:
+            mask = np.asarray(hold, dtype=bool)
+            if mask.shape != (n,):
+                raise HitabError(f"hold must have shape ({n},), got {mask.shape}")
+            forced[mask] = self._draft.index(START)
+        if self._mode is Mode.TRAINING:
+            forced[self.trainee] = self._draft.index(self._selected)
+        record = self._rt.step(forced if (forced >= 0).any() else None)
+        if self._mode is Mode.TRAINING:
+            self._selected = self._runtime_state()  # a flag state returns to start at once
+        return record
+
+    def set_trainee(self, agent: int) -> None:
+        """Train another agent of the world from now on (its current state is kept)."""
+        if not 0 <= agent < self.world.n_agents:
+            raise HitabError(f"trainee must be in [0, {self.world.n_agents}), got {agent}")
+        self.trainee = agent
+        self._selected = self._runtime_state()
+
+    def reset_world(self, world: World) -> None:
+        """Replace the world (e.g. a fresh one with another seed); every agent restarts.
+
+        Raises:
+            HitabError: a world of another kind, or too few agents for the trainee.
+        """
+        if world.name != self.world.name:
+            raise HitabError(f"reset_world needs a {self.world.name!r} world, got {world.name!r}")
+        if self.trainee >= world.n_agents:
+            raise HitabError(
+                f"the trainee is agent {self.trainee}, the new world has {world.n_agents} agents"
+            )
+        self.world = world
+        self.restart()
+
+    def restart(self) -> None:
+        """Put every agent back in the start state (as after repositioning the robot by hand).
+
+        Records nothing; the world itself is left as it is.
+        """
+        self._rt = VectorisedRuntime(self.world, self._root, self.catalog)
+        for h in self._hooks:
+            self._rt.add_hook(h)
+        self._selected = START
+
+    def add_hook(self, hook: Hook) -> None:
+        """Call ``hook(runtime, record)`` after every step (kept across :meth:`restart`)."""
+        self._hooks.append(hook)
+        self._rt.add_hook(hook)
+
+    def save(self, name: str | None = None) -> Saved:
+        """Trim the automaton and store it in the library as a new version.
+
+        Args:
+            name: the library name; default: the draft's name.
+
+        Returns:
+            the stored automaton, its version, what was trimmed and its sample counts.
+        """
+        a = self.automaton
+        if name is not None and name != a.name:
+            a = a.replace(name=name)
+        result = trim(a, self.catalog)
+        version = self.library.save(result.automaton, session=self.id)
+        return Saved(result.automaton, version, result, SampleCounts.of(result.automaton))

@@ -1,0 +1,319 @@
+"""Scripted demonstrators (teachers): policies that drive a training session as a human would.
+
+A :class:`Teacher` says which state the demonstrator would choose now, given a :class:`View` of
+the trainee (its state, every feature it can see, and the world itself, which a human demonstrator
+can watch too). Teachers never record examples themselves: they call the session's ``select`` and
+``keep_doing``, so examples are made exactly as a human's are, only on changes.
+
+Two ways to drive a session, matching the two modes of section 4.1:
+
+- :func:`run_teacher` (training mode): at every step the teacher chooses the state; the session
+  records ``<S_t, f_t, S_t+1>`` and the default example on each change, and an explicit
+  "keep doing this" when the teacher asks for one.
+- :func:`coach` (testing mode): the learned automaton runs; whenever the decision it is about to
+  make is one the teacher does not accept, the teacher switches to training mode, selects the
+  state it wants (or says "keep doing this" if it wants the trainee to stay), steps once and
+  switches back to testing, which relearns. This is the demonstrator's train/test turn-taking.
+
+:func:`teach` runs episodes of both (demonstrations first, then corrections) until the teacher
+has had nothing to correct for a few episodes. Every example a teacher causes is either
+*provided* (a change it made or an explicit keep-doing) or a *default* example, the two columns of
+Table 4.3 of the dissertation (:class:`~hitab.training.library.SampleCounts`).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+from hitab.training.library import SampleCounts
+from hitab.training.session import Mode, TrainingSession
+from hitab.worlds.base import World
+
+
+@dataclass(frozen=True)
+class View:
+    """What the demonstrator sees at one moment.
+
+    Attributes:
+        t: the world's time.
+        state: the trainee's current root state.
+        features: every feature available to the trainee, keyed by reference text.
+        world: the world (a human demonstrator watches it too; teachers may read it).
+        agent: the trainee's index in the world.
+        steps_in_state: steps since the trainee entered ``state``.
+    """
+
+    t: int
+    state: str
+    features: Mapping[str, float]
+    world: World
+    agent: int
+    steps_in_state: int
+
+
+class Teacher(ABC):
+    """A scripted demonstrator.
+
+    Subclasses implement :meth:`choose`; :meth:`accepts`, :meth:`keep_doing` and :meth:`reset`
+    are optional hooks.
+    """
+
+    @abstractmethod
+    def choose(self, view: View) -> str:
+        """The state the demonstrator would have the trainee in now."""
+
+    def accepts(self, view: View, state: str) -> bool:
+        """Whether the demonstrator, watching in testing mode, lets the trainee go to ``state``.
+
+        Called with the learned automaton's most likely decision; a rejection is corrected.
+        The default accepts only :meth:`choose`'s answer; a teacher with tolerance (a threshold
+        need not be met to the pixel) accepts more.
+        """
+        return state == self.choose(view)
+
+    def keep_doing(self, view: View) -> bool:
+        """In training mode, whether to add an explicit "keep doing this" example now."""
+        return False
+
+    def reset(self) -> None:  # noqa: B027 - an optional hook
+        """Called at the start of every episode (for teachers that remember something)."""
+
+
+class FunctionTeacher(Teacher):
+    """A teacher made from a function ``policy(state, features) -> state``.
+
+    Args:
+        policy: the demonstrator's choice.
+        keep_every: add an explicit "keep doing this" example every this many steps spent in
+            one state (None: never).
+    """
+
+    def __init__(
+        self,
+        policy: Callable[[str, Mapping[str, float]], str],
+        *,
+        keep_every: int | None = None,
+    ) -> None:
+        self.policy = policy
+        self.keep_every = keep_every
+
+    def choose(self, view: View) -> str:
+        return self.policy(view.state, view.features)
+
+    def keep_doing(self, view: View) -> bool:
+        k = self.keep_every
+        return k is not None and view.steps_in_state > 0 and view.steps_in_state % k == 0
+
+
+@dataclass(frozen=True)
+class TeacherRun:
+    """What one run of a teacher did.
+
+    Attributes:
+        steps: world steps taken.
+        selections: changes of state the teacher made (each recorded one provided example).
+        keep_doings: explicit "keep doing this" examples.
+        corrections: in :func:`coach`, how often the teacher overruled the learned automaton.
+        added: the examples the run added.
+        stopped: True if the ``stop`` condition ended the run before ``steps``.
+    """
+
+    steps: int
+    selections: int
+    keep_doings: int
+    corrections: int
+    added: SampleCounts
+    stopped: bool
+
+
+class _Tracker:
+    """Counts steps in the current state, to fill :attr:`View.steps_in_state`."""
+
+    def __init__(self, session: TrainingSession) -> None:
+        self.session = session
+        self.state = session.state
+        self.since = 0
+
+    def view(self) -> View:
+        s = self.session
+        state = s.state
+        if state != self.state:
+            self.state, self.since = state, 0
+        return View(s.world.t, state, s.features(), s.world, s.trainee, self.since)
+
+    def stepped(self) -> None:
+        state = self.session.state
+        if state == self.state:
+            self.since += 1
+        else:
+            self.state, self.since = state, 0
+
+
+def _diff(after: SampleCounts, before: SampleCounts) -> SampleCounts:
+    return SampleCounts(after.total - before.total, after.provided - before.provided)
+
+
+def run_teacher(
+    session: TrainingSession,
+    teacher: Teacher,
+    steps: int,
+    *,
+    stop: Callable[[View], bool] | None = None,
+) -> TeacherRun:
+    """Drive ``session`` in training mode: the teacher chooses the state at every step.
+
+    Args:
+        session: the session (switched to training mode).
+        teacher: the demonstrator.
+        steps: at most this many world steps.
+        stop: ends the run early when it returns True for the current view.
+    """
+    session.mode = Mode.TRAINING
+    before = session.counts
+    track = _Tracker(session)
+    selections = keeps = taken = 0
+    stopped = False
+    for _ in range(steps):
+        view = track.view()
+        if stop is not None and stop(view):
+            stopped = True
+            break
+        want = teacher.choose(view)
+        if want != view.state:
+            session.select(want)
+            selections += 1
+        elif teacher.keep_doing(view):
+            session.keep_doing()
+            keeps += 1
+        session.step()
+        track.stepped()
+        taken += 1
+    return TeacherRun(taken, selections, keeps, 0, _diff(session.counts, before), stopped)
+
+
+def coach(
+    session: TrainingSession,
+    teacher: Teacher,
+    steps: int,
+    *,
+    stop: Callable[[View], bool] | None = None,
+) -> TeacherRun:
+    """Watch the learned automaton in testing mode and correct it when the teacher objects.
+
+    Before every step the teacher judges the learned automaton's most likely decision
+    (:meth:`TrainingSession.proposal`). If it does not accept it, it switches to training mode,
+    selects the state it wants (or adds "keep doing this" when it wants the trainee to stay),
+    steps once, and switches back to testing mode, which relearns the classifiers.
+
+    Args:
+        session: the session (switched to testing mode).
+        teacher: the demonstrator.
+        steps: at most this many world steps.
+        stop: ends the run early when it returns True for the current view.
+    """
+    session.mode = Mode.TESTING
+    before = session.counts
+    track = _Tracker(session)
+    selections = keeps = corrections = taken = 0
+    stopped = False
+    for _ in range(steps):
+        view = track.view()
+        if stop is not None and stop(view):
+            stopped = True
+            break
+        if not teacher.accepts(view, session.proposal()):
+            corrections += 1
+            want = teacher.choose(view)
+            session.mode = Mode.TRAINING
+            if want != view.state:
+                session.select(want)
+                selections += 1
+            else:
+                session.keep_doing()
+                keeps += 1
+            session.step()
+            session.mode = Mode.TESTING
+        else:
+            session.step()
+        track.stepped()
+        taken += 1
+    return TeacherRun(taken, selections, keeps, corrections, _diff(session.counts, before), stopped)
+
+
+@dataclass(frozen=True)
+class EpisodeLog:
+    """One episode of :func:`teach`.
+
+    Attributes:
+        episode: its index.
+        kind: ``"demonstration"`` (training mode) or ``"correction"`` (testing mode).
+        run: what the teacher did.
+        counts: the session's sample counts after the episode.
+    """
+
+    episode: int
+    kind: str
+    run: TeacherRun
+    counts: SampleCounts
+
+
+def teach(
+    session: TrainingSession,
+    teacher: Teacher,
+    place: Callable[[World, int], None],
+    *,
+    steps: int,
+    demonstrations: int = 1,
+    demonstration_steps: int | None = None,
+    quiet: int = 3,
+    max_episodes: int = 40,
+    stop: Callable[[View], bool] | None = None,
+    after_episode: Callable[[TrainingSession, EpisodeLog], None] | None = None,
+) -> list[EpisodeLog]:
+    """Train in episodes: demonstrate first, then correct until there is nothing to correct.
+
+    Every episode starts with ``place(world, episode)`` (the demonstrator sets the scene, e.g.
+    puts the robot somewhere new) and :meth:`TrainingSession.restart`. The first
+    ``demonstrations`` episodes are :func:`run_teacher`; the following ones :func:`coach`, until
+    ``quiet`` correction episodes in a row needed no correction, or ``max_episodes``.
+
+    Args:
+        session: the session.
+        teacher: the demonstrator.
+        place: sets up episode ``k``.
+        steps: at most this many steps per episode.
+        demonstrations: episodes in training mode before correcting starts.
+        demonstration_steps: at most this many steps per demonstration episode (default:
+            ``steps``).
+        quiet: correction episodes without a correction that end the training.
+        max_episodes: an upper bound on episodes.
+        stop: ends an episode early (e.g. the robot reached the ball).
+        after_episode: called after every episode (e.g. to measure a learning curve).
+
+    Returns:
+        one log per episode.
+    """
+    logs: list[EpisodeLog] = []
+    calm = 0
+    for k in range(max_episodes):
+        place(session.world, k)
+        session.restart()
+        teacher.reset()
+        if k < demonstrations:
+            limit = steps if demonstration_steps is None else demonstration_steps
+            run = run_teacher(session, teacher, limit, stop=stop)
+            kind = "demonstration"
+        else:
+            run = coach(session, teacher, steps, stop=stop)
+            kind = "correction"
+        log = EpisodeLog(k, kind, run, session.counts)
+        logs.append(log)
+        if after_episode is not None:
+            after_episode(session, log)
+        if kind == "correction":
+            calm = calm + 1 if run.corrections == 0 else 0
+            if calm >= quiet:
+                break
+    return logs
