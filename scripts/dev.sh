@@ -28,6 +28,14 @@ case "$cmd" in
     ;;
   test)
     venv test
+    # The browser tests drive Debian's Chromium (never a browser downloaded at run time).
+    if [ ! -x /usr/bin/chromium ]; then
+      if command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
+        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
+      else
+        echo "note: /usr/bin/chromium is missing and cannot be installed here; browser tests will be skipped" >&2
+      fi
+    fi
     .venv/bin/ruff check src tests benchmarks
     .venv/bin/ruff format --check src tests benchmarks
     .venv/bin/mypy

@@ -85,6 +85,28 @@ def demo(
     run_demo(agents=agents, steps=steps, seed=seed, save=save, console=out)
 
 
+@app.command()
+def serve(
+    host: Annotated[str, typer.Option(help="address to listen on")] = "127.0.0.1",
+    port: Annotated[int, typer.Option(help="port to listen on")] = 8765,
+    token: Annotated[
+        str | None, typer.Option(help="access token; required to listen beyond this machine")
+    ] = None,
+    db: Annotated[
+        Path, typer.Option(envvar="HITAB_DB", help="SQLite database of sessions and library")
+    ] = Path("hitab.sqlite"),
+    world: Annotated[str, typer.Option(help="world of the first session")] = "testbed",
+) -> None:
+    """Run the web trainer at http://HOST:PORT (train, test, correct and save behaviors)."""
+    from hitab.app.server import check_bind
+    from hitab.app.server import serve as run_server
+
+    check_bind(host, token)
+    suffix = f"/?token={token}" if token else "/"
+    out.print(f"hitab trainer on http://{host}:{port}{suffix}  (database: {db})", markup=False)
+    run_server(db=db, host=host, port=port, token=token, world=world)
+
+
 DbOption = Annotated[
     Path,
     typer.Option(envvar="HITAB_DB", help="SQLite database of sessions and library (env HITAB_DB)"),

@@ -268,6 +268,7 @@ class Hierarchy:
             with ``(5,)`` make ten level-1 controllers; with ``(5, 5)``, two level-2 ones.
         top: the top controller level's automaton (or a reference to one in its library). The
             levels below it are commanded from above, so their root is never their own choice.
+            Without it only the layers are built; :meth:`start` compiles the programs later.
         controller_libraries: each level's library of controller automata, level 1 first: what
             the level above can command (and what ``top`` may use).
         specs: each level's :class:`ControllerSpec`, level 1 first.
@@ -292,8 +293,6 @@ class Hierarchy:
             raise HitabError(
                 f"{n_levels} controller level(s) need {n_levels} controller specs, got {len(specs)}"
             )
-        if n_levels and top is None:
-            raise HitabError("a hierarchy with controllers needs the top level's automaton")
         libraries = list(controller_libraries) or [()] * n_levels
         if len(libraries) != n_levels:
             raise HitabError(f"expected {n_levels} controller libraries, got {len(libraries)}")
@@ -327,12 +326,41 @@ class Hierarchy:
             catalogs.append(Catalog(layer.vocab, libraries[k]))
             n_below = n
         self.layers = layers
-        # ... and programs top-down (each level's commands define the root of the one below).
-        runtimes: list[Runtime] = [None] * (n_levels + 1)  # type: ignore[list-item]
-        worlds: list[World] = [world, *layers]
+        self.catalogs = catalogs
+        self._runtime_class = runtime
+        self.runtimes: list[Runtime] = []
+        self.levels: list[Level] = []
         root: Automaton | Ref | str | None = top if n_levels else agent_root
-        if root is None:
+        if root is not None:
+            self.start(root)
+        elif not n_levels:
             raise HitabError("independent agents need an agent_root automaton")
+
+    def start(self, top: Automaton | Ref | str, catalog: Catalog | None = None) -> Runtime:
+        """Compile every level's program, top-down, with ``top`` as the top level's automaton.
+
+        The constructor calls this when given ``top``; training a top-level controller calls it
+        itself, with the session's catalog (which holds the automaton being trained).
+
+        Args:
+            top: the top level's automaton (the agents' root when there are no controllers).
+            catalog: resolves ``top``; default: the top level's library.
+
+        Returns:
+            the top level's runtime.
+        """
+        n_levels = self.n_levels
+        catalogs = list(self.catalogs)
+        if catalog is not None:
+            catalogs[n_levels] = catalog
+        for layer in self.layers:
+            layer.codes.clear()
+        runtime = self._runtime_class
+        runtimes: list[Runtime] = [None] * (n_levels + 1)  # type: ignore[list-item]
+        worlds: list[World] = [self.world, *self.layers]
+        layers = self.layers
+        root: Automaton | Ref | str = top
+        # Programs top-down: each level's commands define the root of the one below.
         for k in range(n_levels, -1, -1):
             rt = runtime(worlds[k], root, catalogs[k])
             runtimes[k] = rt
@@ -350,30 +378,39 @@ class Hierarchy:
             layer.below_world = worlds[k - 1]
         self.runtimes = runtimes
         self.levels = [Level(w, r, c) for w, r, c in zip(worlds, runtimes, catalogs, strict=True)]
+        return runtimes[n_levels]
 
     @property
     def n_levels(self) -> int:
         """Number of controller levels (0 for independent agents)."""
         return len(self.layers)
 
-    def step(self, forced: IntArray | None = None) -> None:
+    def step(self, forced: IntArray | None = None) -> IntArray:
         """One timestep: controllers decide and command top-down, agents act, the world advances.
 
         Args:
             forced: training mode for the top level: array of shape (n_top,) of root state
                 indices the demonstrator chose, -1 where the learned automaton decides (see
                 :meth:`Runtime.step`).
+
+        Returns:
+            the top level's transitions this step, rows ``(agent, depth, from, to)``.
         """
+        if not self.runtimes:
+            raise HitabError("the hierarchy has no top automaton yet: call start(top) first")
         self.world.begin_step()
         if self.n_levels == 0:
-            self.runtimes[0].decide_and_act(forced)
+            top = self.runtimes[0].decide_and_act(forced)
             self.world.advance()
-            return
+            return top
+        top = np.zeros((0, 4), dtype=np.intp)
         for k in range(self.n_levels, 0, -1):
             layer = self.layers[k - 1]
             layer.begin_step()
             layer.commands[:] = 0  # start: idle unless a wrapper commands otherwise
-            self.runtimes[k].decide_and_act(forced)
+            fired = self.runtimes[k].decide_and_act(forced)
+            if k == self.n_levels:
+                top = fired
             below = self.levels[k - 1].world
             below.superior_target[:] = layer.command_pos
             forced = layer.commands
@@ -381,6 +418,7 @@ class Hierarchy:
         self.world.advance()
         for layer in self.layers:
             layer.advance()
+        return top
 
     def run(self, steps: int) -> None:
         """Run ``steps`` timesteps."""

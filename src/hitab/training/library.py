@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from hitab.errors import FormatError, HitabError
-from hitab.model.automaton import Automaton, Catalog
+from hitab.model.automaton import Automaton, Catalog, Vocabulary
 from hitab.model.document import dumps, loads, parse, to_document, world_of
 from hitab.training.storage import AutomatonRow, Database
 from hitab.worlds.base import World
@@ -102,14 +102,25 @@ class Library:
 
     Args:
         db: the database.
-        world: the world, by registry name or class.
+        world: the world, by registry name or class; with ``vocabulary``, any string key
+            (controller levels use ``"<world>:L<level>"``, see ``World.library_name``).
+        vocabulary: the vocabulary of a library that is not a registered world's.
     """
 
-    def __init__(self, db: Database, world: str | type[World]) -> None:
-        cls = _world_class(world)
+    def __init__(
+        self, db: Database, world: str | type[World], *, vocabulary: Vocabulary | None = None
+    ) -> None:
         self.db = db
-        self.world = cls.name
-        self.vocabulary = cls.vocabulary()
+        if vocabulary is not None:
+            # A controller level's library: keyed "<world>:L<level>", vocabulary given.
+            if not isinstance(world, str):
+                raise HitabError("a library with its own vocabulary is named by a string key")
+            self.world = world
+            self.vocabulary = vocabulary
+        else:
+            cls = _world_class(world)
+            self.world = cls.name
+            self.vocabulary = cls.vocabulary()
         self._catalog: Catalog | None = None
 
     def _parse_row(self, row: AutomatonRow) -> tuple[Automaton, Catalog]:

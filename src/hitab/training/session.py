@@ -39,6 +39,7 @@ from hitab.errors import DefinitionError, FormatError, HitabError
 from hitab.learn.base import TransitionClassifier
 from hitab.model.automaton import START, Automaton, Catalog, Example, State, StateKind
 from hitab.model.document import automaton_from_dict, automaton_to_dict
+from hitab.model.features import IntArray
 from hitab.model.refs import Ref
 from hitab.runtime.base import Hook, StepRecord
 from hitab.runtime.vectorised import VectorisedRuntime
@@ -250,9 +251,10 @@ class TrainingSession:
     ) -> None:
         if library is None:
             library = Library(Database(":memory:"), type(world))
-        if library.world != world.name:
+        if library.world != world.library_name():
             raise HitabError(
-                f"the library is for world {library.world!r}, the session's world is {world.name!r}"
+                f"the library is for world {library.world!r}, the session's world is "
+                f"{world.library_name()!r}"
             )
         if not 0 <= trainee < world.n_agents:
             raise HitabError(f"trainee must be in [0, {world.n_agents}), got {trainee}")
@@ -260,7 +262,7 @@ class TrainingSession:
         self.library = library
         self.trainee = trainee
         bindings = dict(bindings or {})
-        targets = world.vocabulary().targets
+        targets = library.vocabulary.targets
         for p in draft.params:
             if bindings.get(p) not in targets:
                 raise DefinitionError(
@@ -283,7 +285,7 @@ class TrainingSession:
         self._root = Ref(draft.name, tuple(self.bindings[p] for p in draft.params))
         self._features = available_features(self.catalog, self._draft)
         self._hooks: list[Hook] = []
-        self._rt = VectorisedRuntime(world, self._root, self.catalog)
+        self._rt = self._make_runtime()
         self._examples: dict[int, Recorded] = {}
         self._undo: list[_Action] = []
         self._next_action = 1
@@ -300,7 +302,7 @@ class TrainingSession:
             self.automaton  # noqa: B018 - checks the stored examples against the draft now
             return
         self.id = db.new_session(
-            world.name, draft.name, automaton_to_dict(self._draft), base_version
+            library.world, draft.name, automaton_to_dict(self._draft), base_version
         )
         if draft.examples:
             ids = db.add_examples(self.id, 0, draft.examples)
@@ -363,9 +365,9 @@ class TrainingSession:
             FormatError: the stored draft is malformed.
         """
         row = library.db.session(session_id)
-        if row.world != world.name:
+        if row.world != library.world:
             raise HitabError(
-                f"session {session_id} trained in world {row.world!r}, not {world.name!r}"
+                f"session {session_id} trained in world {row.world!r}, not {library.world!r}"
             )
         try:
             draft = automaton_from_dict(dict(row.draft), f"session {session_id} draft")
@@ -630,7 +632,7 @@ class TrainingSession:
             forced[mask] = self._draft.index(START)
         if self._mode is Mode.TRAINING:
             forced[self.trainee] = self._draft.index(self._selected)
-        record = self._rt.step(forced if (forced >= 0).any() else None)
+        record = self._advance(forced if (forced >= 0).any() else None)
         if self._mode is Mode.TRAINING:
             self._selected = self._runtime_state()  # a flag state returns to start at once
         return record
@@ -662,10 +664,18 @@ class TrainingSession:
 
         Records nothing; the world itself is left as it is.
         """
-        self._rt = VectorisedRuntime(self.world, self._root, self.catalog)
+        self._rt = self._make_runtime()
         for h in self._hooks:
             self._rt.add_hook(h)
         self._selected = START
+
+    def _make_runtime(self) -> VectorisedRuntime:
+        """The runtime of the trainee's level (a subclass may build a whole hierarchy)."""
+        return VectorisedRuntime(self.world, self._root, self.catalog)
+
+    def _advance(self, forced: IntArray | None) -> StepRecord:
+        """Step everything one timestep with the trainee's level forced as given."""
+        return self._rt.step(forced)
 
     def add_hook(self, hook: Hook) -> None:
         """Call ``hook(runtime, record)`` after every step (kept across :meth:`restart`)."""

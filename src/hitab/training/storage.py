@@ -156,6 +156,9 @@ class Database:
         path: a file path, or ``":memory:"`` for a private in-memory database (tests, demos).
         timeout: seconds to wait for another process's write lock.
 
+    One object may be handed from thread to thread (the web trainer creates it in one thread
+    and serves from its event loop's), but must not be used by two threads at once.
+
     Raises:
         FormatError: the file is not a hitab database, or its schema is newer than this hitab.
     """
@@ -163,7 +166,9 @@ class Database:
     def __init__(self, path: str | Path = ":memory:", *, timeout: float = 30.0) -> None:
         self.path = str(path)
         try:
-            self._conn = sqlite3.connect(self.path, timeout=timeout, isolation_level=None)
+            self._conn = sqlite3.connect(
+                self.path, timeout=timeout, isolation_level=None, check_same_thread=False
+            )
             self._conn.execute("PRAGMA foreign_keys = ON")
             self.journal_mode = str(self._conn.execute("PRAGMA journal_mode = WAL").fetchone()[0])
             self._conn.execute("PRAGMA synchronous = FULL")

@@ -77,6 +77,14 @@ class World(ABC):
     def snapshot(self) -> dict[str, Any]:
         """A JSON-able picture of the world for drawing and for comparing runs."""
 
+    def library_name(self) -> str:
+        """The key of this world's automata in the library (the registry name for worlds).
+
+        A controller level answers ``"<world>:L<level>"``: its automata are kept apart from the
+        agents' because their vocabulary differs.
+        """
+        return self.name
+
     def place(self, kind: str, index: int, x: float, y: float) -> None:
         """Move agent (``kind="agent"``) or object ``index`` to ``(x, y)``: the trainer's drag.
 

@@ -1,0 +1,515 @@
+"""The trainer's server-side state: one world, one training session, the library.
+
+:class:`Trainer` turns validated client messages (:mod:`hitab.app.protocol`) into calls on a
+:class:`~hitab.training.session.TrainingSession` and answers with JSON-able messages. It knows
+nothing about HTTP: the server (:mod:`hitab.app.server`) feeds it messages and time, and streams
+what it returns. Everything a demonstrator records goes to the SQLite database as it happens (the
+session acknowledges an example only once it is committed), so a page reload or a server restart
+resumes the last session with its examples.
+
+**Choices** (documented in docs/trainer.md):
+
+- Other agents of the trainee's level are held in ``start`` until *distribute* is pressed; from
+  then on they run the session's learned automaton. With *bootstrap* on they always run it, and
+  every switch to testing updates what they run (behavior bootstrapping, chapter 6).
+- A trainee in a hierarchy (``structure`` such as ``5`` or ``5x5`` and ``level`` >= 1) is a
+  controller; its states are wrappers over the level below's library automata.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel
+
+from hitab.app import protocol as p
+from hitab.errors import HitabError
+from hitab.model.automaton import Automaton, ClassifierSpec, State, StateKind
+from hitab.model.refs import Ref
+from hitab.render import graph_lines
+from hitab.training.library import Library
+from hitab.training.session import Mode, TrainingSession
+from hitab.training.storage import Database
+from hitab.worlds import WORLDS, World, get_world
+
+Reply = tuple[str, dict[str, Any]]
+"""``("all" | "me", message)``: broadcast to every page, or answer the sender only."""
+
+MAX_AGENTS = 5_000
+
+
+def _rounded(obj: Any) -> Any:
+    """Snapshots with floats rounded to 3 decimals: a quarter of the bytes on the wire."""
+    if isinstance(obj, float):
+        return round(obj, 3) if math.isfinite(obj) else None
+    if isinstance(obj, list):
+        return [_rounded(v) for v in obj]
+    if isinstance(obj, dict):
+        return {k: _rounded(v) for k, v in obj.items()}
+    return obj
+
+
+OBJECT_KINDS = {"foraging": "box"}
+"""What a dragged "object" is in each world (worlds not listed have none to drag)."""
+
+
+def drawable(snap: dict[str, Any]) -> dict[str, Any]:
+    """A world snapshot in the page's drawing vocabulary.
+
+    ``bounds`` ``[x0, y0, x1, y1]``; ``agents`` with ``x``, ``y``, ``heading``; ``objects`` as
+    circles ``{x, y, r, label}``; ``targets`` as named points. Worlds describe themselves in
+    their own terms (a field's half-extents, a square size, boxes, a ball); this is the one place
+    that knows how to draw each.
+    """
+    if "bounds" in snap:
+        bounds = list(snap["bounds"])
+    elif "field" in snap:
+        fx, fy = snap["field"]
+        bounds = [-fx, -fy, fx, fy]
+    else:
+        size = snap.get("size", 1.0)
+        w, h = (size, size) if isinstance(size, (int, float)) else size
+        bounds = [0.0, 0.0, w, h]
+    agents = snap.get("agents", {})
+    objects: list[dict[str, Any]] = []
+    boxes = snap.get("boxes")
+    if boxes:
+        objects += [
+            {"x": x, "y": y, "r": r, "label": n}
+            for x, y, r, n in zip(
+                boxes["x"], boxes["y"], boxes["radius"], boxes["need"], strict=True
+            )
+        ]
+    if "ball" in snap:
+        objects.append(
+            {
+                "x": snap["ball"][0],
+                "y": snap["ball"][1],
+                "r": 6.0,
+                "label": "ball",
+                "color": "rgba(255,140,0,0.8)",
+            }
+        )
+    targets = dict(snap.get("targets", {}))
+    if "deposit" in snap:
+        targets["deposit"] = snap["deposit"]
+    out = {
+        "t": snap.get("t", 0),
+        "bounds": bounds,
+        "agents": {k: agents[k] for k in ("x", "y", "heading") if k in agents},
+        "objects": objects,
+        "targets": targets,
+    }
+    if "collected" in snap:
+        out["caption"] = f"boxes collected: {snap['collected']}"
+    return _rounded(out)  # type: ignore[no-any-return]
+
+
+def world_info(cls: type[World]) -> dict[str, Any]:
+    """What the page needs to offer a world's vocabulary."""
+    v = cls.vocabulary()
+
+    def ref(name: str, params: tuple[str, ...]) -> str:
+        return f"{name}({', '.join(params)})" if params else name
+
+    return {
+        "name": cls.name,
+        "behaviors": [ref(b.name, b.params) for b in v.behaviors.values()],
+        "features": [ref(f.name, f.params) for f in v.features.values()],
+        "targets": sorted(v.targets),
+    }
+
+
+class Trainer:
+    """Server-side state of the web trainer.
+
+    Args:
+        db_path: the SQLite database (created if missing).
+        default_world: the world of the session created when the database has none.
+    """
+
+    def __init__(self, db_path: Path | str, *, default_world: str = "testbed") -> None:
+        self.db = Database(db_path)
+        # Team size and seed are settings of the page, not of the examples; they live beside
+        # the database so a restart rebuilds the same team.
+        self._settings_path = (
+            None if str(db_path) == ":memory:" else Path(f"{db_path}.trainer.json")
+        )
+        self.paused = True
+        self.speed = 20.0
+        self._budget = 0.0
+        self.frame_dirty = True
+        self.bootstrap = False
+        self.distributed = False
+        self.seed = 0
+        self.session: TrainingSession | None = None
+        self._libraries: dict[str, Library] = {}
+        self._resume_or_start(default_world)
+
+    # -- set-up ---------------------------------------------------------------------------------
+
+    def library(self, world: str) -> Library:
+        """The library of ``world`` in the trainer's database."""
+        if world not in self._libraries:
+            self._libraries[world] = Library(self.db, world)
+        return self._libraries[world]
+
+    def _resume_or_start(self, world: str) -> None:
+        rows = [r for r in self.db.sessions() if r.world in WORLDS]
+        if rows:
+            row = rows[-1]
+            settings = self._load_settings()
+            agents = int(settings.get("agents", 1)) if settings.get("session") == row.id else 1
+            self.seed = int(settings.get("seed", 0))
+            try:
+                cls = get_world(row.world)
+                session: TrainingSession | None = TrainingSession.reopen(
+                    cls(max(1, min(agents, MAX_AGENTS)), self.seed), self.library(row.world), row.id
+                )
+            except HitabError:
+                session = None  # an unreadable old session must not stop the trainer
+            if session is not None:
+                self.session = session
+                return
+        self._new_default(world)
+
+    def _new_default(self, world: str) -> None:
+        cls = get_world(world)
+        v = cls.vocabulary()
+        behaviors = [b for b in v.behaviors.values() if not b.params][:4]
+        states = [State("start", StateKind.START)] + [
+            State(b.name, StateKind.BEHAVIOR, Ref(b.name)) for b in behaviors
+        ]
+        features = [Ref(f.name) for f in v.features.values() if not f.params][:3]
+        draft = Automaton(f"{world}-behavior", tuple(states), tuple(features))
+        self.session = TrainingSession(cls(1, self.seed), draft, library=self.library(world))
+        self._save_settings()
+
+    def close(self) -> None:
+        """Release the database."""
+        self.db.close()
+
+    def _load_settings(self) -> dict[str, Any]:
+        if self._settings_path is None or not self._settings_path.exists():
+            return {}
+        try:
+            data = json.loads(self._settings_path.read_text())
+        except (OSError, ValueError):
+            return {}
+        return data if isinstance(data, dict) else {}
+
+    def _save_settings(self) -> None:
+        if self._settings_path is None or self.session is None:
+            return
+        data = {
+            "session": self.session.id,
+            "agents": self.session.world.n_agents,
+            "seed": self.seed,
+        }
+        tmp = self._settings_path.with_suffix(".tmp")
+        tmp.write_text(json.dumps(data))
+        tmp.replace(self._settings_path)
+
+    # -- views ----------------------------------------------------------------------------------
+
+    def _require(self) -> TrainingSession:
+        if self.session is None:
+            raise HitabError("no training session: create one first")
+        return self.session
+
+    def hello(self) -> dict[str, Any]:
+        """The first message a page gets."""
+        return {
+            "type": "hello",
+            "worlds": [world_info(WORLDS[n]) for n in sorted(WORLDS)],
+            "session": self.session_view(),
+            "library": self.library_items(),
+        }
+
+    def library_items(self) -> list[dict[str, Any]]:
+        """The current world's library: name, version and sample counts of each automaton."""
+        if self.session is None:
+            return []
+        return [
+            {
+                "name": e.name,
+                "version": e.version,
+                "total": e.counts.total,
+                "provided": e.counts.provided,
+                "states": e.states,
+            }
+            for e in self.library(self.session.world.name).entries()
+        ]
+
+    def session_view(self) -> dict[str, Any] | None:
+        """The session's structure, examples, graph and rules."""
+        s = self.session
+        if s is None:
+            return None
+        a = s.automaton
+        rules = ""
+        if s.mode is Mode.TESTING:
+            lines = []
+            learned = s.catalog.learn(a)
+            names = list(a.state_names)
+            for st in a.states:
+                clf = learned.get(st.name)
+                if clf is not None:
+                    lines.append(f"from {st.name}:")
+                    lines += [f"  {r}" for r in clf.render(names).splitlines()]
+            rules = "\n".join(lines)
+        edges = sorted({(e.from_state, e.to_state) for e in a.examples})
+        counts = s.counts
+        return {
+            "id": s.id,
+            "world": s.world.name,
+            "name": a.name,
+            "mode": str(s.mode),
+            "level": 0,
+            "agents": s.world.n_agents,
+            "trainee": s.trainee,
+            "bootstrap": self.bootstrap,
+            "states": [
+                {"name": st.name, "kind": st.kind.value, "run": str(st.run) if st.run else None}
+                for st in a.states
+            ],
+            "features": [str(f) for f in a.features],
+            "available": [str(f) for f in s.feature_refs],
+            "examples": [
+                {
+                    "id": r.id,
+                    "from": r.example.from_state,
+                    "to": r.example.to_state,
+                    "provided": r.example.provided,
+                    "values": dict(r.example.values),
+                }
+                for r in s.examples
+            ],
+            "counts": {"total": counts.total, "provided": counts.provided},
+            "graph": {"edges": [list(e) for e in edges], "text": graph_lines(a)},
+            "rules": rules,
+        }
+
+    def frame(self) -> dict[str, Any]:
+        """The live picture: world snapshot, the trainee's state, stack and features."""
+        self.frame_dirty = False
+        s = self.session
+        if s is None:
+            return {"type": "frame", "t": 0, "world": None}
+        top = s.runtime.stacks()[:, 0]
+        return {
+            "type": "frame",
+            "t": s.world.t,
+            "world": drawable(s.world.snapshot()),
+            "state": s.state,
+            "stack": s.stack,
+            "features": s.features(),
+            "mode": str(s.mode),
+            "paused": self.paused,
+            "trainee": s.trainee,
+            "level": 0,
+            "top": top.tolist(),
+        }
+
+    # -- time -----------------------------------------------------------------------------------
+
+    def _held(self) -> np.ndarray | None:
+        """Agents held in start (not the trainee) until the automaton is distributed."""
+        s = self._require()
+        if self.bootstrap or self.distributed or s.world.n_agents == 1:
+            return None
+        held = np.zeros(s.world.n_agents, dtype=bool)
+        held[np.arange(s.world.n_agents) != s.trainee] = True
+        return held
+
+    def _step(self) -> None:
+        s = self._require()
+        s.step(hold=self._held())
+        self.frame_dirty = True
+
+    def tick(self, dt: float) -> bool:
+        """Advance the world for ``dt`` seconds of wall time at the current speed.
+
+        Returns:
+            whether the session view changed (the trainee's selected state can change by itself:
+            a flag state returns to start).
+        """
+        if self.paused or self.session is None:
+            self._budget = 0.0
+            return False
+        self._budget = min(self._budget + dt * self.speed, 50.0)
+        steps = int(self._budget)
+        self._budget -= steps
+        for _ in range(steps):
+            self._step()
+        return False
+
+    # -- commands -------------------------------------------------------------------------------
+
+    def handle(self, msg: BaseModel) -> list[Reply]:
+        """Carry out one validated client message and say what to send back."""
+        handler = getattr(self, f"_on_{getattr(msg, 'type', '')}", None)
+        if handler is None:
+            raise HitabError(f"message type {msg.__class__.__name__} is not handled")
+        out: list[Reply] = handler(msg)
+        return out
+
+    def _session_reply(self) -> list[Reply]:
+        self.frame_dirty = True
+        return [("all", {"type": "session", "session": self.session_view()}), ("all", self.frame())]
+
+    def _on_pause(self, msg: p.Pause) -> list[Reply]:
+        self.paused = True
+        self.frame_dirty = True
+        return [("all", self.frame())]
+
+    def _on_resume(self, msg: p.Resume) -> list[Reply]:
+        self.paused = False
+        self.frame_dirty = True
+        return []
+
+    def _on_step(self, msg: p.StepN) -> list[Reply]:
+        for _ in range(msg.n):
+            self._step()
+        return [("all", self.frame())]
+
+    def _on_speed(self, msg: p.Speed) -> list[Reply]:
+        self.speed = msg.steps_per_second
+        return []
+
+    def _on_reset(self, msg: p.Reset) -> list[Reply]:
+        s = self._require()
+        self.seed = msg.seed
+        s.reset_world(type(s.world)(s.world.n_agents, msg.seed))
+        self._save_settings()
+        return self._session_reply()
+
+    def _on_select_agent(self, msg: p.SelectAgent) -> list[Reply]:
+        s = self._require()
+        if msg.level != 0:
+            raise HitabError("this session has no controllers; train level 0 agents")
+        if msg.index >= s.world.n_agents:
+            raise HitabError(f"agent index must be below {s.world.n_agents}, got {msg.index}")
+        s.set_trainee(msg.index)
+        return self._session_reply()
+
+    def _on_drag(self, msg: p.Drag) -> list[Reply]:
+        s = self._require()
+        kind = msg.kind if msg.kind == "agent" else OBJECT_KINDS.get(s.world.name, msg.kind)
+        s.world.place(kind, msg.index, msg.x, msg.y)
+        self.frame_dirty = True
+        return [("all", self.frame())]
+
+    def _on_select_state(self, msg: p.SelectState) -> list[Reply]:
+        s = self._require()
+        s.select(msg.state)
+        if self.paused:
+            # Paused, the choice would only show at the next step; take it now so the
+            # demonstrator sees the agent act (examples are recorded at the selection).
+            self._step()
+        return self._session_reply()
+
+    def _on_keep_doing(self, msg: p.KeepDoing) -> list[Reply]:
+        self._require().keep_doing()
+        return self._session_reply()
+
+    def _on_undo(self, msg: p.Undo) -> list[Reply]:
+        self._require().undo()
+        return self._session_reply()
+
+    def _on_delete_example(self, msg: p.DeleteExample) -> list[Reply]:
+        self._require().delete(msg.id)
+        return self._session_reply()
+
+    def _on_set_mode(self, msg: p.SetMode) -> list[Reply]:
+        self._require().mode = Mode(msg.mode)
+        return self._session_reply()
+
+    def _on_set_features(self, msg: p.SetFeatures) -> list[Reply]:
+        self._require().set_features(msg.features)
+        return self._session_reply()
+
+    def _on_new_session(self, msg: p.NewSession) -> list[Reply]:
+        cls = get_world(msg.world)
+        if msg.structure != "flat" or msg.level:
+            raise HitabError(
+                "training controllers in the web trainer needs structure 'flat' and level 0 for "
+                "now; train controllers with the Python API (hitab.teams)"
+            )
+        states = [State("start", StateKind.START)]
+        lib = self.library(msg.world).catalog()
+        for sd in msg.states:
+            if sd.name == "start":
+                continue
+            if sd.kind is not None:
+                states.append(State(sd.name, StateKind(sd.kind)))
+            elif sd.run is not None:
+                ref = Ref.parse(sd.run)
+                states.append(State(sd.name, lib.resolve_run(ref), ref))
+            else:
+                raise HitabError(f"state {sd.name!r} needs 'run' or 'kind'")
+        draft = Automaton(
+            msg.name,
+            tuple(states),
+            tuple(Ref.parse(f) for f in msg.features),
+            tuple(msg.params),
+            classifier=ClassifierSpec(msg.classifier),
+        )
+        self.session = TrainingSession(
+            cls(msg.agents, self.seed), draft, library=self.library(msg.world)
+        )
+        self.distributed = False
+        self._save_settings()
+        return self._session_reply()
+
+    def _on_continue(self, msg: p.Continue) -> list[Reply]:
+        s = self._require()
+        cls = type(s.world)
+        self.session = TrainingSession.resume(
+            cls(msg.agents, self.seed), self.library(cls.name), msg.name
+        )
+        self.distributed = False
+        self._save_settings()
+        return self._session_reply()
+
+    def _on_save(self, msg: p.Save) -> list[Reply]:
+        saved = self._require().save(msg.name)
+        info = (
+            f"saved {saved.automaton.name} v{saved.version} ({saved.counts.total} examples, "
+            f"{saved.counts.provided} provided)"
+        )
+        return [
+            ("all", {"type": "library", "items": self.library_items()}),
+            ("me", {"type": "info", "message": info}),
+        ]
+
+    def _on_library(self, msg: p.ListLibrary) -> list[Reply]:
+        return [("me", {"type": "library", "items": self.library_items()})]
+
+    def _on_export(self, msg: p.Export) -> list[Reply]:
+        s = self._require()
+        doc = self.library(s.world.name).export(msg.name)
+        return [("me", {"type": "exported", "name": msg.name, "document": doc})]
+
+    def _on_import(self, msg: p.Import) -> list[Reply]:
+        s = self._require()
+        done = self.library(s.world.name).import_document(msg.document)
+        names = ", ".join(f"{i.name} v{i.version}" for i in done) or "nothing new"
+        return [
+            ("all", {"type": "library", "items": self.library_items()}),
+            ("me", {"type": "info", "message": f"imported {names}"}),
+        ]
+
+    def _on_distribute(self, msg: p.Distribute) -> list[Reply]:
+        s = self._require()
+        s.learn()
+        self.distributed = True
+        return [("me", {"type": "info", "message": f"all {s.world.n_agents} agents run it"})]
+
+    def _on_bootstrap(self, msg: p.Bootstrap) -> list[Reply]:
+        self.bootstrap = msg.on
+        return self._session_reply()
