@@ -44,6 +44,11 @@ class GroundFeature:
     builtin: str | None = None
     flag: str | None = None
 
+    @property
+    def key(self) -> tuple[str, tuple[str, ...]]:
+        """What identifies the grounded feature's values: its name and bound targets."""
+        return (self.spec.name if self.spec is not None else self.text, self.args)
+
     def evaluate(self, world: World, idx: IntArray) -> FloatArray:
         """Evaluate a world feature for agents ``idx``; shape (len(idx),)."""
         if self.spec is None:

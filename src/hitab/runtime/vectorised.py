@@ -60,7 +60,9 @@ class VectorisedRuntime(Runtime):
         self.leaf = np.full(n, -1, dtype=np.intp)
         self.prev_leaf = np.full(n, -1, dtype=np.intp)
         self._active: list[IntArray] = [_EMPTY] * n_nodes
-        self._active[0] = np.arange(n)
+        self._all = np.arange(n)
+        self._active[0] = self._all
+        self._feature_cache: dict[tuple[str, tuple[str, ...]], FloatArray] = {}
         self._flag_slot = [{f: i for i, f in enumerate(node.flags)} for node in p.nodes]
         self._is_flag = [node.kinds == _FLAG for node in p.nodes]
         self._flag_index = [
@@ -69,9 +71,16 @@ class VectorisedRuntime(Runtime):
 
     def _features(self, node: Node, idx: IntArray, cur: IntArray) -> FloatArray:
         X = np.empty((len(idx), len(node.features)))
+        cache = self._feature_cache
         for j, f in enumerate(node.features):
             if f.spec is not None:
-                X[:, j] = f.evaluate(self.world, idx)
+                # A world feature is evaluated once per step, for every agent: decisions do not
+                # change the world, and features are elementwise (check_world verifies that a
+                # row alone equals the row in a batch), so every node reads the same values.
+                values = cache.get(f.key)
+                if values is None:
+                    values = cache[f.key] = f.evaluate(self.world, self._all)
+                X[:, j] = values[idx]
             elif f.builtin == "counter":
                 X[:, j] = self.counter[node.index, idx]
             else:
@@ -92,6 +101,7 @@ class VectorisedRuntime(Runtime):
     def _decide(self, u: FloatArray, forced: IntArray | None) -> IntArray:
         p = self.program
         self.leaf[:] = -1
+        self._feature_cache = {}
         out: list[IntArray] = []
         active = self._active
         for i in range(1, len(p.nodes)):
@@ -104,6 +114,7 @@ class VectorisedRuntime(Runtime):
             n_states = len(node.kinds)
             cur = self.state[ni, idx]
             new = cur.copy()
+            groups: list[tuple[int, IntArray]] | None = None
             if node.has_classifiers:
                 groups = _groups(cur, n_states)
                 todo = [(g, node.classifiers[s]) for s, g in groups if node.classifiers[s]]
@@ -132,7 +143,9 @@ class VectorisedRuntime(Runtime):
                     if rst.any():
                         self.counter[ni, agents[rst]] = 0
             self.state[ni, idx] = new
-            for s, g in _groups(new, n_states):
+            if groups is None or ch.size:
+                groups = _groups(new, n_states)  # else nobody moved: the groups still hold
+            for s, g in groups:
                 k = node.children.get(s)
                 if k is not None:
                     sub = idx[g]

@@ -164,6 +164,7 @@ class ControllerLayer(World):
         self.leaves = leaves if leaves is not None else subordinates
         """Array of shape (n_controllers, agents per controller): the world agents under each."""
         self.codes: dict[tuple[str, tuple[str, ...]], int] = {}
+        self._commands: dict[tuple[str, tuple[str, ...]], tuple[int, str | None]] = {}
         n_below = len(self.superior_of)
         self.commands = np.zeros(n_below, dtype=np.intp)
         self.command_pos = np.zeros((n_below, 2))
@@ -208,10 +209,14 @@ class ControllerLayer(World):
 
     def command(self, idx: IntArray, name: str, args: tuple[str, ...]) -> None:
         """Make the subordinates of controllers ``idx`` run ``name(args)`` (wrapper hook)."""
-        sub_name, sub_args, pointed = self.translate(name, args)
-        code = self.codes.get((sub_name, sub_args))
-        if code is None:
-            raise HitabError(f"no commanded state for {sub_name}({', '.join(sub_args)})")
+        hit = self._commands.get((name, args))
+        if hit is None:
+            sub_name, sub_args, pointed = self.translate(name, args)
+            code = self.codes.get((sub_name, sub_args))
+            if code is None:
+                raise HitabError(f"no commanded state for {sub_name}({', '.join(sub_args)})")
+            hit = self._commands[(name, args)] = (code, pointed)
+        code, pointed = hit
         subs = self.subordinates[idx].ravel()
         self.commands[subs] = code
         if pointed is not None:
@@ -355,6 +360,7 @@ class Hierarchy:
             catalogs[n_levels] = catalog
         for layer in self.layers:
             layer.codes.clear()
+            layer._commands.clear()
         runtime = self._runtime_class
         runtimes: list[Runtime] = [None] * (n_levels + 1)  # type: ignore[list-item]
         worlds: list[World] = [self.world, *self.layers]
