@@ -8,10 +8,11 @@ from __future__ import annotations
 
 from hitab.errors import HitabError
 from hitab.worlds.base import World, check_world
+from hitab.worlds.foraging import Foraging
 from hitab.worlds.servo import Servo
 from hitab.worlds.testbed import Testbed
 
-WORLDS: dict[str, type[World]] = {"servo": Servo, "testbed": Testbed}
+WORLDS: dict[str, type[World]] = {"foraging": Foraging, "servo": Servo, "testbed": Testbed}
 """Registry of worlds by name."""
 
 

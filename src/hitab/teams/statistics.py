@@ -1,0 +1,96 @@
+"""Controller statistics over the *agents* under a controller, at any level of a hierarchy.
+
+:mod:`hitab.teams.hierarchy` aggregates over a controller's immediate subordinates. The
+dissertation (section 7.1) allows a controller to gather information from deeper down, and the
+box-foraging controllers of levels 2 and up need it: "is everyone under me done?" must look at
+the agents, whose commanded behaviors raise the flags, not at the level-1 controllers. These
+helpers aggregate over :attr:`~hitab.teams.hierarchy.ControllerLayer.leaves`, the world agents
+under each controller, so one definition serves every level.
+
+Flags are read from the agents' runtime (the bottom of the hierarchy): an agent's flag is raised
+when its current commanded behavior is an automaton that has raised it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hitab.errors import HitabError
+from hitab.model.features import BOOLEAN, FeatureSpec, FloatArray, IntArray
+from hitab.runtime.base import Runtime
+from hitab.teams.hierarchy import ControllerLayer
+from hitab.worlds.base import World
+
+AgentMask = Callable[[World], NDArray[np.bool_]]
+"""``fn(world) -> array of shape (n_agents,)``: a boolean property of every agent of the world."""
+
+
+def controller_layer(world: World) -> ControllerLayer:
+    """``world`` as a controller layer, or a clear error."""
+    if not isinstance(world, ControllerLayer):
+        raise HitabError(f"a controller statistic was evaluated on world {world.name!r}")
+    return world
+
+
+def agent_runtime(layer: ControllerLayer) -> Runtime:
+    """The runtime of the world agents at the bottom of ``layer``'s hierarchy."""
+    level: World = layer
+    while isinstance(level, ControllerLayer):
+        below = level.below_world
+        if not isinstance(below, ControllerLayer):
+            if level.below_runtime is None:
+                break
+            return level.below_runtime
+        level = below
+    raise HitabError(f"controller level {layer.level} is not attached to a hierarchy")
+
+
+def any_leaf_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
+    """Controller feature: some agent under me runs a behavior that has raised ``flag``."""
+
+    def fn(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
+        layer = controller_layer(world)
+        raised = agent_runtime(layer).child_flag(flag)
+        return np.asarray(raised[layer.leaves[idx]].any(axis=1), dtype=np.float64)
+
+    return FeatureSpec(name, BOOLEAN, fn, (), doc or f"an agent under me raised {flag}")
+
+
+def all_leaf_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
+    """Controller feature: every agent under me runs a behavior that has raised ``flag``."""
+
+    def fn(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
+        layer = controller_layer(world)
+        raised = agent_runtime(layer).child_flag(flag)
+        return np.asarray(raised[layer.leaves[idx]].all(axis=1), dtype=np.float64)
+
+    return FeatureSpec(name, BOOLEAN, fn, (), doc or f"every agent under me raised {flag}")
+
+
+def any_leaf(name: str, mask: AgentMask, doc: str) -> FeatureSpec:
+    """Controller feature: ``mask`` holds for some agent under me."""
+
+    def fn(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
+        layer = controller_layer(world)
+        values = mask(layer.base)
+        return np.asarray(values[layer.leaves[idx]].any(axis=1), dtype=np.float64)
+
+    return FeatureSpec(name, BOOLEAN, fn, (), doc)
+
+
+def agents_per_subordinate(layer: ControllerLayer) -> int:
+    """How many world agents each immediate subordinate of ``layer``'s controllers commands."""
+    return int(layer.leaves.shape[1] // layer.subordinates.shape[1])
+
+
+__all__ = [
+    "agent_runtime",
+    "agents_per_subordinate",
+    "all_leaf_flag",
+    "any_leaf",
+    "any_leaf_flag",
+    "controller_layer",
+]

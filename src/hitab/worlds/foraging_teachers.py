@@ -1,0 +1,396 @@
+"""Box foraging: the automata's drafts, their scripted teachers, and the controllers' statistics.
+
+Every automaton of the box-foraging experiments (dissertation section 7.4) is drafted here and
+scripted by one rule (:class:`~hitab.worlds.scripts.Script`). The rule is the scripted teacher
+that trains the automaton (:mod:`hitab.experiments.foraging_training`) and, run directly, the
+hand-coded equivalent the trained automaton is compared with.
+
+Agents (library in training order):
+
+- ``wander``: a random walk, one probabilistic leaf per state biased to ``forward``;
+- ``goto(X)``: servo to X with ``forward``/``rotate-left``/``rotate-right``, then ``done``;
+- ``return-with-box``: ``goto(box)``, ``grab-box``, ``goto(deposit)`` while holding the box, then
+  ``release-box-and-finish`` and the flag ``finished`` once the box is delivered (``failed`` when
+  no box is in sight);
+- ``join(X)``: let go of a box held away from X (one held next to X is kept), then ``goto(X)``
+  and ``done``. This one is not in the dissertation: controllers command it instead of
+  ``goto(X)``, because an agent holding a box too heavy to move cannot walk anywhere, so a
+  subordinate that held some other box would never arrive and its group would wait forever;
+- ``forage``: ``wander`` until a box is in sight, then ``return-with-box`` until it is finished or
+  failed.
+
+Controllers (the same features and targets at every level, statistics over the agents under
+each controller; :func:`controller_spec`):
+
+- ``control-forage-1`` (level 1): ``forage`` until someone is attached to a box, then
+  ``join(closest-attached-agent)`` until everyone is done, then ``return-with-box`` until someone
+  is finished, then ``release-box`` and ``forage`` again;
+- ``control-forage-N`` (levels N >= 2, one script, renamed per level by :func:`for_level`): run
+  the level below's ``control-forage`` until someone needs help (holds a box that needs more
+  agents than one subordinate commands), then ``join(biggest-attached-agent)`` until everyone is
+  done, then ``return-with-box`` while help is needed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hitab.model.automaton import Automaton, State, StateKind
+from hitab.model.behaviors import TargetSpec
+from hitab.model.features import BOOLEAN, FeatureSpec, FloatArray, IntArray
+from hitab.model.refs import Ref
+from hitab.teams import statistics
+from hitab.teams.hierarchy import ControllerSpec
+from hitab.worlds.base import SUPERIOR_TARGET, World
+from hitab.worlds.foraging import BOX, DEPOSIT, Foraging
+from hitab.worlds.scripts import Decision, Features, Script
+
+S, B, A, F = StateKind.START, StateKind.BEHAVIOR, StateKind.AUTOMATON, StateKind.FLAG
+
+ARRIVE = 1.5
+"""``goto(X)`` is done within this distance of X."""
+AIM = 0.15
+"""``goto(X)`` steps forward while X is within this many radians of straight ahead (more than
+half a turn step, so that turning can always bring X into the cone)."""
+GRAB_AT = 4.0
+"""``return-with-box`` grabs once the box's edge is this close (the grab range is 5)."""
+REACH = 15.0
+"""``join(X)`` keeps a box held within this distance of X (X is at the same box)."""
+NEAR_HOME = 25.0
+"""A box lost this close to the deposit was delivered: ``return-with-box`` finishes."""
+WANDER_MIX = {"forward": 0.94, "left": 0.03, "right": 0.03}
+"""The random walk the teacher demonstrates and the hand-coded ``wander`` runs."""
+CLOSEST = "closest-attached-agent"
+BIGGEST = "biggest-attached-agent"
+
+
+def _signed(angle: FloatArray) -> FloatArray:
+    """An angle in [0, 2 pi) as one in (-pi, pi]."""
+    return np.where(angle > math.pi, angle - 2 * math.pi, angle)
+
+
+def _on(f: Features, name: str) -> np.ndarray:
+    return np.asarray(f[name] > 0.5)
+
+
+# -- agents ----------------------------------------------------------------------------------
+
+
+def wander_draft() -> Automaton:
+    """``wander``: three basic behaviors and no features (single-leaf trees)."""
+    return Automaton(
+        "wander",
+        (
+            State("start", S),
+            State("forward", B, Ref("forward")),
+            State("left", B, Ref("rotate-left")),
+            State("right", B, Ref("rotate-right")),
+        ),
+    )
+
+
+def goto_draft() -> Automaton:
+    """``goto(X)``: servo with the distance and bearing of X."""
+    return Automaton(
+        "goto",
+        (
+            State("start", S),
+            State("forward", B, Ref("forward")),
+            State("left", B, Ref("rotate-left")),
+            State("right", B, Ref("rotate-right")),
+            State("done", F),
+        ),
+        (Ref("distance-to", ("X",)), Ref("direction-to", ("X",))),
+        ("X",),
+    )
+
+
+def goto_rule(state: str, f: Features) -> Decision:
+    """Done when close; forward when X is ahead; otherwise turn toward X."""
+    d = f["distance-to(X)"]
+    a = _signed(f["direction-to(X)"])
+    return Decision(((d < ARRIVE, "done"), (np.abs(a) <= AIM, "forward"), (a > 0, "left")), "right")
+
+
+def return_with_box_draft() -> Automaton:
+    """``return-with-box``: approach, grab, pull home, release and finish."""
+    return Automaton(
+        "return-with-box",
+        (
+            State("start", S),
+            State("approach", A, Ref("goto", (BOX,))),
+            State("grab", B, Ref("grab-box")),
+            State("pull", A, Ref("goto", (DEPOSIT,))),
+            State("release", B, Ref("release-box-and-finish")),
+            State("finished", F),
+            State("failed", F),
+        ),
+        (
+            Ref("i-can-see-a-box"),
+            Ref("i-am-attached-to-a-box"),
+            Ref("distance-to", (BOX,)),
+            Ref("distance-to", (DEPOSIT,)),
+        ),
+    )
+
+
+def return_with_box_rule(state: str, f: Features) -> Decision:
+    """Hold on and pull home; once the box is gone near home, release and finish."""
+    see = _on(f, "i-can-see-a-box")
+    held = _on(f, "i-am-attached-to-a-box")
+    if state == "pull":
+        lost = ~held & (f["distance-to(deposit)"] > NEAR_HOME)
+        return Decision(((lost, "failed"), (~held, "release")), "pull")
+    if state == "release":
+        return Decision((), "finished")
+    close = f["distance-to(box)"] <= GRAB_AT
+    return Decision(((held, "pull"), (~see, "failed"), (close, "grab")), "approach")
+
+
+def join_draft() -> Automaton:
+    """``join(X)``: let go of a box held away from X, then go to X."""
+    return Automaton(
+        "join",
+        (
+            State("start", S),
+            State("release", B, Ref("release-box")),
+            State("go", A, Ref("goto", ("X",))),
+            State("done", F),
+        ),
+        (Ref("i-am-attached-to-a-box"), Ref("distance-to", ("X",)), Ref("done")),
+        ("X",),
+    )
+
+
+def join_rule(state: str, f: Features) -> Decision:
+    """Keep a box held next to X; release one held elsewhere; go to X; done on arrival."""
+    held = _on(f, "i-am-attached-to-a-box")
+    d = f["distance-to(X)"]
+    if state == "go":
+        return Decision(((_on(f, "done"), "done"),), "go")
+    if state == "release":
+        return Decision(((d < ARRIVE, "done"),), "go")
+    return Decision(((held & (d <= REACH), "done"), (held, "release"), (d < ARRIVE, "done")), "go")
+
+
+def forage_draft() -> Automaton:
+    """``forage``: wander, and return with any box seen."""
+    return Automaton(
+        "forage",
+        (
+            State("start", S),
+            State("wander", A, Ref("wander")),
+            State("return", A, Ref("return-with-box")),
+        ),
+        (Ref("i-can-see-a-box"), Ref("flag", ("finished",)), Ref("failed")),
+    )
+
+
+def forage_rule(state: str, f: Features) -> Decision:
+    """Return with a box as soon as one is in sight; wander again once finished or failed."""
+    if state == "return":
+        over = _on(f, "flag(finished)") | _on(f, "failed")
+        return Decision(((over, "wander"),), "return")
+    return Decision(((_on(f, "i-can-see-a-box"), "return"),), "wander")
+
+
+AGENT_SCRIPTS: tuple[Script, ...] = (
+    Script(wander_draft(), mix=WANDER_MIX, keep_every=1),
+    Script(goto_draft(), goto_rule),
+    Script(return_with_box_draft(), return_with_box_rule),
+    Script(join_draft(), join_rule),
+    Script(forage_draft(), forage_rule),
+)
+"""The agents' scripts, in training order (each automaton runs only earlier ones)."""
+
+
+# -- controllers ------------------------------------------------------------------------------
+
+
+def control_forage_name(level: int) -> str:
+    """Library name of the level-``level`` controllers' automaton."""
+    return f"control-forage-{level}"
+
+
+def control_forage_1_draft() -> Automaton:
+    """``control-forage-1``: the level-1 controllers' automaton."""
+    return Automaton(
+        control_forage_name(1),
+        (
+            State("start", S),
+            State("forage", B, Ref("forage")),
+            State("join", B, Ref("join", (CLOSEST,))),
+            State("return", B, Ref("return-with-box")),
+            State("release", B, Ref("release-box")),
+        ),
+        (
+            Ref("someone-is-attached-to-a-box"),
+            Ref("everyone-is-done"),
+            Ref("someone-is-finished"),
+            Ref("someone-failed"),
+        ),
+    )
+
+
+def control_forage_1_rule(state: str, f: Features) -> Decision:
+    """Forage; gather at the box found; pull it home; release and forage again."""
+    held = _on(f, "someone-is-attached-to-a-box")
+    done = _on(f, "everyone-is-done")
+    finished = _on(f, "someone-is-finished")
+    failed = _on(f, "someone-failed")
+    if state == "join":
+        return Decision(((~held, "forage"), (done, "return")), "join")
+    if state == "return":
+        return Decision(
+            ((finished, "release"), (failed & held, "join"), (failed, "forage")), "return"
+        )
+    if state == "forage":
+        return Decision(((held, "join"),), "forage")
+    return Decision((), "forage")  # start and release
+
+
+def control_forage_upper_draft(level: int = 2) -> Automaton:
+    """``control-forage-N`` for a level N >= 2."""
+    if level < 2:
+        raise ValueError(f"the upper controllers' automaton is for levels >= 2, got {level}")
+    return Automaton(
+        control_forage_name(level),
+        (
+            State("start", S),
+            State("control", B, Ref(control_forage_name(level - 1))),
+            State("join", B, Ref("join", (BIGGEST,))),
+            State("return", B, Ref("return-with-box")),
+        ),
+        (
+            Ref("someone-needs-help"),
+            Ref("everyone-is-done"),
+            Ref("someone-is-finished"),
+            Ref("someone-failed"),
+        ),
+    )
+
+
+def control_forage_upper_rule(state: str, f: Features) -> Decision:
+    """Let the level below forage; when a box needs more than one subordinate, bring everyone."""
+    help_ = _on(f, "someone-needs-help")
+    done = _on(f, "everyone-is-done")
+    over = _on(f, "someone-is-finished") | _on(f, "someone-failed")
+    if state == "join":
+        return Decision(((~help_, "control"), (done, "return")), "join")
+    if state == "return":
+        return Decision(((~help_, "control"), (over, "join")), "return")
+    if state == "control":
+        return Decision(((help_, "join"),), "control")
+    return Decision((), "control")
+
+
+def for_level(upper: Automaton, level: int) -> Automaton:
+    """The level-2 form of ``control-forage-N`` renamed for ``level`` (examples unchanged)."""
+    states = tuple(
+        State(s.name, s.kind, Ref(control_forage_name(level - 1))) if s.name == "control" else s
+        for s in upper.states
+    )
+    return upper.replace(name=control_forage_name(level), states=states)
+
+
+def controller_scripts(levels: int) -> tuple[Script, ...]:
+    """The controllers' scripts for a hierarchy with ``levels`` controller levels."""
+    out = [Script(control_forage_1_draft(), control_forage_1_rule)]
+    out += [
+        Script(control_forage_upper_draft(k), control_forage_upper_rule)
+        for k in range(2, levels + 1)
+    ]
+    return tuple(out)
+
+
+def _foraging(world: World) -> Foraging:
+    if not isinstance(world, Foraging):
+        raise ValueError(f"foraging controllers over world {world.name!r}")
+    return world
+
+
+def _held(world: World) -> np.ndarray:
+    return np.asarray(_foraging(world).attached >= 0)
+
+
+def _needs_help(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
+    layer = statistics.controller_layer(world)
+    base = _foraging(layer.base)
+    need = np.where(base.attached >= 0, base.box_need[base.attached], 0)
+    over = need[layer.leaves[idx]] > statistics.agents_per_subordinate(layer)
+    return np.asarray(over.any(axis=1), dtype=np.float64)
+
+
+def _pick(world: World, idx: IntArray, biggest: bool) -> FloatArray:
+    """Position of an attached agent under each controller: shape (len(idx), 2).
+
+    The one closest to the centroid of the controller's agents (among those holding the
+    largest box, when ``biggest``); the centroid itself when no agent is attached.
+    """
+    layer = statistics.controller_layer(world)
+    base = _foraging(layer.base)
+    leaves = layer.leaves[idx]
+    pos = base.pos[leaves]
+    centre = pos.mean(axis=1)
+    held = base.attached[leaves]
+    gap = np.sum((pos - centre[:, None, :]) ** 2, axis=2)
+    score = np.where(held >= 0, gap, np.inf)
+    if biggest:
+        need = np.where(held >= 0, base.box_need[np.maximum(held, 0)], 0)
+        score = np.where(need == need.max(axis=1, keepdims=True), score, np.inf)
+    best = np.argmin(score, axis=1)
+    rows = np.arange(len(idx))
+    out: FloatArray = np.where(np.isfinite(score[rows, best])[:, None], pos[rows, best], centre)
+    return out
+
+
+def controller_spec() -> ControllerSpec:
+    """Features and targets of the foraging controllers (the same at every level)."""
+    return ControllerSpec(
+        features=(
+            statistics.any_leaf(
+                "someone-is-attached-to-a-box", _held, "an agent under me holds a box"
+            ),
+            statistics.all_leaf_flag(
+                "everyone-is-done", "done", "every agent under me finished its goto or join"
+            ),
+            statistics.any_leaf_flag(
+                "someone-is-finished", "finished", "an agent under me delivered its box"
+            ),
+            statistics.any_leaf_flag(
+                "someone-failed", "failed", "an agent under me lost sight of its box"
+            ),
+            FeatureSpec(
+                "someone-needs-help",
+                BOOLEAN,
+                _needs_help,
+                (),
+                "an agent under me holds a box needing more agents than one subordinate has",
+            ),
+        ),
+        targets=(
+            (
+                TargetSpec(CLOSEST, "the attached agent closest to my agents' centroid"),
+                lambda layer, idx: _pick(layer, idx, False),
+            ),
+            (
+                TargetSpec(BIGGEST, "an agent attached to the largest box my agents hold"),
+                lambda layer, idx: _pick(layer, idx, True),
+            ),
+        ),
+    )
+
+
+__all__ = [
+    "AGENT_SCRIPTS",
+    "ARRIVE",
+    "SUPERIOR_TARGET",
+    "control_forage_1_draft",
+    "control_forage_name",
+    "control_forage_upper_draft",
+    "controller_scripts",
+    "controller_spec",
+    "for_level",
+]

@@ -1,0 +1,245 @@
+"""Scripts: one rule that serves both as a scripted teacher and as a hand-coded baseline.
+
+A :class:`Script` pairs an automaton's draft (its states and selected features) with the rule a
+demonstrator follows: ``rule(state, features) -> Decision``, vectorised over rows, or a fixed
+next-state distribution (``mix``) for random behaviors such as a random walk. The same script is
+used two ways:
+
+- as a **teacher** (:class:`ScriptTeacher`): it drives a training session one step at a time,
+  so the trained automaton is learned from examples recorded on the teacher's state changes;
+- as a **hand-coded behavior** (:func:`install_hand_coded`): the rule replaces the learned
+  classifiers of a running program, so the very policy the teacher followed runs exactly, without
+  training error. Comparing the two measures what training costs (or gains).
+
+The rule must read only the draft's selected features, so that the hand-coded version sees what
+the trained one sees.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hitab.errors import DefinitionError, HitabError
+from hitab.learn.base import TransitionClassifier
+from hitab.model.automaton import Automaton, StateKind
+from hitab.model.features import Column, FloatArray, IntArray
+from hitab.runtime.base import Runtime
+from hitab.training.teacher import Teacher, View
+
+Features = Mapping[str, FloatArray]
+"""Feature columns by reference text, each an array of shape (n,)."""
+BoolArray = NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class Decision:
+    """Next states by cases: per row, the first case whose condition holds, else ``default``.
+
+    Args:
+        cases: ``(condition, state)`` pairs; a condition is a boolean array of shape (n,) (or a
+            plain bool for every row).
+        default: the state where no case holds.
+    """
+
+    cases: Sequence[tuple[BoolArray | bool, str]]
+    default: str
+
+
+Rule = Callable[[str, Features], Decision]
+"""``rule(state, features) -> Decision``: the next state of rows that are in ``state``."""
+
+
+@dataclass(frozen=True)
+class Script:
+    """A scripted demonstrator of one automaton (see the module docstring).
+
+    Args:
+        draft: the automaton's structure: states, selected features, parameters.
+        rule: the deterministic rule; exactly one of ``rule`` and ``mix`` is given.
+        mix: next-state probabilities, the same from every state (a random walk).
+        keep_every: as a teacher, add an explicit "keep doing this" example every this many
+            steps spent in one state (None: never).
+    """
+
+    draft: Automaton
+    rule: Rule | None = None
+    mix: Mapping[str, float] | None = field(default=None, hash=False)
+    keep_every: int | None = None
+
+    def __post_init__(self) -> None:
+        if (self.rule is None) == (self.mix is None):
+            raise DefinitionError(
+                f"script of {self.draft.name!r}: give exactly one of rule and mix"
+            )
+        if self.mix is not None:
+            for name, p in self.mix.items():
+                self.draft.state(name)
+                if p < 0:
+                    raise DefinitionError(f"script of {self.draft.name!r}: negative p for {name}")
+            if not np.isclose(sum(self.mix.values()), 1.0):
+                raise DefinitionError(
+                    f"script of {self.draft.name!r}: mix sums to {sum(self.mix.values())}, "
+                    "expected 1"
+                )
+
+    @property
+    def name(self) -> str:
+        """The automaton's name."""
+        return self.draft.name
+
+    @cached_property
+    def _index(self) -> dict[str, int]:
+        return {s: i for i, s in enumerate(self.draft.state_names)}
+
+    def decide(self, state: str, features: Features, n: int) -> IntArray:
+        """Next-state indices of ``n`` rows in ``state`` under the rule: shape (n,)."""
+        if self.rule is None:
+            raise DefinitionError(f"script of {self.name!r} has a mix, not a rule")
+        try:
+            decision = self.rule(state, features)
+        except KeyError as e:
+            raise DefinitionError(
+                f"script of {self.name!r} reads feature {e.args[0]!r}, which the draft does not "
+                f"select (selected: {', '.join(str(f) for f in self.draft.features) or 'none'})"
+            ) from None
+        index = self._index
+        for to in (*(c[1] for c in decision.cases), decision.default):
+            if to not in index:
+                raise DefinitionError(f"script of {self.name!r} chose unknown state {to!r}")
+        chosen = np.full(n, index[decision.default], dtype=np.intp)
+        for cond, to in reversed(decision.cases):  # earlier cases win
+            chosen = np.where(cond, index[to], chosen)
+        return chosen
+
+    def proba(self, state: str, features: Features, n: int) -> FloatArray:
+        """Next-state probabilities of ``n`` rows in ``state``: shape (n, number of states)."""
+        out = np.zeros((n, len(self.draft.states)))
+        if self.mix is not None:
+            for name, p in self.mix.items():
+                out[:, self._index[name]] = p
+            return out
+        out[np.arange(n), self.decide(state, features, n)] = 1.0
+        return out
+
+    def choose(self, state: str, values: Mapping[str, float], rng: np.random.Generator) -> str:
+        """The state the demonstrator picks now for one trainee (``values``: feature values)."""
+        row = {k: np.array([v]) for k, v in values.items()}
+        p = self.proba(state, row, 1)[0]
+        pick = int(np.argmax(p)) if self.mix is None else int(rng.choice(len(p), p=p))
+        return self.draft.state_names[pick]
+
+
+class ScriptTeacher(Teacher):
+    """A :class:`~hitab.training.teacher.Teacher` that follows a :class:`Script`.
+
+    Args:
+        script: the script.
+        seed: seed of the teacher's own generator (used by ``mix`` scripts only).
+    """
+
+    def __init__(self, script: Script, *, seed: int = 0) -> None:
+        self.script = script
+        self.rng = np.random.default_rng(seed)
+
+    def choose(self, view: View) -> str:
+        return self.script.choose(view.state, view.features, self.rng)
+
+    def keep_doing(self, view: View) -> bool:
+        k = self.script.keep_every
+        return k is not None and view.steps_in_state > 0 and view.steps_in_state % k == 0
+
+
+class HandCoded(TransitionClassifier):
+    """The transition function of one state, written by hand as a :class:`Script` rule.
+
+    It is built fitted (:meth:`for_state`) and never learns: ``fit`` refuses. It cannot be saved
+    in a document either (a rule is code).
+
+    Args:
+        script: the script whose rule decides.
+        state: the state whose transitions this is.
+    """
+
+    kind = "hand-coded"
+
+    def __init__(self, *, script: Script | None = None, state: str = "start") -> None:
+        self.script = script
+        self.state = state
+
+    @classmethod
+    def for_state(cls, script: Script, state: str, columns: Sequence[Column]) -> HandCoded:
+        """A ready classifier for ``state`` reading ``columns`` (the draft's features)."""
+        clf = cls(script=script, state=state)
+        clf.columns_ = list(columns)
+        clf.n_features_in_ = len(clf.columns_)
+        clf.classes_ = np.arange(len(script.draft.states), dtype=np.intp)
+        return clf
+
+    def _fit(self, X: FloatArray, y: IntArray) -> None:
+        raise HitabError("a hand-coded transition function does not learn from examples")
+
+    def predict_proba(self, X: FloatArray) -> FloatArray:
+        if self.script is None:
+            raise HitabError("a hand-coded classifier needs its script")
+        X = np.asarray(X, dtype=np.float64)
+        features = {c.name: X[:, j] for j, c in enumerate(self.columns_)}
+        return self.script.proba(self.state, features, X.shape[0])
+
+    def render(self, class_names: Sequence[str] | None = None) -> str:
+        return f"hand-coded rule of {self.script.name if self.script else '?'} in {self.state}"
+
+    def responsible_examples(self, x: FloatArray) -> IntArray:
+        return np.zeros(0, dtype=np.intp)
+
+    def _state_dict(self) -> dict[str, Any]:
+        raise HitabError("a hand-coded rule is code and cannot be saved in a document")
+
+    def _load_state(self, state: dict[str, Any]) -> None:
+        raise HitabError("a hand-coded rule is code and cannot be loaded from a document")
+
+
+def install_hand_coded(runtimes: Iterable[Runtime], scripts: Iterable[Script]) -> int:
+    """Replace the transitions of every node running a scripted automaton by its script's rule.
+
+    Every non-flag state of such a node gets a :class:`HandCoded` classifier; the node's own
+    automaton must have the script draft's states and features. Both runtimes read a node's
+    classifiers at every step, so this takes effect at the next step.
+
+    Args:
+        runtimes: the runtimes (e.g. every level of a hierarchy).
+        scripts: the scripts, matched to automata by name.
+
+    Returns:
+        the number of nodes changed.
+
+    Raises:
+        DefinitionError: a node's automaton differs from its script's draft.
+    """
+    by_name = {s.name: s for s in scripts}
+    changed = 0
+    for rt in runtimes:
+        for node in rt.program.nodes:
+            script = by_name.get(node.automaton.name)
+            if script is None:
+                continue
+            a = node.automaton
+            if a.states != script.draft.states or a.features != script.draft.features:
+                raise DefinitionError(
+                    f"automaton {a.name!r} runs states {list(a.state_names)} with features "
+                    f"{[str(f) for f in a.features]}, expected its script's "
+                    f"{list(script.draft.state_names)} with "
+                    f"{[str(f) for f in script.draft.features]}"
+                )
+            columns = rt.catalog.columns(a)
+            node.classifiers = [
+                None if s.kind is StateKind.FLAG else HandCoded.for_state(script, s.name, columns)
+                for s in a.states
+            ]
+            changed += 1
+    return changed

@@ -1,0 +1,165 @@
+"""Box-foraging experiments: trained teachers collect boxes, setups run, executors agree."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hitab.errors import HitabError
+from hitab.experiments.foraging import (
+    SETUPS,
+    execute,
+    make_tasks,
+    summarise,
+    write_report,
+    write_setup,
+)
+from hitab.experiments.foraging_training import (
+    ForagingBehaviors,
+    build_hierarchy,
+    sample_counts_table,
+    train_behaviors,
+)
+from hitab.worlds.foraging import Foraging
+
+
+@pytest.fixture(scope="module")
+def trained() -> ForagingBehaviors:
+    """The whole training pipeline, with shortened long episodes to keep the suite fast."""
+    return train_behaviors(seed=0, effort=0.4)
+
+
+def test_training_records_examples_and_round_trips(trained: ForagingBehaviors) -> None:
+    rows = sample_counts_table(trained)
+    assert [r[0] for r in rows] == [
+        "wander",
+        "goto",
+        "return-with-box",
+        "join",
+        "forage",
+        "control-forage-1",
+        "control-forage-2",
+    ]
+    for name, provided, total in rows:
+        assert 0 < provided <= total, name
+    again = ForagingBehaviors.from_dict(json.loads(json.dumps(trained.to_dict())))
+    assert again == trained
+
+
+def test_trained_agents_collect_boxes(trained: ForagingBehaviors) -> None:
+    """Agents trained by the scripted teachers forage on their own."""
+    w = Foraging(6, 11, size=(60.0, 60.0), boxes=(1, 1, 1, 1))
+    build_hierarchy(w, trained).run(2500)
+    assert w.collected >= 3
+
+
+def test_trained_controllers_collect_heavy_boxes(trained: ForagingBehaviors) -> None:
+    """A trained level-1 controller gets its five agents to deliver boxes needing five."""
+    w = Foraging(5, 12, size=(60.0, 60.0), boxes=(5, 5))
+    build_hierarchy(w, trained, (5,)).run(4000)
+    assert w.collected >= 1
+
+
+def test_trained_two_levels_collect_a_box_for_25(trained: ForagingBehaviors) -> None:
+    """A trained level-2 controller brings its 25 agents to a box no group of five can move."""
+    w = Foraging(25, 13, size=(70.0, 70.0), boxes=(25,))
+    h = build_hierarchy(w, trained, (5, 5))
+    for _ in range(8000):
+        h.step()
+        if w.collected:
+            break
+    assert w.collected_by_need[25] >= 1
+
+
+@pytest.mark.parametrize("name", sorted(SETUPS))
+def test_setup_smoke(name: str, trained: ForagingBehaviors, tmp_path: Path) -> None:
+    """Each setup runs every treatment (seeded, short) and writes its report."""
+    setup = SETUPS[name]
+    tasks = make_tasks(setup, runs=2, steps=60, seed=5, sample_every=20, behaviors=trained)
+    assert len(tasks) == 2 * len(setup.treatments)
+    results = execute(tasks)
+    again = execute(tasks[:1])
+    assert again[0].collected == results[0].collected  # the same seed, the same run
+    assert all(r.times == [0, 20, 40, 60] for r in results)
+    arms, tests = summarise(setup, results)
+    assert [a.name for a in arms] == [t.name for t in setup.treatments]
+    assert len(tests) == len(setup.comparisons)
+    files = write_setup(setup, results, tmp_path, behaviors=trained, workers="test", seconds=1.0)
+    assert all(f.exists() for f in files)
+    report = write_report(tmp_path).read_text()
+    assert f"## {name}" in report
+    assert "2 runs of 60 steps" in report
+    assert "| control-forage-1 |" in report
+
+
+def test_statistics_on_known_numbers() -> None:
+    """Means, intervals and Bonferroni-corrected tests on runs with known outcomes."""
+    from hitab.experiments.foraging import RunResult
+
+    setup = SETUPS["exp2"]
+    results = [
+        RunResult("exp2", t.name, r, r, 10, [0, 10], [0, base + r], {}, 0.0)
+        for t, base in zip(setup.treatments, (0, 10), strict=True)
+        for r in range(5)
+    ]
+    arms, tests = summarise(setup, results)
+    assert arms[0].final_mean == 2.0
+    assert arms[1].final_mean == 12.0
+    from scipy import stats
+
+    hw = stats.t.ppf(0.975, 4) * np.std([0, 1, 2, 3, 4], ddof=1) / np.sqrt(5)
+    assert arms[0].final_half_width == pytest.approx(hw)
+    (test,) = tests
+    assert test.diff == 10.0
+    assert test.significant
+    assert test.p_bonferroni == pytest.approx(test.p)  # one comparison in exp2
+
+
+def test_bad_requests_are_clear_errors() -> None:
+    with pytest.raises(HitabError, match="needs the trained behaviors"):
+        make_tasks(SETUPS["exp2"], runs=1, steps=10)
+    with pytest.raises(HitabError, match="must be positive"):
+        make_tasks(SETUPS["exp1"], runs=0, steps=10)
+    with pytest.raises(HitabError, match="no treatment"):
+        SETUPS["exp1"].treatment("nobody")
+
+
+def test_dask_cluster_gives_the_process_pool_results(trained: ForagingBehaviors) -> None:
+    """The same seeds give the same runs on a local Dask cluster and on worker processes."""
+    distributed = pytest.importorskip("dask.distributed")
+    tasks = make_tasks(SETUPS["exp1"], runs=2, steps=80, seed=3, behaviors=trained)
+    pool = execute(tasks, workers=2)
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        done: list[str] = []
+        on_dask = execute(
+            tasks, dask=cluster.scheduler_address, on_result=lambda r: done.append(r.treatment)
+        )
+    assert len(done) == len(tasks)
+    assert [(r.treatment, r.run, r.collected) for r in on_dask] == [
+        (r.treatment, r.run, r.collected) for r in pool
+    ]
+    assert [r.by_need for r in on_dask] == [r.by_need for r in pool]
+
+
+def test_cli_command_writes_the_report(trained: ForagingBehaviors, tmp_path: Path) -> None:
+    """`hitab experiment foraging` with saved behaviors: runs, CSV, figure and report."""
+    from typer.testing import CliRunner
+
+    from hitab.cli import app
+
+    saved = tmp_path / "behaviors.json"
+    saved.write_text(json.dumps(trained.to_dict()))
+    args = ["experiment", "foraging", "--setup", "exp2", "--runs", "2", "--steps", "40"]
+    args += ["--workers", "1", "--out", str(tmp_path), "--behaviors", str(saved)]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "foraging" / "exp2-runs.csv").read_text().count("\n") == 5
+    assert (tmp_path / "foraging" / "exp2.png").stat().st_size > 1000
+    assert "2 runs of 40 steps" in (tmp_path / "foraging.md").read_text()
+    bad = CliRunner().invoke(app, ["experiment", "foraging", "--setup", "exp9", "--runs", "1"])
+    assert bad.exit_code != 0

@@ -1,0 +1,205 @@
+"""The box-foraging world: physics, vision, scripts, controller statistics, runtime agreement."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hitab.errors import HitabError
+from hitab.experiments.foraging_training import build_hierarchy, hand_coded_behaviors
+from hitab.model.features import Column
+from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
+from hitab.teams.hierarchy import Hierarchy
+from hitab.worlds import check_world
+from hitab.worlds.foraging import GRAB_RANGE, NO_BOX, SPEED, VISION, Foraging
+from hitab.worlds.foraging_teachers import AGENT_SCRIPTS, control_forage_1_draft
+from hitab.worlds.scripts import HandCoded, Script
+
+BEHAVIORS = Foraging.vocabulary().behaviors
+ONE = np.array([0])
+
+
+def do(world: Foraging, name: str, idx: np.ndarray) -> None:
+    BEHAVIORS[name].step(world, idx, ())
+
+
+def test_conforms_with_visible_boxes() -> None:
+    """The conformance check, in a field small enough for agents to see and grab boxes."""
+    check_world(lambda n, s: Foraging(n, s, size=(50.0, 50.0), boxes=(1, 2, 5)), steps=40)
+
+
+def test_bad_configuration_is_a_clear_error() -> None:
+    with pytest.raises(HitabError, match="too small"):
+        Foraging(3, 0, size=(20.0, 20.0), boxes=(125,))
+    with pytest.raises(HitabError, match="needs >= 1"):
+        Foraging(3, 0, boxes=(0,))
+    with pytest.raises(HitabError, match="no target 'home'"):
+        Foraging(3, 0).resolve("home", ONE)
+
+
+def test_grab_only_within_range_and_step_to_the_rim() -> None:
+    w = Foraging(1, 0, size=(60.0, 60.0), boxes=(1,))
+    w.place("box", 0, 10.0, 10.0)
+    r = float(w.box_r[0])
+    w.place("agent", 0, 10.0 + r + GRAB_RANGE + 0.5, 10.0)
+    assert w.feature("i-can-see-a-box")[0] == 1.0
+    do(w, "grab-box", ONE)
+    assert w.attached[0] == -1  # seen, but out of reach
+    w.place("agent", 0, 10.0 + r + GRAB_RANGE - 0.5, 10.0)
+    do(w, "grab-box", ONE)
+    assert w.attached[0] == 0
+    np.testing.assert_allclose(w.pos[0], [10.0 + r, 10.0])
+    assert w.feature("distance-to(box)")[0] == 0.0
+    do(w, "release-box", ONE)
+    assert w.attached[0] == -1
+
+
+def test_box_moves_only_with_enough_holders_who_wait_otherwise() -> None:
+    w = Foraging(3, 0, size=(80.0, 80.0), boxes=(3,))
+    w.place("box", 0, 20.0, 20.0)
+    for i, x in enumerate((18.0, 19.0, 21.0)):
+        w.place("agent", i, x, 22.0)
+    w.heading[:] = 0.0
+    do(w, "grab-box", np.array([0, 1]))
+    before = w.pos.copy()
+    do(w, "forward", np.arange(3))
+    w.advance()
+    np.testing.assert_allclose(w.box_pos[0], [20.0, 20.0])
+    np.testing.assert_allclose(w.pos[:2], before[:2])  # holders wait at the immobile box
+    assert w.pos[2, 0] == pytest.approx(before[2, 0] + SPEED)  # a free agent walks
+    do(w, "grab-box", np.array([2]))
+    holders = w.pos.copy()
+    do(w, "forward", np.array([0, 1]))  # two of three pull; the box moves by the mean intent
+    w.advance()
+    np.testing.assert_allclose(w.box_pos[0], [20.0 + 2 * SPEED / 3, 20.0])
+    np.testing.assert_allclose(w.pos - holders, [[2 * SPEED / 3, 0.0]] * 3)
+
+
+def test_delivery_collects_respawns_and_lets_go() -> None:
+    w = Foraging(1, 4, size=(60.0, 60.0), boxes=(1,))
+    r = float(w.box_r[0])
+    w.place("box", 0, 30.0 + r + 3.05, 30.0)
+    w.place("agent", 0, 30.0 + 2 * r + 3.05, 30.0)
+    do(w, "grab-box", ONE)
+    w.heading[0] = np.pi
+    do(w, "forward", ONE)
+    w.advance()
+    assert w.collected == 1
+    assert w.collected_by_need == {1: 1}
+    assert w.attached[0] == -1
+    assert np.hypot(*(w.box_pos[0] - w.deposit)) - r >= 20.0  # a new box, away from home
+    assert w.snapshot()["collected"] == 1
+
+
+def test_features_without_a_box_in_sight() -> None:
+    w = Foraging(1, 0, size=(100.0, 100.0), boxes=(1,))
+    w.place("box", 0, 90.0, 90.0)
+    w.place("agent", 0, 10.0, 10.0)
+    assert w.feature("distance-to(box)")[0] == NO_BOX
+    assert w.feature("direction-to(box)")[0] == 0.0
+    assert w.feature("i-can-see-a-box")[0] == 0.0
+    w.heading[0] = 0.0
+    assert w.feature("direction-to(deposit)")[0] == pytest.approx(np.pi / 4)
+    assert w.feature("distance-to(deposit)")[0] == pytest.approx(np.hypot(40.0, 40.0))
+
+
+def test_lazy_vision_equals_brute_force() -> None:
+    """Rechecking only agents that may see a box gives exactly the full computation."""
+    w = Foraging(60, 3, size=(70.0, 70.0), boxes=(1, 1, 2, 5))
+    rng = np.random.default_rng(0)
+    names = ["forward", "rotate-left", "rotate-right", "grab-box", "release-box"]
+    held = 0
+    for t in range(400):
+        if t % 100 == 99:  # a box jumps (as after a delivery): everyone is rechecked
+            w.place("box", t % 4, *rng.uniform(10.0, 60.0, size=2))
+        pick = rng.integers(0, len(names) + 3, size=w.n_agents)  # mostly forward
+        for k, name in enumerate(names):
+            idx = np.flatnonzero((pick == k) | ((k == 0) & (pick >= len(names))))
+            if idx.size:
+                do(w, name, idx)
+        w.advance()
+        box, dist = w._vision()
+        edge = np.hypot(*(w.pos[:, None, :] - w.box_pos[None]).transpose(2, 0, 1)) - w.box_r
+        nearest = np.where(w.attached >= 0, w.attached, edge.argmin(axis=1))
+        d = np.maximum(edge[np.arange(w.n_agents), nearest], 0.0)
+        seen = (w.attached >= 0) | (d <= VISION)
+        np.testing.assert_array_equal(box, np.where(seen, nearest, -1))
+        np.testing.assert_allclose(dist, np.where(seen, d, NO_BOX), rtol=0, atol=1e-12)
+        held += int((w.attached >= 0).sum())
+    assert held > 0
+
+
+def test_script_as_hand_coded_classifier() -> None:
+    goto = AGENT_SCRIPTS[1]
+    clf = HandCoded.for_state(goto, "forward", [])
+    X = np.array([[1.0, 0.0], [9.0, 0.05], [9.0, 1.0], [9.0, 5.0]])
+    clf.columns_ = [c for c in _columns(goto)]
+    names = goto.draft.state_names
+    assert [names[i] for i in clf.predict(X)] == ["done", "forward", "left", "right"]
+    with pytest.raises(HitabError, match="does not learn"):
+        HandCoded(script=goto, state="forward").fit(X, np.zeros(4, dtype=np.intp))
+
+
+def _columns(script: Script) -> list[Column]:
+    from hitab.model.automaton import Catalog
+
+    return Catalog(Foraging.vocabulary(), [AGENT_SCRIPTS[0].draft, script.draft]).columns(
+        script.draft
+    )
+
+
+def test_scripts_read_only_selected_features() -> None:
+    bad = Script(control_forage_1_draft().replace(features=()), AGENT_SCRIPTS[4].rule)
+    with pytest.raises(HitabError, match="does not select"):
+        bad.proba("wander", {}, 1)
+
+
+def test_hand_coded_independent_agents_collect_boxes() -> None:
+    """The scripted policy solves the world: hand-coded foragers deliver light boxes."""
+    w = Foraging(6, 1, size=(60.0, 60.0), boxes=(1, 1, 1, 1))
+    h = build_hierarchy(w, hand_coded_behaviors())
+    h.run(2500)
+    assert w.collected >= 4
+
+
+def test_hand_coded_controllers_collect_heavy_boxes() -> None:
+    """Five agents under a hand-coded controller deliver boxes that need all five."""
+    w = Foraging(5, 2, size=(60.0, 60.0), boxes=(5, 5))
+    h = build_hierarchy(w, hand_coded_behaviors(), (5,))
+    h.run(4000)
+    assert w.collected >= 2
+
+
+def test_join_lets_go_of_a_box_held_elsewhere() -> None:
+    """Two agents of a group hold different heavy boxes: the group gathers at one of them."""
+    w = Foraging(5, 0, size=(80.0, 80.0), boxes=(5, 5))
+    w.place("box", 0, 15.0, 15.0)
+    w.place("box", 1, 65.0, 65.0)
+    w.place("agent", 0, 15.0, 17.0)
+    w.place("agent", 1, 65.0, 67.0)
+    do(w, "grab-box", np.array([0, 1]))
+    h = build_hierarchy(w, hand_coded_behaviors(), (5,))
+    for _ in range(4000):
+        h.step()
+        if w.collected:
+            break
+    assert w.collected >= 1
+
+
+@pytest.mark.parametrize("branching", [(), (5,), (5, 5)])
+def test_runtimes_agree_on_foraging_hierarchies(branching: tuple[int, ...]) -> None:
+    """Hand-coded foraging: the vectorised runtime follows the reference interpreter exactly."""
+
+    def make(runtime: type[Runtime]) -> tuple[Foraging, Hierarchy]:
+        w = Foraging(25, 7, size=(60.0, 60.0), boxes=(1, 5, 5, 25))
+        return w, build_hierarchy(w, hand_coded_behaviors(), branching, runtime=runtime)
+
+    wr, hr = make(ReferenceInterpreter)
+    wv, hv = make(VectorisedRuntime)
+    for t in range(250):
+        hr.step()
+        hv.step()
+        for a, b in zip(hr.stacks(), hv.stacks(), strict=True):
+            np.testing.assert_array_equal(a, b, err_msg=f"step {t}")
+    np.testing.assert_array_equal(wr.pos, wv.pos)
+    np.testing.assert_array_equal(wr.attached, wv.attached)
