@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Set up and go: `bash scripts/dev.sh demo` runs the main job, `bash scripts/dev.sh test` the
-# whole test suite (lint, types, tests). Both create .venv on first use, with only Python 3.11+
-# and pip needed on the machine.
+# Set up and go: `bash scripts/dev.sh serve` runs the main job (the web trainer),
+# `bash scripts/dev.sh test` the whole test suite (lint, types, tests); `demo` runs the headless
+# demo. Each creates .venv on first use, with only Python 3.11+ and pip needed on the machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -19,9 +19,13 @@ venv() {
   fi
 }
 
-cmd=${1:-demo}
+cmd=${1:-serve}
 shift || true
 case "$cmd" in
+  serve)
+    venv run
+    exec .venv/bin/hitab serve "$@"
+    ;;
   demo)
     venv run
     exec .venv/bin/hitab demo "$@"
@@ -42,7 +46,7 @@ case "$cmd" in
     exec .venv/bin/python -m pytest -n auto "$@"
     ;;
   *)
-    echo "usage: bash scripts/dev.sh demo|test [args...]" >&2
+    echo "usage: bash scripts/dev.sh serve|demo|test [args...]" >&2
     exit 2
     ;;
 esac

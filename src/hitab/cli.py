@@ -182,6 +182,54 @@ def experiment_servo(
     out.print(json.dumps(result.summary()), markup=False)
 
 
+@experiment_app.command(
+    "unlearning",
+    add_help_option=False,
+    context_settings={"allow_extra_args": True, "ignore_unknown_options": True},
+)
+def experiment_unlearning(ctx: typer.Context) -> None:
+    """Unlearning (Tables 5.1-5.3): --reps N --workers N --seed N --out DIR; see --help."""
+    from hitab.experiments.unlearning import main as run_unlearning
+
+    run_unlearning(list(ctx.args))
+
+
+@experiment_app.command("foraging")
+def experiment_foraging(
+    setup: Annotated[str, typer.Option(help="exp1, exp2 or exp3 (section 7.4)")] = "exp1",
+    runs: Annotated[int, typer.Option(help="runs per treatment")] = 100,
+    steps: Annotated[int, typer.Option(help="timesteps per run")] = 100_000,
+    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)")] = 0,
+    dask: Annotated[
+        str | None, typer.Option(help="scheduler address of a Dask cluster, tcp://host:port")
+    ] = None,
+    out_dir: Annotated[Path, typer.Option("--out", help="folder of the report")] = Path(
+        "docs/results"
+    ),
+    seed: Annotated[int, typer.Option(help="world seed of the first run")] = 0,
+    train_seed: Annotated[int, typer.Option(help="seed of the scripted teachers")] = 0,
+    behaviors: Annotated[
+        Path | None, typer.Option(help="trained behaviors saved by an earlier run (no training)")
+    ] = None,
+) -> None:
+    """Box foraging with agent hierarchies (Figures 7.7-7.9): run a setup, write the report."""
+    from hitab.experiments.foraging import run_setup
+
+    report = run_setup(
+        setup,
+        runs=runs,
+        steps=steps,
+        workers=workers,
+        dask=dask,
+        out=out_dir,
+        seed=seed,
+        train_seed=train_seed,
+        behaviors_file=behaviors,
+        console=err,
+    )
+    out.print(f"wrote {report}", markup=False)
+
+
 def _existing(db: Path) -> Database:
     """Open a database that must exist already (listing or exporting creates nothing)."""
     from hitab.training.storage import Database

@@ -8,6 +8,7 @@ and presses the key of the state it wants.
 from __future__ import annotations
 
 import json
+import math
 from typing import Any
 
 from conftest import SCREENSHOTS, LiveServer
@@ -98,3 +99,101 @@ def test_train_servo_through_the_page(live_server: LiveServer, page: Any) -> Non
     assert after["agent"] != before["agent"], "the robot did not move under its learned automaton"
     page.screenshot(path=str(SCREENSHOTS / "trainer-servo.png"))
     save_and_reload(page, "servo-page")
+
+
+GOTO_STATES = """left: rotate-left
+right: rotate-right
+ahead: forward"""
+GOTO_KEYS = {"left": "1", "right": "2", "ahead": "3"}
+
+
+def goto_choice(f: dict[str, float]) -> str:
+    """Steer toward the deposit: ahead when it is within 0.3 rad of the heading."""
+    a = f["direction-to(deposit)"]
+    if a < 0.3 or a > 2 * math.pi - 0.3:
+        return "ahead"
+    return "left" if a < math.pi else "right"
+
+
+def test_train_a_foraging_behavior_through_the_page(live_server: LiveServer, page: Any) -> None:
+    page.goto(live_server.url)
+    wait_for(page, "() => window.hitabStats.session !== null")
+    new_behavior(page, "foraging", "to-deposit", GOTO_STATES, "direction-to(deposit)")
+    page.click("#world")
+    state = "start"
+    for _ in range(80):
+        want = goto_choice(stats(page)["lastFrame"]["features"])
+        if want != state:
+            press_state(page, GOTO_KEYS[want], want)
+            state = want
+        else:
+            step_once(page)
+        if stats(page)["session"]["counts"]["provided"] >= 12:
+            break
+    page.keyboard.press("t")
+    wait_for(page, "() => window.hitabStats.session.mode === 'testing'")
+    before = stats(page)["lastFrame"]["features"]["distance-to(deposit)"]
+    t0 = stats(page)["lastFrame"]["t"]
+    page.keyboard.press(" ")
+    wait_for(page, f"() => window.hitabStats.lastFrame.t > {t0 + 60}")
+    page.keyboard.press(" ")
+    after = stats(page)["lastFrame"]["features"]["distance-to(deposit)"]
+    assert after < before - 3, f"distance to the deposit went from {before:.1f} to {after:.1f}"
+    page.screenshot(path=str(SCREENSHOTS / "trainer-foraging.png"))
+    save_and_reload(page, "to-deposit")
+
+
+def test_four_level_team_frame_rate_and_button_latency(live_server: LiveServer, page: Any) -> None:
+    """With the 781-agent foraging hierarchy running: >= 30 frames/s, a state within 100 ms."""
+    page.goto(live_server.url)
+    wait_for(page, "() => window.hitabStats.session !== null")
+    page.click("#newbox summary")
+    page.select_option("#nworld", "foraging")
+    page.fill("#nname", "commander")
+    page.fill("#nagents", "625")
+    page.fill("#nstructure", "5x5x5x5")
+    page.fill("#nlevel", "4")
+    page.fill("#nstates", "forage: control-forage-3\nreturn: return-with-box")
+    page.fill("#nfeatures", "someone-is-finished")
+    page.click("#create")
+    wait_for(page, "() => window.hitabStats.session && window.hitabStats.session.level === 4")
+    assert stats(page)["session"]["agents"] == 625
+    page.click("#states button[data-state='forage']")
+    wait_for(page, "() => window.hitabStats.lastFrame.state === 'forage'")
+    # Run the team fast, as a demonstrator would, and let the page settle.
+    page.evaluate(
+        "() => { const s = document.getElementById('speed'); s.value = 120;"
+        " s.dispatchEvent(new Event('input')); }"
+    )
+    page.click("#pause")
+    wait_for(page, "() => window.hitabStats.lastFrame.paused === false")
+    page.wait_for_timeout(1500)
+    start = stats(page)
+    page.wait_for_timeout(3000)
+    end = stats(page)
+    fps = (end["framesDrawn"] - start["framesDrawn"]) / 3.0
+    latencies = []
+    for state in ["return", "forage", "return", "forage", "return", "forage"]:
+        page.click(f"#states button[data-state='{state}']")
+        wait_for(page, f"() => window.hitabStats.lastFrame.state === '{state}'")
+        latencies.append(stats(page)["latencies"][-1])
+        page.wait_for_timeout(150)
+    latencies.sort()
+    median = latencies[len(latencies) // 2]
+    t_moved = end["lastFrame"]["t"] - start["lastFrame"]["t"]
+    print(
+        json.dumps(
+            {
+                "agents": 625,
+                "controllers": 156,
+                "fps": round(fps, 1),
+                "button_latency_ms_median": round(median, 1),
+                "button_latency_ms_max": round(latencies[-1], 1),
+                "steps_in_3s": t_moved,
+            }
+        )
+    )
+    page.screenshot(path=str(SCREENSHOTS / "trainer-hierarchy.png"))
+    assert t_moved > 30, "the team did not run"
+    assert fps >= 30, f"the page drew {fps:.1f} frames per second"
+    assert median <= 100, f"a state button took {median:.0f} ms (median) to take effect"

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +32,8 @@ from hitab.errors import HitabError
 from hitab.model.automaton import Automaton, ClassifierSpec, State, StateKind
 from hitab.model.refs import Ref
 from hitab.render import graph_lines
+from hitab.teams.hierarchy import Hierarchy, parse_structure
+from hitab.teams.session import HierarchySession, controller_library
 from hitab.training.library import Library
 from hitab.training.session import Mode, TrainingSession
 from hitab.training.storage import Database
@@ -40,6 +43,8 @@ Reply = tuple[str, dict[str, Any]]
 """``("all" | "me", message)``: broadcast to every page, or answer the sender only."""
 
 MAX_AGENTS = 5_000
+STEP_SLICE = 0.008
+"""Longest a single tick may spend stepping the world, in seconds (see :meth:`Trainer.tick`)."""
 
 
 def _rounded(obj: Any) -> Any:
@@ -52,6 +57,41 @@ def _rounded(obj: Any) -> Any:
         return {k: _rounded(v) for k, v in obj.items()}
     return obj
 
+
+def _foraging_team(n_agents: int, seed: int, branching: tuple[int, ...]) -> Hierarchy:
+    """A foraging team under controllers running the hand-coded foraging (chapter 7), top open.
+
+    625 agents get the third experiment's field (225 x 225, boxes 25 x 5, 5 x 25, 1 x 125);
+    smaller teams the default 200 x 200 field with ten 5-agent boxes.
+    """
+    from hitab.experiments.foraging import SETUPS
+    from hitab.experiments.foraging_training import hand_coded_behaviors
+    from hitab.worlds.foraging import Foraging
+    from hitab.worlds.foraging_teachers import controller_spec
+    from hitab.worlds.scripts import install_hand_coded
+
+    behaviors = hand_coded_behaviors()
+    levels = len(branching)
+    big = SETUPS["exp3"]
+    if n_agents >= big.agents:
+        world = Foraging(n_agents, seed, size=big.size, boxes=big.boxes)
+    else:
+        world = Foraging(n_agents, seed)
+    h = Hierarchy(
+        world,
+        behaviors.agent_catalog(),
+        branching=branching,
+        controller_libraries=behaviors.controller_libraries(levels),
+        specs=[controller_spec()] * levels,
+    )
+    scripts = behaviors.scripts(levels)
+    h.on_start.append(lambda runtimes: install_hand_coded(runtimes, scripts))
+    return h
+
+
+TEAMS = {"foraging": _foraging_team}
+"""Worlds whose teams the trainer can put under controllers, with the behaviors of the levels
+below the one being trained: ``build(n_agents, seed, branching) -> Hierarchy`` (top open)."""
 
 OBJECT_KINDS = {"foraging": "box"}
 """What a dragged "object" is in each world (worlds not listed have none to drag)."""
@@ -147,6 +187,7 @@ class Trainer:
         self.distributed = False
         self.seed = 0
         self.session: TrainingSession | None = None
+        self.structure: tuple[int, ...] = ()
         self._libraries: dict[str, Library] = {}
         self._resume_or_start(default_world)
 
@@ -159,18 +200,18 @@ class Trainer:
         return self._libraries[world]
 
     def _resume_or_start(self, world: str) -> None:
-        rows = [r for r in self.db.sessions() if r.world in WORLDS]
+        settings = self._load_settings()
+        rows = [r for r in self.db.sessions() if r.id == settings.get("session")]
+        rows = rows or [r for r in self.db.sessions() if r.world in WORLDS]
         if rows:
             row = rows[-1]
-            settings = self._load_settings()
-            agents = int(settings.get("agents", 1)) if settings.get("session") == row.id else 1
-            self.seed = int(settings.get("seed", 0))
+            mine = settings.get("session") == row.id
+            agents = int(settings.get("agents", 1)) if mine else 1
+            structure = tuple(settings.get("structure", ())) if mine else ()
+            self.seed = int(settings.get("seed", 0)) if mine else 0
             try:
-                cls = get_world(row.world)
-                session: TrainingSession | None = TrainingSession.reopen(
-                    cls(max(1, min(agents, MAX_AGENTS)), self.seed), self.library(row.world), row.id
-                )
-            except HitabError:
+                session: TrainingSession | None = self._reopen(row.id, row.world, agents, structure)
+            except (HitabError, ValueError, TypeError):
                 session = None  # an unreadable old session must not stop the trainer
             if session is not None:
                 self.session = session
@@ -188,6 +229,28 @@ class Trainer:
         draft = Automaton(f"{world}-behavior", tuple(states), tuple(features))
         self.session = TrainingSession(cls(1, self.seed), draft, library=self.library(world))
         self._save_settings()
+
+    def _reopen(
+        self, session_id: int, key: str, agents: int, structure: tuple[int, ...]
+    ) -> TrainingSession:
+        agents = max(1, min(agents, MAX_AGENTS))
+        if structure:
+            world = key.split(":")[0]
+            h = self._team(world, agents, structure)
+            self.structure = structure
+            return HierarchySession.reopen_on(h, controller_library(self.db, h), session_id)
+        cls = get_world(key)
+        self.structure = ()
+        return TrainingSession.reopen(cls(agents, self.seed), self.library(key), session_id)
+
+    def _team(self, world: str, agents: int, structure: tuple[int, ...]) -> Hierarchy:
+        build = TEAMS.get(world)
+        if build is None:
+            raise HitabError(
+                f"the trainer can put {', '.join(sorted(TEAMS))} teams under controllers, "
+                f"not {world!r}"
+            )
+        return build(agents, self.seed, structure)
 
     def close(self) -> None:
         """Release the database."""
@@ -207,8 +270,9 @@ class Trainer:
             return
         data = {
             "session": self.session.id,
-            "agents": self.session.world.n_agents,
+            "agents": self.base_world().n_agents,
             "seed": self.seed,
+            "structure": list(self.structure),
         }
         tmp = self._settings_path.with_suffix(".tmp")
         tmp.write_text(json.dumps(data))
@@ -220,6 +284,16 @@ class Trainer:
         if self.session is None:
             raise HitabError("no training session: create one first")
         return self.session
+
+    def base_world(self) -> World:
+        """The world the agents live in (for a controller session, under the hierarchy)."""
+        s = self._require()
+        return s.hierarchy.world if isinstance(s, HierarchySession) else s.world
+
+    @property
+    def level(self) -> int:
+        """The trainee's level: 0 for agents, k for level-k controllers."""
+        return len(self.structure)
 
     def hello(self) -> dict[str, Any]:
         """The first message a page gets."""
@@ -242,7 +316,7 @@ class Trainer:
                 "provided": e.counts.provided,
                 "states": e.states,
             }
-            for e in self.library(self.session.world.name).entries()
+            for e in self.session.library.entries()
         ]
 
     def session_view(self) -> dict[str, Any] | None:
@@ -266,11 +340,12 @@ class Trainer:
         counts = s.counts
         return {
             "id": s.id,
-            "world": s.world.name,
+            "world": self.base_world().name,
             "name": a.name,
             "mode": str(s.mode),
-            "level": 0,
-            "agents": s.world.n_agents,
+            "level": self.level,
+            "structure": "x".join(map(str, self.structure)) or "flat",
+            "agents": self.base_world().n_agents,
             "trainee": s.trainee,
             "bootstrap": self.bootstrap,
             "states": [
@@ -300,18 +375,25 @@ class Trainer:
         s = self.session
         if s is None:
             return {"type": "frame", "t": 0, "world": None}
-        top = s.runtime.stacks()[:, 0]
+        world = self.base_world()
+        if isinstance(s, HierarchySession):
+            top = s.hierarchy.runtimes[0].stacks()[:, 0]
+            leaves = s.hierarchy.layers[-1].leaves[s.trainee]
+            group = leaves.tolist() if len(leaves) <= 125 else []
+        else:
+            top, group = s.runtime.stacks()[:, 0], []
         return {
             "type": "frame",
-            "t": s.world.t,
-            "world": drawable(s.world.snapshot()),
+            "t": world.t,
+            "world": drawable(world.snapshot()),
+            "group": group,
             "state": s.state,
             "stack": s.stack,
             "features": s.features(),
             "mode": str(s.mode),
             "paused": self.paused,
             "trainee": s.trainee,
-            "level": 0,
+            "level": self.level,
             "top": top.tolist(),
         }
 
@@ -341,11 +423,16 @@ class Trainer:
         if self.paused or self.session is None:
             self._budget = 0.0
             return False
-        self._budget = min(self._budget + dt * self.speed, 50.0)
-        steps = int(self._budget)
-        self._budget -= steps
-        for _ in range(steps):
+        # Owed steps accumulate for at most a quarter of a second, and one tick steps for at
+        # most STEP_SLICE seconds: when the world cannot keep up with the speed asked for, it
+        # runs slower rather than starving the page of frames and answers.
+        self._budget = min(self._budget + dt * self.speed, max(1.0, self.speed / 4))
+        deadline = time.perf_counter() + STEP_SLICE
+        while self._budget >= 1.0:
             self._step()
+            self._budget -= 1.0
+            if time.perf_counter() > deadline:
+                break
         return False
 
     # -- commands -------------------------------------------------------------------------------
@@ -384,23 +471,34 @@ class Trainer:
     def _on_reset(self, msg: p.Reset) -> list[Reply]:
         s = self._require()
         self.seed = msg.seed
-        s.reset_world(type(s.world)(s.world.n_agents, msg.seed))
+        if isinstance(s, HierarchySession):
+            world = s.hierarchy.world
+            s.reset_hierarchy(self._team(world.name, world.n_agents, self.structure))
+        else:
+            s.reset_world(type(s.world)(s.world.n_agents, msg.seed))
         self._save_settings()
         return self._session_reply()
 
     def _on_select_agent(self, msg: p.SelectAgent) -> list[Reply]:
         s = self._require()
-        if msg.level != 0:
-            raise HitabError("this session has no controllers; train level 0 agents")
-        if msg.index >= s.world.n_agents:
-            raise HitabError(f"agent index must be below {s.world.n_agents}, got {msg.index}")
-        s.set_trainee(msg.index)
+        index = msg.index
+        if isinstance(s, HierarchySession) and msg.level == 0:
+            # A click on an agent selects the controller it belongs to.
+            leaves = s.hierarchy.layers[-1].leaves
+            if index >= leaves.size:
+                raise HitabError(f"agent index must be below {leaves.size}, got {index}")
+            index = int(np.flatnonzero((leaves == index).any(axis=1))[0])
+        elif msg.level != self.level:
+            raise HitabError(f"the trainee is at level {self.level}, not {msg.level}")
+        if index >= s.world.n_agents:
+            raise HitabError(f"index must be below {s.world.n_agents}, got {index}")
+        s.set_trainee(index)
         return self._session_reply()
 
     def _on_drag(self, msg: p.Drag) -> list[Reply]:
-        s = self._require()
-        kind = msg.kind if msg.kind == "agent" else OBJECT_KINDS.get(s.world.name, msg.kind)
-        s.world.place(kind, msg.index, msg.x, msg.y)
+        world = self.base_world()
+        kind = msg.kind if msg.kind == "agent" else OBJECT_KINDS.get(world.name, msg.kind)
+        world.place(kind, msg.index, msg.x, msg.y)
         self.frame_dirty = True
         return [("all", self.frame())]
 
@@ -435,13 +533,21 @@ class Trainer:
 
     def _on_new_session(self, msg: p.NewSession) -> list[Reply]:
         cls = get_world(msg.world)
-        if msg.structure != "flat" or msg.level:
+        structure = parse_structure(msg.structure)
+        if msg.level != len(structure):
             raise HitabError(
-                "training controllers in the web trainer needs structure 'flat' and level 0 for "
-                "now; train controllers with the Python API (hitab.teams)"
+                f"the trainer trains the top level of a team: structure {msg.structure!r} has "
+                f"{len(structure)} controller level(s), so level must be {len(structure)}, "
+                f"got {msg.level}"
             )
+        hierarchy = self._team(msg.world, msg.agents, structure) if structure else None
+        library = (
+            controller_library(self.db, hierarchy)
+            if hierarchy is not None
+            else self.library(msg.world)
+        )
         states = [State("start", StateKind.START)]
-        lib = self.library(msg.world).catalog()
+        lib = library.catalog()
         for sd in msg.states:
             if sd.name == "start":
                 continue
@@ -459,19 +565,32 @@ class Trainer:
             tuple(msg.params),
             classifier=ClassifierSpec(msg.classifier),
         )
-        self.session = TrainingSession(
-            cls(msg.agents, self.seed), draft, library=self.library(msg.world)
-        )
+        if hierarchy is not None:
+            self.session = HierarchySession(hierarchy, draft, library=library)
+        else:
+            self.session = TrainingSession(cls(msg.agents, self.seed), draft, library=library)
+        self.structure = structure
         self.distributed = False
         self._save_settings()
         return self._session_reply()
 
     def _on_continue(self, msg: p.Continue) -> list[Reply]:
         s = self._require()
-        cls = type(s.world)
-        self.session = TrainingSession.resume(
-            cls(msg.agents, self.seed), self.library(cls.name), msg.name
-        )
+        if isinstance(s, HierarchySession):
+            world = s.hierarchy.world
+            h = self._team(world.name, world.n_agents, self.structure)
+            library = controller_library(self.db, h)
+            self.session = HierarchySession(
+                h,
+                library.get(msg.name),
+                library=library,
+                base_version=library.latest_version(msg.name),
+            )
+        else:
+            cls = type(s.world)
+            self.session = TrainingSession.resume(
+                cls(msg.agents, self.seed), self.library(cls.name), msg.name
+            )
         self.distributed = False
         self._save_settings()
         return self._session_reply()
@@ -491,13 +610,11 @@ class Trainer:
         return [("me", {"type": "library", "items": self.library_items()})]
 
     def _on_export(self, msg: p.Export) -> list[Reply]:
-        s = self._require()
-        doc = self.library(s.world.name).export(msg.name)
+        doc = self._require().library.export(msg.name)
         return [("me", {"type": "exported", "name": msg.name, "document": doc})]
 
     def _on_import(self, msg: p.Import) -> list[Reply]:
-        s = self._require()
-        done = self.library(s.world.name).import_document(msg.document)
+        done = self._require().library.import_document(msg.document)
         names = ", ".join(f"{i.name} v{i.version}" for i in done) or "nothing new"
         return [
             ("all", {"type": "library", "items": self.library_items()}),
@@ -508,7 +625,8 @@ class Trainer:
         s = self._require()
         s.learn()
         self.distributed = True
-        return [("me", {"type": "info", "message": f"all {s.world.n_agents} agents run it"})]
+        who = "controllers" if self.level else "agents"
+        return [("me", {"type": "info", "message": f"all {s.world.n_agents} {who} run it"})]
 
     def _on_bootstrap(self, msg: p.Bootstrap) -> list[Reply]:
         self.bootstrap = msg.on

@@ -188,6 +188,10 @@ class ControllerLayer(World):
     def snapshot(self) -> dict[str, Any]:
         return {"level": self.level, "t": self.t, "n": self.n_agents}
 
+    def library_name(self) -> str:
+        """Controller automata of level k are kept in the library as ``"<world>:L<k>"``."""
+        return f"{self.base.name}:L{self.level}"
+
     def translate(
         self, name: str, args: tuple[str, ...]
     ) -> tuple[str, tuple[str, ...], str | None]:
@@ -335,6 +339,9 @@ class Hierarchy:
         self._runtime_class = runtime
         self.runtimes: list[Runtime] = []
         self.levels: list[Level] = []
+        self.on_start: list[Callable[[list[Runtime]], object]] = []
+        """Called with every level's runtime after each :meth:`start` (e.g. to install
+        hand-coded transition functions into the compiled programs)."""
         root: Automaton | Ref | str | None = top if n_levels else agent_root
         if root is not None:
             self.start(root)
@@ -384,6 +391,8 @@ class Hierarchy:
             layer.below_world = worlds[k - 1]
         self.runtimes = runtimes
         self.levels = [Level(w, r, c) for w, r, c in zip(worlds, runtimes, catalogs, strict=True)]
+        for hook in self.on_start:
+            hook(runtimes)
         return runtimes[n_levels]
 
     @property

@@ -364,6 +364,23 @@ class TrainingSession:
             HitabError: no such session, or it belongs to another world.
             FormatError: the stored draft is malformed.
         """
+        return cls(
+            world,
+            cls.stored_draft(library, session_id),
+            library=library,
+            trainee=trainee,
+            bindings=bindings,
+            session_id=session_id,
+        )
+
+    @staticmethod
+    def stored_draft(library: Library, session_id: int) -> Automaton:
+        """The draft (without examples) a stored session trains, its references resolved.
+
+        Raises:
+            HitabError: no such session, or it belongs to another library.
+            FormatError: the stored draft is malformed.
+        """
         row = library.db.session(session_id)
         if row.world != library.world:
             raise HitabError(
@@ -380,14 +397,7 @@ class TrainingSession:
                 kind = StateKind.AUTOMATON if s.run.name in catalog else StateKind.BEHAVIOR
                 s = State(s.name, kind, s.run)
             states.append(s)
-        return cls(
-            world,
-            draft.replace(states=tuple(states)),
-            library=library,
-            trainee=trainee,
-            bindings=bindings,
-            session_id=session_id,
-        )
+        return draft.replace(states=tuple(states))
 
     # -- what the demonstrator sees -----------------------------------------------------------
 
