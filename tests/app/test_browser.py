@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 from typing import Any
 
-from conftest import SCREENSHOTS, LiveServer
+from conftest import LiveServer
 
 
 def stats(page: Any) -> dict[str, Any]:
@@ -70,7 +71,9 @@ def servo_choice(state: str, f: dict[str, float]) -> str:
     return "left" if state in ("forwardL", "left") else "right"
 
 
-def test_train_servo_through_the_page(live_server: LiveServer, page: Any) -> None:
+def test_train_servo_through_the_page(
+    live_server: LiveServer, page: Any, screenshots: Path
+) -> None:
     page.goto(live_server.url)
     wait_for(page, "() => window.hitabStats.session !== null")
     new_behavior(page, "servo", "servo-page", SERVO_STATES, "ball-x\nball-visible")
@@ -97,7 +100,7 @@ def test_train_servo_through_the_page(live_server: LiveServer, page: Any) -> Non
     page.keyboard.press(" ")  # pause
     after = stats(page)["lastFrame"]
     assert after["agent"] != before["agent"], "the robot did not move under its learned automaton"
-    page.screenshot(path=str(SCREENSHOTS / "trainer-servo.png"))
+    page.screenshot(path=str(screenshots / "trainer-servo.png"))
     save_and_reload(page, "servo-page")
 
 
@@ -115,7 +118,9 @@ def goto_choice(f: dict[str, float]) -> str:
     return "left" if a < math.pi else "right"
 
 
-def test_train_a_foraging_behavior_through_the_page(live_server: LiveServer, page: Any) -> None:
+def test_train_a_foraging_behavior_through_the_page(
+    live_server: LiveServer, page: Any, screenshots: Path
+) -> None:
     page.goto(live_server.url)
     wait_for(page, "() => window.hitabStats.session !== null")
     new_behavior(page, "foraging", "to-deposit", GOTO_STATES, "direction-to(deposit)")
@@ -139,11 +144,13 @@ def test_train_a_foraging_behavior_through_the_page(live_server: LiveServer, pag
     page.keyboard.press(" ")
     after = stats(page)["lastFrame"]["features"]["distance-to(deposit)"]
     assert after < before - 3, f"distance to the deposit went from {before:.1f} to {after:.1f}"
-    page.screenshot(path=str(SCREENSHOTS / "trainer-foraging.png"))
+    page.screenshot(path=str(screenshots / "trainer-foraging.png"))
     save_and_reload(page, "to-deposit")
 
 
-def test_four_level_team_frame_rate_and_button_latency(live_server: LiveServer, page: Any) -> None:
+def test_four_level_team_frame_rate_and_button_latency(
+    live_server: LiveServer, page: Any, screenshots: Path
+) -> None:
     """With the 781-agent foraging hierarchy running: >= 30 frames/s, a state within 100 ms."""
     page.goto(live_server.url)
     wait_for(page, "() => window.hitabStats.session !== null")
@@ -193,7 +200,7 @@ def test_four_level_team_frame_rate_and_button_latency(live_server: LiveServer, 
             }
         )
     )
-    page.screenshot(path=str(SCREENSHOTS / "trainer-hierarchy.png"))
+    page.screenshot(path=str(screenshots / "trainer-hierarchy.png"))
     assert t_moved > 30, "the team did not run"
     assert fps >= 30, f"the page drew {fps:.1f} frames per second"
     assert median <= 100, f"a state button took {median:.0f} ms (median) to take effect"
