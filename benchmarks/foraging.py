@@ -10,11 +10,14 @@ one after the other, from the same start:
 - hitab's reference interpreter (one agent at a time), on the same hierarchy;
 - a Mesa 3 model of the same hand-coded foraging (``benchmarks/mesa_foraging.py``).
 
+Each is first run for ``--warmup`` steps (1,000: the first hundreds of steps, with every agent
+wandering, are cheaper than the rest, when groups gather and pull), then timed.
+
 Agent-steps count every agent of the hierarchy, controllers included (781 per step). With
 ``--trained FILE`` (a ``behaviors.json`` written by ``hitab experiment foraging``) the trained
 automata's vectorised rate is reported too.
 
-Usage: ``python benchmarks/foraging.py [--steps 300] [--ref-steps 10] [--mesa-steps 20]``.
+Usage: ``python benchmarks/foraging.py [--steps 500] [--ref-steps 20] [--mesa-steps 300]``.
 The last line printed is a JSON object with the figures.
 """
 
@@ -69,18 +72,18 @@ def mesa_rate(steps: int, warmup: int, seed: int) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=300)
-    ap.add_argument("--ref-steps", type=int, default=10)
-    ap.add_argument("--mesa-steps", type=int, default=20)
-    ap.add_argument("--warmup", type=int, default=20)
+    ap.add_argument("--steps", type=int, default=500)
+    ap.add_argument("--ref-steps", type=int, default=20)
+    ap.add_argument("--mesa-steps", type=int, default=300)
+    ap.add_argument("--warmup", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--trained", type=Path, default=None)
     args = ap.parse_args()
 
     hand = hand_coded_behaviors()
     vec, n = hitab_rate(hand, VectorisedRuntime, args.steps, args.warmup, args.seed)
-    ref, _ = hitab_rate(hand, ReferenceInterpreter, args.ref_steps, 2, args.seed)
-    mesa = mesa_rate(args.mesa_steps, 2, args.seed)
+    ref, _ = hitab_rate(hand, ReferenceInterpreter, args.ref_steps, args.warmup, args.seed)
+    mesa = mesa_rate(args.mesa_steps, args.warmup, args.seed)
     figures: dict[str, float | int | str] = {
         "setup": "5x5x5x5, 625 agents + 156 controllers, hand-coded, 225 x 225, 31 boxes",
         "agents_counted": n,

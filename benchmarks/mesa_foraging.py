@@ -430,8 +430,7 @@ class ForagingModel(mesa.Model):
         for k in range(len(self.levels) - 1, -1, -1):
             for c in self.levels[k]:
                 c.decide(commanded=k < len(self.levels) - 1)
-        for a in self.foragers:
-            a.step()
+        self.agents_by_type[Forager].do("step")  # Mesa's AgentSet, in creation order
         self._advance()
 
     def _advance(self) -> None:

@@ -167,22 +167,29 @@ class Foraging(World):
         """
         if self._seen_at != self.t:
             due = np.flatnonzero(self._recheck <= self.t)
-            if due.size:
-                pos = self.pos[due]
-                dx = pos[:, 0:1] - self.box_pos[None, :, 0]
-                dy = pos[:, 1:2] - self.box_pos[None, :, 1]
-                edge = np.sqrt(dx * dx + dy * dy) - self.box_r[None, :]
+            holding = self.attached[due] >= 0
+            held = due[holding]  # a holder sees the box it holds: one distance each
+            if held.size:
+                b = self.attached[held]
+                dx = self.pos[held, 0] - self.box_pos[b, 0]
+                dy = self.pos[held, 1] - self.box_pos[b, 1]
+                self._vis_box[held] = b
+                self._vis_dist[held] = np.maximum(np.sqrt(dx * dx + dy * dy) - self.box_r[b], 0.0)
+                self._recheck[held] = self.t + 1
+            free = due[~holding]
+            if free.size:
+                pos = self.pos[free]
+                dx2 = pos[:, 0:1] - self.box_pos[None, :, 0]
+                dy2 = pos[:, 1:2] - self.box_pos[None, :, 1]
+                edge = np.sqrt(dx2 * dx2 + dy2 * dy2) - self.box_r[None, :]
                 nearest = np.argmin(edge, axis=1)
-                gap = edge[np.arange(due.size), nearest]
-                held = self.attached[due]
-                holding = held >= 0
-                nearest = np.where(holding, held, nearest)
-                dist = np.maximum(edge[np.arange(due.size), nearest], 0.0)
-                seen = holding | (dist <= VISION)
-                self._vis_box[due] = np.where(seen, nearest, -1)
-                self._vis_dist[due] = np.where(seen, dist, NO_BOX)
+                gap = edge[np.arange(free.size), nearest]
+                dist = np.maximum(gap, 0.0)
+                seen = dist <= VISION
+                self._vis_box[free] = np.where(seen, nearest, -1)
+                self._vis_dist[free] = np.where(seen, dist, NO_BOX)
                 safe = np.floor((gap - VISION) / (2 * SPEED) - 1e-9).astype(np.int64)
-                self._recheck[due] = self.t + np.where(seen, 1, np.maximum(safe, 1))
+                self._recheck[free] = self.t + np.where(seen, 1, np.maximum(safe, 1))
             self._seen_at = self.t
         return self._vis_box, self._vis_dist
 
