@@ -290,7 +290,9 @@ class Trial:
     ones, and ``fits_*`` the classifiers fitted. ``metric_<rule>`` counts the corrective
     examples metric unlearning decided by each :class:`~hitab.learn.unlearning.Rule`, and
     ``gathered_metric`` / ``candidates_metric`` the corrective examples that gathered candidates
-    and the candidates they gathered in total.
+    and the candidates they gathered in total. ``correct_errant`` is the test result of the
+    errant classifier learned from ``U + E`` before unlearning (-1 in files written before it
+    was recorded).
     """
 
     rep: int
@@ -323,6 +325,7 @@ class Trial:
     metric_inside_second: int
     gathered_metric: int
     candidates_metric: int
+    correct_errant: int = -1
 
     def accuracy(self, method: str) -> float:
         """Test accuracy of ``method`` (a key of :data:`METHODS`)."""
@@ -556,6 +559,7 @@ def run_task(settings: Settings, rep: int, dataset: str) -> list[Trial]:
                         fits_metric=results["metric"][4],
                         fits_nonmetric=results["nonmetric"][4],
                         **rules,
+                        correct_errant=_accuracy_count(errant, X_test, y_test),
                     )
                 )
     return trials
@@ -653,6 +657,8 @@ class CellResult:
         corrective_removed: mean corrective examples deleted again, per unlearning method.
         n_errors: error examples per repetition.
         fits: mean classifier fits per unlearning method.
+        errant: mean accuracy of the classifier learned from U+E (before any corrective example
+            is added), or None when not recorded.
     """
 
     mean: dict[str, float]
@@ -663,6 +669,7 @@ class CellResult:
     corrective_removed: dict[str, float]
     n_errors: int
     fits: dict[str, float]
+    errant: float | None = None
 
 
 def paired_p(a: FloatArray, b: FloatArray) -> float:
@@ -716,6 +723,11 @@ def analyse(trials: Sequence[Trial]) -> dict[CellKey, CellResult]:
             },
             n_errors=ts[0].n_errors,
             fits={m: float(np.mean([getattr(t, f"fits_{m}") for t in ts])) for m in unl},
+            errant=(
+                float(np.mean([t.correct_errant / t.n_test for t in ts]))
+                if all(t.correct_errant >= 0 for t in ts)
+                else None
+            ),
         )
     return out
 
@@ -1027,6 +1039,25 @@ def _agreement_section(cells: dict[CellKey, CellResult]) -> list[str]:
             f"{_gain(cells, keys, 'metric'):+.4f} / {_their_gain(keys, 'metric'):+.4f} | "
             f"{_gain(cells, keys, 'nonmetric'):+.4f} / {_their_gain(keys, 'nonmetric'):+.4f} |"
         )
+    with_errant = [k for k in tree_knn if cells[k].errant is not None]
+    if with_errant:
+        lines += [
+            "",
+            "The dissertation's U+C+E beside ours and beside our U+E (the errant classifier, "
+            "learned before any corrective example is added), K-NN and decision trees, mean "
+            "accuracy per η:",
+            "",
+            "| η | Dissertation U+C+E | Our U+C+E | Our U+E |",
+            "|---|---:|---:|---:|",
+        ]
+        for e in ETAS:
+            keys = [k for k in with_errant if k[3] == e]
+            if keys:
+                lines.append(
+                    f"| {e} | {np.mean([DISSERTATION[k].values['naive'] for k in keys]):.4f} | "
+                    f"{np.mean([cells[k].mean['naive'] for k in keys]):.4f} | "
+                    f"{np.mean([cells[k].errant or 0.0 for k in keys]):.4f} |"
+                )
     return lines
 
 
@@ -1274,6 +1305,7 @@ def discussion(
             f"(our mean metric gain {_gain(cells, tree_knn, 'metric'):+.4f}, the dissertation's "
             f"{_their_gain(tree_knn, 'metric'):+.4f}). "
             + _noise_scale_sentence(cells, settings)
+            + _errant_sentence(cells, tree_knn)
             + _noise_run_sentence(others, trials),
             "",
         ]
@@ -1384,6 +1416,31 @@ def _nonmetric_paragraph(
     ]
 
 
+def _errant_sentence(cells: dict[CellKey, CellResult], keys: Sequence[CellKey]) -> str:
+    """Whether the dissertation's naive numbers look more like our U+C+E or our U+E."""
+    keys = [k for k in keys if cells[k].errant is not None]
+    if not keys:
+        return ""
+    theirs = np.array([DISSERTATION[k].values["naive"] for k in keys])
+    naive = np.array([cells[k].mean["naive"] for k in keys])
+    errant = np.array([cells[k].errant or 0.0 for k in keys])
+    d_naive = float(np.mean(np.abs(naive - theirs)))
+    d_errant = float(np.mean(np.abs(errant - theirs)))
+    closer = "our U+E" if d_errant < d_naive else "our U+C+E"
+    return (
+        f" The dissertation's U+C+E numbers are closer to {closer} (mean absolute difference "
+        f"{min(d_naive, d_errant):.4f}, against {max(d_naive, d_errant):.4f} for "
+        + ("our U+C+E" if closer == "our U+E" else "our U+E")
+        + "; table above)"
+        + (
+            ", as if its naive classifier had not been given the corrective examples; we "
+            "cannot tell from the text whether that is so."
+            if closer == "our U+E"
+            else "."
+        )
+    )
+
+
 def _noise_scale_sentence(cells: dict[CellKey, CellResult], settings: Settings) -> str:
     """How large the noise is relative to each feature's range, and what that does."""
     if settings.noise != "variance":
@@ -1404,10 +1461,12 @@ def _noise_scale_sentence(cells: dict[CellKey, CellResult], settings: Settings) 
         + " of the range (large-range features such as Wine's proline get almost none, Glass's "
         "iron a lot). Error examples displaced that far from their corrective twin are often "
         "not what misclassifies it, so nothing gathers them (see the recall column), and they "
-        "do less harm than examples sitting on top of correct data. The dissertation's 1-NN "
-        f"loses {their:.4f} at η = 1/100 (ours {ours:.4f}), which is consistent with error "
-        "examples that simply replace their corrective twins (then about a fifth of the nearest "
-        "neighbours are wrong), i.e. with much less displacement than here."
+        "do less harm than examples sitting on top of correct data. But displacement is not "
+        "the whole story: with the deviation reading (run below) our losses grow yet stay "
+        f"well below the dissertation's, whose 1-NN loses {their:.4f} at η = 1/100 (ours "
+        f"{ours:.4f}). When an error example sits on its corrective twin, a test point near "
+        "them is won by either about half the time; the dissertation's losses are nearer what "
+        "the error examples do without their twins."
     )
 
 
@@ -1511,7 +1570,9 @@ def write_csv(trials: Iterable[Trial], path: Path) -> None:
 
 def read_csv(path: Path) -> list[Trial]:
     """Read trials written by :func:`write_csv`."""
-    types = {f.name: f.type for f in dataclasses.fields(Trial)}
+    fields = dataclasses.fields(Trial)
+    types = {f.name: f.type for f in fields}
+    optional = {f.name for f in fields if f.default is not dataclasses.MISSING}
     conv: dict[str, Callable[[str], Any]] = {
         name: (str if tp == "str" else float if tp == "float" else int)
         for name, tp in types.items()
@@ -1519,6 +1580,9 @@ def read_csv(path: Path) -> list[Trial]:
     try:
         with gzip.open(path, "rt", encoding="utf-8") as fh:
             rows = list(csv.DictReader(fh))
+        missing = set(types) - optional - set(rows[0] if rows else types)
+        if missing:
+            raise KeyError(f"columns {sorted(missing)}")
         return [Trial(**{k: conv[k](v) for k, v in row.items()}) for row in rows]
     except (OSError, KeyError, TypeError, ValueError) as e:
         raise HitabError(f"cannot read trials from {path}: {e}") from None
@@ -1554,7 +1618,7 @@ def _command(args: argparse.Namespace) -> str:
 
 
 def _parse_other(text: str) -> OtherRun:
-    label, sep, path = text.partition("=")
+    label, sep, path = text.rpartition("=")
     if not sep or not label or not path:
         raise HitabError(f"--compare takes LABEL=PATH, got {text!r}")
     return OtherRun(label, read_csv(Path(path)))
