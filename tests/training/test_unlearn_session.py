@@ -143,3 +143,23 @@ def test_bad_requests_are_rejected() -> None:
         apply_corrections(a, cat, "start", [Example("start", "fly", {DIST: 1.0, ENERGY: 0.0})])
     with pytest.raises(DefinitionError, match="no value for 'energy'"):
         apply_corrections(a, cat, "start", [Example("start", "go", {DIST: 1.0})])
+
+
+def test_corrections_through_the_training_session() -> None:
+    """The session previews, then applies: the bad example is deleted, undoably."""
+    from hitab.training.session import TrainingSession
+
+    a = automaton("knn", k=1)
+    session = TrainingSession(Testbed(1, 0), a)
+    n = len(session.examples)
+    peek = session.correct("start", CORRECTIONS, preview=True)
+    assert [r.example for r in peek.removed] == [a.examples[6]]
+    assert len(session.examples) == n
+    session.correct("start", CORRECTIONS)
+    live = [r.example for r in session.examples]
+    assert a.examples[6] not in live
+    assert CORRECTIONS[0] in live
+    assert len(live) == n
+    session.undo()  # the recorded corrective example
+    session.undo()  # the deletion
+    assert [r.example for r in session.examples] == list(a.examples)

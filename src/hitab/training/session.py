@@ -32,6 +32,7 @@ import itertools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -46,6 +47,9 @@ from hitab.runtime.vectorised import VectorisedRuntime
 from hitab.training.library import Library, SampleCounts
 from hitab.training.storage import Database
 from hitab.worlds.base import World
+
+if TYPE_CHECKING:
+    from hitab.training.unlearn import UnlearningResult
 
 
 class Mode(StrEnum):
@@ -585,6 +589,53 @@ class TrainingSession:
             self._examples = dict(sorted(self._examples.items()))
         self._automaton = None
         return ids
+
+    def correct(
+        self,
+        state: str,
+        corrective: Sequence[Example],
+        *,
+        method: str = "metric",
+        preview: bool = False,
+        **params: Any,
+    ) -> UnlearningResult:
+        """Apply a batch of corrective examples to one state's classifier (chapter 5).
+
+        Runs metric or non-metric unlearning (:func:`~hitab.training.unlearn.apply_corrections`)
+        on the state's examples. With ``preview`` nothing changes: the result lists the examples
+        that would be removed. Otherwise those examples are deleted and the corrective ones
+        recorded (two undoable actions, both committed to the database), and in testing mode the
+        classifiers are learned again.
+
+        Args:
+            state: the state whose transitions were wrong.
+            corrective: what the demonstrator says the state should have done.
+            method: ``"metric"`` or ``"nonmetric"``.
+            preview: only report what would be removed.
+            **params: unlearning parameters (gamma, beta, alpha, mu, tau).
+        """
+        from hitab.training.unlearn import apply_corrections
+
+        result = apply_corrections(
+            self.automaton, self.catalog, state, corrective, method, preview, **params
+        )
+        if preview:
+            return result
+        ids = list(self._examples)  # aligned with self.automaton.examples
+        removed = [self._examples[ids[i]] for i in result.removed_indices]
+        if removed:
+            self.library.db.set_deleted([r.id for r in removed], True)
+            for r in removed:
+                del self._examples[r.id]
+            self._undo.append(_Action("delete", removed))
+        dropped = set(result.dropped_corrective)
+        kept = [e for i, e in enumerate(corrective) if i not in dropped]
+        if kept:
+            self._record(kept)
+        self._automaton = None
+        if self._mode is Mode.TESTING:
+            self.learn()
+        return result
 
     def set_features(self, features: Sequence[Ref | str]) -> None:
         """Change the selected features: a new projection of the recorded values.
