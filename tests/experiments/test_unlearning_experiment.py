@@ -197,3 +197,17 @@ def test_derived_pruned_tree_equals_a_pruned_fit() -> None:
     assert models["C4.5+PEP"].to_dict() == direct.to_dict()
     assert models["C4.5"].to_dict() == C45().fit(X, y, columns).to_dict()
     assert models["C4.5"].to_dict() != direct.to_dict()
+
+
+def test_cli_dispatches_to_the_experiment(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from hitab.cli import app
+
+    args = ["experiment", "unlearning", "--reps", "1", "--datasets", "wine", "--classifiers",
+            "3-NN", "--workers", "1", "--quiet", "--out", str(tmp_path)]  # fmt: skip
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert "--reps 1 --workers 1" in (tmp_path / "unlearning.md").read_text(encoding="utf-8")
+    usage = CliRunner().invoke(app, ["experiment", "unlearning", "--help"])
+    assert "--reps" in usage.output

@@ -266,6 +266,26 @@ def test_svm_uses_the_machine_between_predicted_and_true_class() -> None:
     assert gather_svm(clf, x, 2, X, y).tolist() == want
 
 
+def test_svm_falls_back_to_every_machine_that_voted_for_the_prediction() -> None:
+    X = arr((0.0,), (0.1,), (0.4,), (0.5,), (0.8,), (0.9,))
+    y = np.array([0, 0, 1, 1, 2, 2])
+    clf = SVM(kernel="linear", C=10.0).fit(X, y, X1)
+    x = np.array([0.45])
+    assert clf.predict(x[None, :]).tolist() == [1]
+    f_x = clf.decision_margin(x[None, :])[0]
+    f = clf.decision_margin(X)
+    voted = [
+        p
+        for p, (i, j) in enumerate(clf.pairs_.tolist())
+        if (i == 1 and f_x[p] > 0) or (j == 1 and f_x[p] <= 0)
+    ]
+    assert len(voted) == 2  # 1 beats 0 and 2 at x
+    want = [i for i in range(6) if y[i] == 1 and any(abs(f[i, p]) <= 2.0 for p in voted)]
+    # Label 7 is unknown to the classifier: no (predicted, true) machine exists.
+    assert gather_svm(clf, x, 7, X, y).tolist() == want
+    assert want == [2, 3]
+
+
 def test_svm_single_class_returns_every_example() -> None:
     X = arr((0.1,), (0.2,))
     y = np.array([1, 1])

@@ -1407,11 +1407,13 @@ def _nonmetric_paragraph(
         f"dissertation's {_their_gain(keys, 'nonmetric'):+.4f}. As specified, a lone candidate "
         "loses α = 0.9 of its initial score of 1 and is deleted at its second strike, and each "
         "of |M| candidates loses only α/|M| (mean |M| when candidates were gathered: "
-        f"{sizes}). An error example is, as a rule, the nearest wrong example of a single "
-        "corrective example, its own noisy twin, so it collects one strike and stays. The "
-        "dissertation's non-metric gains, close to its metric gains, would need error examples "
-        "to be struck repeatedly; we do not see what in the described procedure would make "
-        "that happen.",
+        f"{sizes}). Metric unlearning deletes a lone candidate at its first gathering, "
+        "non-metric unlearning only at its second, so the two recalls say that only about "
+        f"one in {recall_m / recall if recall > 0 else math.inf:.0f} error examples gathered "
+        "once is gathered again: an error example is usually the culprit for one corrective "
+        "example only, its own noisy twin. The dissertation's non-metric gains, close to its "
+        "metric gains, would need error examples to be struck repeatedly; we do not see what "
+        "in the described procedure would make that happen.",
         "",
     ]
 
@@ -1461,12 +1463,11 @@ def _noise_scale_sentence(cells: dict[CellKey, CellResult], settings: Settings) 
         + " of the range (large-range features such as Wine's proline get almost none, Glass's "
         "iron a lot). Error examples displaced that far from their corrective twin are often "
         "not what misclassifies it, so nothing gathers them (see the recall column), and they "
-        "do less harm than examples sitting on top of correct data. But displacement is not "
-        "the whole story: with the deviation reading (run below) our losses grow yet stay "
-        f"well below the dissertation's, whose 1-NN loses {their:.4f} at η = 1/100 (ours "
-        f"{ours:.4f}). When an error example sits on its corrective twin, a test point near "
-        "them is won by either about half the time; the dissertation's losses are nearer what "
-        "the error examples do without their twins."
+        "do less harm than examples sitting on top of correct data. Yet even error examples "
+        "sitting on their twins would not do the dissertation's damage: a test point near such "
+        "a pair is won by either about half the time, while the dissertation's 1-NN loses "
+        f"{their:.4f} at η = 1/100 (ours {ours:.4f}), nearer what error examples do without "
+        "their twins."
     )
 
 
