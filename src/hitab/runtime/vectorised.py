@@ -64,7 +64,6 @@ class VectorisedRuntime(Runtime):
         self._active[0] = self._all
         self._feature_cache: dict[tuple[str, tuple[str, ...]], FloatArray] = {}
         self._flag_slot = [{f: i for i, f in enumerate(node.flags)} for node in p.nodes]
-        self._is_flag = [node.kinds == _FLAG for node in p.nodes]
         self._flag_index = [
             np.cumsum(node.kinds == _FLAG) - 1 for node in p.nodes
         ]  # state index -> flag slot

@@ -151,9 +151,6 @@ class ControllerLayer(World):
         self.base = base
         self.level = level
         self.subordinates = subordinates
-        self.superior_of = np.repeat(np.arange(self.n_agents), subordinates.shape[1])
-        self.below_catalog = below
-        self.spec = spec
         self.below_runtime: Runtime | None = None
         self.below_world: World | None = None
         self._targets = {t.name: fn for t, fn in spec.targets}
@@ -165,7 +162,7 @@ class ControllerLayer(World):
         """Array of shape (n_controllers, agents per controller): the world agents under each."""
         self.codes: dict[tuple[str, tuple[str, ...]], int] = {}
         self._commands: dict[tuple[str, tuple[str, ...]], tuple[int, str | None]] = {}
-        n_below = len(self.superior_of)
+        n_below = subordinates.size
         self.commands = np.zeros(n_below, dtype=np.intp)
         self.command_pos = np.zeros((n_below, 2))
         self.memory: dict[str, IntArray] = {}
