@@ -7,6 +7,7 @@ import pytest
 
 from hitab.errors import HitabError
 from hitab.experiments.foraging_training import build_hierarchy, hand_coded_behaviors
+from hitab.learn.base import TransitionClassifier
 from hitab.model.features import Column
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
 from hitab.teams.hierarchy import Hierarchy
@@ -104,7 +105,8 @@ def test_features_without_a_box_in_sight() -> None:
 
 
 def test_lazy_vision_equals_brute_force() -> None:
-    """Rechecking only agents that may see a box gives exactly the full computation."""
+    """Rechecking only agents that may see a box, and only the rows asked for, gives exactly
+    the full computation."""
     w = Foraging(60, 3, size=(70.0, 70.0), boxes=(1, 1, 2, 5))
     rng = np.random.default_rng(0)
     names = ["forward", "rotate-left", "rotate-right", "grab-box", "release-box"]
@@ -118,13 +120,15 @@ def test_lazy_vision_equals_brute_force() -> None:
             if idx.size:
                 do(w, name, idx)
         w.advance()
-        box, dist = w._vision()
+        asked = None if t % 3 == 0 else np.flatnonzero(rng.random(w.n_agents) < 0.3)
+        box, dist = w._vision(asked)  # some steps only some rows: the rest stay due
+        rows = np.arange(w.n_agents) if asked is None else asked
         edge = np.hypot(*(w.pos[:, None, :] - w.box_pos[None]).transpose(2, 0, 1)) - w.box_r
         nearest = np.where(w.attached >= 0, w.attached, edge.argmin(axis=1))
         d = np.maximum(edge[np.arange(w.n_agents), nearest], 0.0)
         seen = (w.attached >= 0) | (d <= VISION)
-        np.testing.assert_array_equal(box, np.where(seen, nearest, -1))
-        np.testing.assert_allclose(dist, np.where(seen, d, NO_BOX), rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(box[rows], np.where(seen, nearest, -1)[rows])
+        np.testing.assert_allclose(dist[rows], np.where(seen, d, NO_BOX)[rows], rtol=0, atol=1e-12)
         held += int((w.attached >= 0).sum())
     assert held > 0
 
@@ -138,6 +142,26 @@ def test_script_as_hand_coded_classifier() -> None:
     assert [names[i] for i in clf.predict(X)] == ["done", "forward", "left", "right"]
     with pytest.raises(HitabError, match="does not learn"):
         HandCoded(script=goto, state="forward").fit(X, np.zeros(4, dtype=np.intp))
+
+
+@pytest.mark.parametrize(("which", "state"), [(0, "forward"), (0, "start"), (1, "forward")])
+def test_hand_coded_choose_draws_as_the_base_class(which: int, state: str) -> None:
+    """The fast ``choose`` of a mix (wander) and of a rule (goto) equals drawing from the proba."""
+    script = AGENT_SCRIPTS[which]
+    clf = HandCoded.for_state(script, state, _columns(script))
+    rng = np.random.default_rng(4)
+    n = 500
+    X = np.column_stack([rng.uniform(0, 10, n), rng.uniform(0, 2 * np.pi, n)])[
+        :, : len(clf.columns_)
+    ]
+    u = rng.random(n)
+    u[:3] = [0.0, 0.94, np.nextafter(1.0, 0.0)]  # the edges of the mix's intervals
+    fast = clf.choose(X, u)
+    slow = TransitionClassifier.choose(clf, X, u)
+    np.testing.assert_array_equal(fast, slow)
+    assert len(np.unique(fast)) > 1
+    with pytest.raises(HitabError, match="u must have shape"):
+        clf.choose(X, u[:-1])
 
 
 def _columns(script: Script) -> list[Column]:

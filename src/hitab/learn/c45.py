@@ -773,7 +773,7 @@ class C45(TransitionClassifier):
         leaves = self.leaf_index(X)
         if u.shape != leaves.shape:
             raise HitabError(f"u must have shape {leaves.shape}, got {u.shape}")
-        pick = np.argmax(self._cum[leaves] > u[:, None], axis=1)
+        pick = (self._cum[leaves] > u[:, None]).argmax(axis=1)
         return np.asarray(self.classes_[pick], dtype=np.intp)
 
     def leaf_index(self, X: FloatArray) -> IntArray:

@@ -107,6 +107,10 @@ class Runtime(ABC):
                     f"forced must have shape ({self.n_agents},) with values in [-1, {n_states}), "
                     f"got shape {forced.shape}"
                 )
+        return self._decide_and_act(forced)
+
+    def _decide_and_act(self, forced: IntArray | None) -> IntArray:
+        """:meth:`decide_and_act` for a ``forced`` array known to be valid (hierarchies)."""
         u = self.world.rng.random((self.n_agents, self.program.depth))
         transitions = self._decide(u, forced)
         self._act()

@@ -98,6 +98,14 @@ class Node:
         return any(c is not None for c in self.classifiers)
 
     @cached_property
+    def leaf_of(self) -> IntArray:
+        """Leaf id of each state, -1 for states that run no basic behavior."""
+        out = np.full(len(self.kinds), -1, dtype=np.intp)
+        for s, lid in self.leaves.items():
+            out[s] = lid
+        return out
+
+    @cached_property
     def has_special(self) -> bool:
         """Whether the automaton has flag or counter states (states never change in place)."""
         return bool(np.isin(self.kinds, _SPECIAL_CODES).any())

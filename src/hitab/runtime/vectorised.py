@@ -35,11 +35,11 @@ def _groups(values: IntArray, n: int) -> list[tuple[int, IntArray]]:
     if values.size == 0:
         return []
     counts = np.bincount(values, minlength=n)
-    present = np.flatnonzero(counts)
+    present = counts.nonzero()[0]
     if present.size == 1:
         return [(int(present[0]), np.arange(values.size))]
-    order = np.argsort(values, kind="stable")
-    ends = np.cumsum(counts)
+    order = values.argsort(kind="stable")
+    ends = counts.cumsum()
     return [(int(v), order[ends[v] - counts[v] : ends[v]]) for v in present]
 
 
@@ -62,7 +62,10 @@ class VectorisedRuntime(Runtime):
         self._active: list[IntArray] = [_EMPTY] * n_nodes
         self._all = np.arange(n)
         self._active[0] = self._all
-        self._feature_cache: dict[tuple[str, tuple[str, ...]], FloatArray] = {}
+        self._feature_cache: dict[
+            tuple[str, tuple[str, ...]], tuple[FloatArray, NDArray[np.bool_]]
+        ] = {}
+        self._child_flags: dict[str, NDArray[np.bool_]] = {}
         self._flag_slot = [{f: i for i, f in enumerate(node.flags)} for node in p.nodes]
         self._flag_index = [
             np.cumsum(node.kinds == _FLAG) - 1 for node in p.nodes
@@ -73,12 +76,23 @@ class VectorisedRuntime(Runtime):
         cache = self._feature_cache
         for j, f in enumerate(node.features):
             if f.spec is not None:
-                # A world feature is evaluated once per step, for every agent: decisions do not
-                # change the world, and features are elementwise (check_world verifies that a
-                # row alone equals the row in a batch), so every node reads the same values.
-                values = cache.get(f.key)
-                if values is None:
-                    values = cache[f.key] = f.evaluate(self.world, self._all)
+                # A world feature is evaluated at most once per step and agent, for the agents
+                # that need it: decisions do not change the world, and features are elementwise
+                # (check_world verifies that a row alone equals the row in a batch), so every
+                # node reads the same values, and rows nobody needs are never computed.
+                entry = cache.get(f.key)
+                if entry is None:
+                    values = np.empty(self.n_agents)
+                    values[idx] = f.evaluate(self.world, idx)
+                    have = np.zeros(self.n_agents, dtype=bool)
+                    have[idx] = True
+                    cache[f.key] = (values, have)
+                else:
+                    values, have = entry
+                    missing = idx[~have[idx]]
+                    if missing.size:
+                        values[missing] = f.evaluate(self.world, missing)
+                        have[missing] = True
                 X[:, j] = values[idx]
             elif f.builtin == "counter":
                 X[:, j] = self.counter[node.index, idx]
@@ -101,6 +115,7 @@ class VectorisedRuntime(Runtime):
         p = self.program
         self.leaf[:] = -1
         self._feature_cache = {}
+        self._child_flags.clear()
         out: list[IntArray] = []
         active = self._active
         for i in range(1, len(p.nodes)):
@@ -125,10 +140,12 @@ class VectorisedRuntime(Runtime):
             if forced is not None and ni == 0:
                 new = np.where(forced >= 0, forced, new)
             changed = new != cur
-            ch = np.flatnonzero(changed)
+            ch = changed.nonzero()[0]
             if ch.size:
                 agents, frm, to = idx[ch], cur[ch], new[ch]
-                out.append(np.stack([agents, np.full(len(ch), node.depth), frm, to], axis=1))
+                rows = np.empty((ch.size, 4), dtype=np.intp)
+                rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3] = agents, node.depth, frm, to
+                out.append(rows)
                 if node.has_special:
                     kinds = node.kinds[to]
                     fl = kinds == _FLAG
@@ -142,6 +159,11 @@ class VectorisedRuntime(Runtime):
                     if rst.any():
                         self.counter[ni, agents[rst]] = 0
             self.state[ni, idx] = new
+            if node.leaves:
+                # Agents in a child's state get -1 here and their leaf when the child runs.
+                self.leaf[idx] = node.leaf_of[new]
+            if not node.children:
+                continue
             if groups is None or ch.size:
                 groups = _groups(new, n_states)  # else nobody moved: the groups still hold
             for s, g in groups:
@@ -154,13 +176,9 @@ class VectorisedRuntime(Runtime):
                         self.counter[k, fresh] = 0
                         self.flags[k, fresh] = False
                     active[k] = sub
-                else:
-                    leaf = node.leaves.get(s)
-                    if leaf is not None:
-                        self.leaf[idx[g]] = leaf
         if not out:
             return np.zeros((0, 4), dtype=np.intp)
-        return np.concatenate(out).astype(np.intp)
+        return np.concatenate(out)
 
     def _act(self) -> None:
         leaves = self.program.leaves
@@ -170,7 +188,7 @@ class VectorisedRuntime(Runtime):
         changed = leaf != prev
         # Leaf ids shifted by one so that "no leaf" (-1) is group 0 and can be skipped.
         if changed.any():
-            ch = np.flatnonzero(changed)
+            ch = changed.nonzero()[0]
             for lid, g in _groups(prev[ch] + 1, n_leaves + 1):
                 if lid:
                     lf = leaves[lid - 1]
@@ -191,6 +209,11 @@ class VectorisedRuntime(Runtime):
         self.prev_leaf = leaf.copy()
 
     def child_flag(self, flag: str) -> NDArray[np.bool_]:
+        # Controllers read the same flags many times between two decisions of this runtime;
+        # the values only change in _decide, which empties the cache. Read-only copies.
+        cached = self._child_flags.get(flag)
+        if cached is not None:
+            return cached
         root = self.program.nodes[0]
         out = np.zeros(self.n_agents, dtype=bool)
         cur = self.state[0]
@@ -200,6 +223,8 @@ class VectorisedRuntime(Runtime):
                 continue
             m = cur == s
             out[m] = self.flags[k, m, slot]
+        out.flags.writeable = False
+        self._child_flags[flag] = out
         return out
 
     def stacks(self) -> IntArray:

@@ -420,13 +420,14 @@ class Hierarchy:
             layer = self.layers[k - 1]
             layer.begin_step()
             layer.commands[:] = 0  # start: idle unless a wrapper commands otherwise
-            fired = self.runtimes[k].decide_and_act(forced)
             if k == self.n_levels:
-                top = fired
+                top = self.runtimes[k].decide_and_act(forced)
+            else:  # forced by the level above: one valid commanded state per agent
+                self.runtimes[k]._decide_and_act(forced)
             below = self.levels[k - 1].world
             below.superior_target[:] = layer.command_pos
             forced = layer.commands
-        self.runtimes[0].decide_and_act(forced)
+        self.runtimes[0]._decide_and_act(forced)
         self.world.advance()
         for layer in self.layers:
             layer.advance()

@@ -152,21 +152,29 @@ class Foraging(World):
             if np.hypot(*(p - self.deposit)) - r >= SPAWN_CLEARANCE:
                 return np.asarray(p, dtype=np.float64)
 
-    def _vision(self) -> tuple[IntArray, FloatArray]:
-        """The visible box of every agent and its edge distance, as the world stands now.
+    def _vision(self, idx: IntArray | None = None) -> tuple[IntArray, FloatArray]:
+        """The visible box of agents ``idx`` (default: all) and its edge distance, as of now.
 
-        Only agents that may see a box are recomputed each step: an agent whose nearest box edge
-        is ``D > VISION`` away cannot see one for the next ``(D - VISION) / (2 * SPEED)`` steps
-        (agents and boxes move at most :data:`SPEED` per step), so it is rechecked only then.
-        New boxes, moved things and grabs recheck everyone affected at once. The rows
-        recomputed are computed exactly as a full recomputation would compute them.
+        Only the rows asked for are brought up to date, and of those only the agents that may
+        see a box: an agent whose nearest box edge is ``D > VISION`` away cannot see one for the
+        next ``(D - VISION) / (2 * SPEED)`` steps (agents and boxes move at most :data:`SPEED`
+        per step), so it is rechecked only then. New boxes, moved things and grabs recheck
+        everyone affected at once. An agent not asked for stays due and is computed when it is
+        next asked for, so every row read is computed exactly as a full recomputation would.
 
         Returns:
             box indices of shape (n_agents,), -1 where none is visible, and edge distances of
-            shape (n_agents,), :data:`NO_BOX` where none is visible.
+            shape (n_agents,), :data:`NO_BOX` where none is visible; only the rows of ``idx``
+            are current.
         """
         if self._seen_at != self.t:
-            due = np.flatnonzero(self._recheck <= self.t)
+            if idx is None:
+                due = (self._recheck <= self.t).nonzero()[0]
+                self._seen_at = self.t
+            else:
+                due = idx[self._recheck[idx] <= self.t]
+            if due.size == 0:
+                return self._vis_box, self._vis_dist
             holding = self.attached[due] >= 0
             held = due[holding]  # a holder sees the box it holds: one distance each
             if held.size:
@@ -182,7 +190,7 @@ class Foraging(World):
                 dx2 = pos[:, 0:1] - self.box_pos[None, :, 0]
                 dy2 = pos[:, 1:2] - self.box_pos[None, :, 1]
                 edge = np.sqrt(dx2 * dx2 + dy2 * dy2) - self.box_r[None, :]
-                nearest = np.argmin(edge, axis=1)
+                nearest = edge.argmin(axis=1)
                 gap = edge[np.arange(free.size), nearest]
                 dist = np.maximum(gap, 0.0)
                 seen = dist <= VISION
@@ -190,7 +198,6 @@ class Foraging(World):
                 self._vis_dist[free] = np.where(seen, dist, NO_BOX)
                 safe = np.floor((gap - VISION) / (2 * SPEED) - 1e-9).astype(np.int64)
                 self._recheck[free] = self.t + np.where(seen, 1, np.maximum(safe, 1))
-            self._seen_at = self.t
         return self._vis_box, self._vis_dist
 
     def _invalidate(self, agents: IntArray | None = None) -> None:
@@ -205,7 +212,7 @@ class Foraging(World):
         if target == DEPOSIT:
             return np.broadcast_to(self.deposit, (len(idx), 2)).copy()
         if target == BOX:
-            box = self._vision()[0][idx]
+            box = self._vision(idx)[0][idx]
             out = self.pos[idx].copy()  # no box seen: the agent itself
             seen = box >= 0
             out[seen] = self.box_pos[box[seen]]
@@ -325,7 +332,7 @@ def _target_delta(w: Foraging, idx: IntArray, target: str) -> FloatArray:
 def _distance_to(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
     w = _fw(world)
     if args[0] == BOX:
-        return w._vision()[1][idx].copy()
+        return w._vision(idx)[1][idx].copy()
     d = _target_delta(w, idx, args[0])
     return np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
 
@@ -339,7 +346,7 @@ def _direction_to(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatAr
 
 
 def _can_see(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-    return (_fw(world)._vision()[0][idx] >= 0).astype(np.float64)
+    return (_fw(world)._vision(idx)[0][idx] >= 0).astype(np.float64)
 
 
 def _attached(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
@@ -362,7 +369,7 @@ def _rotate_right(world: World, idx: IntArray, args: tuple[str, ...]) -> None:
 
 def _grab(world: World, idx: IntArray, args: tuple[str, ...]) -> None:
     w = _fw(world)
-    box, dist = w._vision()
+    box, dist = w._vision(idx)
     ok = (w.attached[idx] < 0) & (box[idx] >= 0) & (dist[idx] <= GRAB_RANGE)
     who = idx[ok]
     if who.size == 0:

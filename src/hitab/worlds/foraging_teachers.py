@@ -335,12 +335,12 @@ def _pick(world: World, idx: IntArray, biggest: bool) -> FloatArray:
     pos = base.pos[leaves]
     centre = pos.mean(axis=1)
     held = base.attached[leaves]
-    gap = np.sum((pos - centre[:, None, :]) ** 2, axis=2)
+    gap = ((pos - centre[:, None, :]) ** 2).sum(axis=2)
     score = np.where(held >= 0, gap, np.inf)
     if biggest:
         need = np.where(held >= 0, base.box_need[np.maximum(held, 0)], 0)
         score = np.where(need == need.max(axis=1, keepdims=True), score, np.inf)
-    best = np.argmin(score, axis=1)
+    best = score.argmin(axis=1)
     rows = np.arange(len(idx))
     out: FloatArray = np.where(np.isfinite(score[rows, best])[:, None], pos[rows, best], centre)
     return out

@@ -97,6 +97,18 @@ class Script:
     def _index(self) -> dict[str, int]:
         return {s: i for i, s in enumerate(self.draft.state_names)}
 
+    @cached_property
+    def cumulative(self) -> FloatArray:
+        """A mix's cumulative next-state probabilities in state order, the last one infinite."""
+        if self.mix is None:
+            raise DefinitionError(f"script of {self.name!r} has a rule, not a mix")
+        p = np.zeros(len(self.draft.states))
+        for name, q in self.mix.items():
+            p[self._index[name]] = q
+        cum = np.cumsum(p)
+        cum[-1] = np.inf  # as TransitionClassifier.choose: guards against rounding
+        return cum
+
     def decide(self, state: str, features: Features, n: int) -> IntArray:
         """Next-state indices of ``n`` rows in ``state`` under the rule: shape (n,)."""
         if self.rule is None:
@@ -190,6 +202,25 @@ class HandCoded(TransitionClassifier):
         X = np.asarray(X, dtype=np.float64)
         features = {c.name: X[:, j] for j, c in enumerate(self.columns_)}
         return self.script.proba(self.state, features, X.shape[0])
+
+    def choose(self, X: FloatArray, u: FloatArray) -> IntArray:
+        """As :meth:`TransitionClassifier.choose`, without building the probability rows.
+
+        A rule's choice is its decision; a mix's is the first state whose cumulative
+        probability exceeds ``u``, exactly as the base class draws from :meth:`predict_proba`.
+        """
+        script = self.script
+        if script is None:
+            raise HitabError("a hand-coded classifier needs its script")
+        X = np.asarray(X, dtype=np.float64)
+        u = np.asarray(u, dtype=np.float64)
+        n = X.shape[0]
+        if u.shape != (n,):
+            raise HitabError(f"u must have shape ({n},), got {u.shape}")
+        if script.mix is None:
+            features = {c.name: X[:, j] for j, c in enumerate(self.columns_)}
+            return script.decide(self.state, features, n)
+        return np.searchsorted(script.cumulative, u, side="right").astype(np.intp)
 
     def render(self, class_names: Sequence[str] | None = None) -> str:
         return f"hand-coded rule of {self.script.name if self.script else '?'} in {self.state}"
