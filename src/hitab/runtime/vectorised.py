@@ -66,6 +66,7 @@ class VectorisedRuntime(Runtime):
             tuple[str, tuple[str, ...]], tuple[FloatArray, NDArray[np.bool_]]
         ] = {}
         self._child_flags: dict[str, NDArray[np.bool_]] = {}
+        self._flag_lut: dict[str, tuple[IntArray, IntArray]] = {}
         self._flag_slot = [{f: i for i, f in enumerate(node.flags)} for node in p.nodes]
         self._flag_index = [
             np.cumsum(node.kinds == _FLAG) - 1 for node in p.nodes
@@ -214,15 +215,24 @@ class VectorisedRuntime(Runtime):
         cached = self._child_flags.get(flag)
         if cached is not None:
             return cached
-        root = self.program.nodes[0]
-        out = np.zeros(self.n_agents, dtype=bool)
+        # One gather: per root state, the child node and that node's slot for the flag
+        # (the root's states never change, replace_root included).
+        lut = self._flag_lut.get(flag)
+        if lut is None:
+            root = self.program.nodes[0]
+            node_of = np.zeros(len(root.kinds), dtype=np.intp)
+            slot_of = np.full(len(root.kinds), -1, dtype=np.intp)
+            for s, k in root.children.items():
+                slot = self._flag_slot[k].get(flag)
+                if slot is not None:
+                    node_of[s], slot_of[s] = k, slot
+            lut = self._flag_lut[flag] = (node_of, slot_of)
+        node_of, slot_of = lut
         cur = self.state[0]
-        for s, k in root.children.items():
-            slot = self._flag_slot[k].get(flag)
-            if slot is None:
-                continue
-            m = cur == s
-            out[m] = self.flags[k, m, slot]
+        slots = slot_of[cur]
+        out: NDArray[np.bool_] = self.flags[node_of[cur], self._all, np.maximum(slots, 0)] & (
+            slots >= 0
+        )
         out.flags.writeable = False
         self._child_flags[flag] = out
         return out
