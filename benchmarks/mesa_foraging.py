@@ -312,7 +312,13 @@ class Controller(mesa.Agent):
         fin = any("finished" in self._flags(a) for a in self.leaves)
         fail = any("failed" in self._flags(a) for a in self.leaves)
         need = self.model.box_need
-        help_ = any(a.attached >= 0 and need[a.attached] > self.per_sub for a in self.leaves)
+        holders = self.model.holders
+        help_ = any(
+            a.attached >= 0
+            and need[a.attached] > self.per_sub
+            and holders[a.attached] < need[a.attached]
+            for a in self.leaves
+        )
         return {"held": held, "done": done, "fin": fin, "fail": fail, "help": help_}
 
     def pick(self, biggest: bool) -> Point:
@@ -401,6 +407,7 @@ class ForagingModel(mesa.Model):
         for b in range(len(boxes)):
             self._spawn(b)
         self.collected = 0
+        self.holders = [0] * len(boxes)
         self.foragers = [Forager(self, bool(branching)) for _ in range(n_agents)]
         self.levels: list[list[Controller]] = []
         below: list[mesa.Agent] = list(self.foragers)
@@ -425,8 +432,11 @@ class ForagingModel(mesa.Model):
                 return
 
     def step(self) -> None:
+        self.holders = [0] * len(self.box_x)
         for a in self.foragers:
             a._seen = None
+            if a.attached >= 0:
+                self.holders[a.attached] += 1
         for k in range(len(self.levels) - 1, -1, -1):
             for c in self.levels[k]:
                 c.decide(commanded=k < len(self.levels) - 1)

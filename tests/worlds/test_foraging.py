@@ -210,6 +210,38 @@ def test_join_lets_go_of_a_box_held_elsewhere() -> None:
     assert w.collected >= 1
 
 
+def test_someone_needs_help_until_the_box_has_its_holders() -> None:
+    """A level-2 controller's agent holds a box for 25 (more than one group of five): help is
+    needed while fewer than 25 hold it, not once it has them; a box for five never needs help."""
+    w = Foraging(50, 0, size=(200.0, 200.0), boxes=(25, 5))
+    w.place("box", 0, 50.0, 50.0)
+    w.place("box", 1, 150.0, 150.0)
+    h = build_hierarchy(w, hand_coded_behaviors(), (5, 5))
+    top = h.layers[1]  # two controllers, agents 0-24 and 25-49
+
+    def help_now() -> list[float]:
+        return top.feature("someone-needs-help").tolist()
+
+    assert help_now() == [0.0, 0.0]
+    w.place("agent", 30, 150.0, 152.0)
+    do(w, "grab-box", np.array([30]))
+    assert w.attached[30] == 1
+    assert help_now() == [0.0, 0.0]
+    w.place("agent", 3, 50.0, 54.0)
+    do(w, "grab-box", np.array([3]))
+    assert help_now() == [1.0, 0.0]
+    others = np.r_[10:24, 31:41]  # 24 more, from both groups
+    for i in others[:-1]:
+        w.place("agent", int(i), 50.0, 54.0)
+    do(w, "grab-box", others[:-1])
+    assert (w.attached == 0).sum() == 24
+    assert help_now() == [1.0, 1.0]
+    w.place("agent", int(others[-1]), 50.0, 54.0)
+    do(w, "grab-box", others[-1:])
+    assert (w.attached == 0).sum() == 25
+    assert help_now() == [0.0, 0.0]  # it has its 25 holders and moves
+
+
 @pytest.mark.parametrize("branching", [(), (5,), (5, 5)])
 def test_runtimes_agree_on_foraging_hierarchies(branching: tuple[int, ...]) -> None:
     """Hand-coded foraging: the vectorised runtime follows the reference interpreter exactly."""

@@ -27,8 +27,9 @@ each controller; :func:`controller_spec`):
   is finished, then ``release-box`` and ``forage`` again;
 - ``control-forage-N`` (levels N >= 2, one script, renamed per level by :func:`for_level`): run
   the level below's ``control-forage`` until someone needs help (holds a box that needs more
-  agents than one subordinate commands), then ``join(biggest-attached-agent)`` until everyone is
-  done, then ``return-with-box`` while help is needed.
+  agents than one subordinate commands and has fewer holders than it needs), then
+  ``join(biggest-attached-agent)`` until everyone is done, then ``return-with-box`` while help
+  is needed.
 """
 
 from __future__ import annotations
@@ -316,9 +317,20 @@ def _held(world: World) -> np.ndarray:
 
 
 def _needs_help(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
+    """Some agent under me holds a box that one subordinate cannot pull and that lacks holders.
+
+    The box needs more agents than each of my subordinates commands, and fewer agents than it
+    needs hold it now. Without the second condition every controller with an agent on a big
+    box would keep calling all its agents to it after the box has enough holders and moves
+    (with 625 agents, four groups of 125 were seen converging on the one box for 125).
+    """
     layer = statistics.controller_layer(world)
     base = _foraging(layer.base)
-    need = np.where(base.attached >= 0, base.box_need[base.attached], 0)
+    held = base.attached >= 0
+    box = np.maximum(base.attached, 0)
+    holders = np.bincount(base.attached[held], minlength=base.box_need.size)
+    lacking = held & (holders[box] < base.box_need[box])
+    need = np.where(lacking, base.box_need[box], 0)
     over = need[layer.leaves[idx]] > statistics.agents_per_subordinate(layer)
     return np.asarray(over.any(axis=1), dtype=np.float64)
 
@@ -367,7 +379,8 @@ def controller_spec() -> ControllerSpec:
                 BOOLEAN,
                 _needs_help,
                 (),
-                "an agent under me holds a box needing more agents than one subordinate has",
+                "an agent under me holds a box needing more agents than one subordinate has, "
+                "and fewer than it needs hold it",
             ),
         ),
         targets=(
