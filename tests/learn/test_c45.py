@@ -233,10 +233,10 @@ def test_categorical_multiway_with_unseen_value() -> None:
 def test_invalid_discrete_values_raise() -> None:
     with pytest.raises(HitabError, match="zone"):
         C45().fit(np.array([[0.0], [4.0]]), [0, 1], [ZONE])
-    with pytest.raises(HitabError, match="zone"):
+    with pytest.raises(HitabError, match=r"zone'? got value 1\.5, expected an index"):
         C45().fit(np.array([[0.0], [1.5]]), [0, 1], [ZONE])
     clf = C45().fit(np.array([[0.0], [1.0]]), [0, 1], [ZONE])
-    with pytest.raises(HitabError, match="expected an index"):
+    with pytest.raises(HitabError, match=r"got value 7, expected an index"):
         clf.predict(np.array([[7.0]]))
 
 

@@ -74,6 +74,7 @@ def _cycle_in_batch() -> None:
     Catalog(
         VOCAB,
         [
+            Automaton("a", (start(), State("x", A, Ref("x")))),  # runs the cycle, not in it
             Automaton("x", (start(), State("y", A, Ref("y")))),
             Automaton("y", (start(), State("x", A, Ref("x")))),
         ],
@@ -83,7 +84,7 @@ def _cycle_in_batch() -> None:
 BAD: list[tuple[str, Callable[[], object], str]] = [
     ("recursion: direct", lambda: check(uses(State("me", A, Ref("top")))), "runs itself"),
     ("recursion: through the library", _mutual_recursion, "recursion: ping -> pong -> ping"),
-    ("recursion: among new automata", _cycle_in_batch, "contain each other"),
+    ("recursion: among new automata", _cycle_in_batch, "contain each other: x -> y -> x"),
     (
         "unknown behavior",
         lambda: check(uses(State("x", B, Ref("fly")))),

@@ -804,7 +804,7 @@ class C45(TransitionClassifier):
                 i = int(np.argmax(bad))
                 col = self.columns_[int(f[i])]
                 raise HitabError(
-                    f"feature {col.name!r} got value {x[i]!r}, expected an index in "
+                    f"feature {col.name!r} got value {float(x[i]):g}, expected an index in "
                     f"[0, {col.domain.n_values})"
                 )
             node[rows] = t.first_child[nd] + off
@@ -974,7 +974,7 @@ def _check_discrete(values: FloatArray, n_values: IntArray, columns: Sequence[Co
     if bad.any():
         i, j = np.argwhere(bad)[0]
         raise HitabError(
-            f"feature {columns[j].name!r} got value {values[i, j]!r}, expected an index in "
+            f"feature {columns[j].name!r} got value {float(values[i, j]):g}, expected an index in "
             f"[0, {int(n_values[j])})"
         )
 

@@ -313,6 +313,29 @@ class Vocabulary:
         )
 
 
+def _cycle(pending: Mapping[str, Automaton]) -> str:
+    """One cycle among automata that each run another of ``pending``, as ``a -> b -> a``.
+
+    Every automaton of ``pending`` runs at least one other automaton of ``pending`` (that is
+    why none could be added), so following such a state from any of them must come back.
+    """
+
+    def next_of(name: str) -> str:
+        return min(
+            s.run.name
+            for s in pending[name].states
+            if s.run is not None
+            and s.kind is StateKind.AUTOMATON
+            and s.run.name in pending
+            and s.run.name != name
+        )
+
+    path = [min(pending)]
+    while path.count(path[-1]) < 2:
+        path.append(next_of(path[-1]))
+    return " -> ".join(path[path.index(path[-1]) :])
+
+
 def _suggest(name: str, options: Iterable[str]) -> str:
     import difflib
 
@@ -379,8 +402,9 @@ class Catalog:
                 )
             ]
             if not ready:
-                cycle = " -> ".join(sorted(pending))
-                raise DefinitionError(f"recursion: these automata contain each other: {cycle}")
+                raise DefinitionError(
+                    f"recursion: these automata contain each other: {_cycle(pending)}"
+                )
             for a in ready:
                 self.add(a)
                 del pending[a.name]
