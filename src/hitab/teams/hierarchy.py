@@ -218,11 +218,12 @@ class ControllerLayer(World):
                 raise HitabError(f"no commanded state for {sub_name}({', '.join(sub_args)})")
             hit = self._commands[(name, args)] = (code, pointed)
         code, pointed = hit
-        subs = self.subordinates[idx].ravel()
+        subs = self.subordinates[idx]
         self.commands[subs] = code
         if pointed is not None:
-            pos = self.resolve(pointed, idx)
-            self.command_pos[subs] = np.repeat(pos, self.subordinates.shape[1], axis=0)
+            # Every subordinate of controller i gets controller i's position: (n, 1, 2) rows
+            # broadcast over the (n, branching) subordinates.
+            self.command_pos[subs] = self.resolve(pointed, idx)[:, None, :]
 
     def resolve(self, target: str, idx: IntArray) -> FloatArray:
         if target == SUPERIOR_TARGET:

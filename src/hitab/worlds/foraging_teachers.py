@@ -345,7 +345,7 @@ def _pick(world: World, idx: IntArray, biggest: bool) -> FloatArray:
     base = _foraging(layer.base)
     leaves = layer.leaves[idx]
     pos = base.pos[leaves]
-    centre = pos.mean(axis=1)
+    centre = pos.sum(axis=1) / leaves.shape[1]  # the mean, without np.mean's overhead
     held = base.attached[leaves]
     gap = ((pos - centre[:, None, :]) ** 2).sum(axis=2)
     score = np.where(held >= 0, gap, np.inf)
