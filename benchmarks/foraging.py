@@ -17,6 +17,11 @@ Agent-steps count every agent of the hierarchy, controllers included (781 per st
 ``--trained FILE`` (a ``behaviors.json`` written by ``hitab experiment foraging``) the trained
 automata's vectorised rate is reported too.
 
+Scaling (``--scales 1,4,16``): the same setup tiled ``k`` times (``625 k`` agents under ``k``
+four-level hierarchies, a field ``sqrt(k)`` times as wide, ``k`` times the boxes, so density and
+logic are unchanged), timed with the vectorised runtime and with Mesa. The targets are for
+``k = 1``; the scaling rows show how each cost grows with the number of agents.
+
 Usage: ``python benchmarks/foraging.py [--steps 500] [--ref-steps 20] [--mesa-steps 300]``.
 The last line printed is a JSON object with the figures.
 """
@@ -25,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -45,11 +51,23 @@ BRANCHING = (5, 5, 5, 5)
 SETUP = SETUPS["exp3"]
 
 
+def tiled(k: int) -> tuple[int, tuple[float, float], tuple[int, ...]]:
+    """Agents, field size and boxes of the third setup tiled ``k`` times."""
+    side = math.sqrt(k)
+    return SETUP.agents * k, (SETUP.size[0] * side, SETUP.size[1] * side), SETUP.boxes * k
+
+
 def hitab_rate(
-    behaviors: ForagingBehaviors, runtime: type[Runtime], steps: int, warmup: int, seed: int
+    behaviors: ForagingBehaviors,
+    runtime: type[Runtime],
+    steps: int,
+    warmup: int,
+    seed: int,
+    k: int = 1,
 ) -> tuple[float, int]:
     """Agent-steps per second of a hitab hierarchy, and the number of agents counted."""
-    world = Foraging(SETUP.agents, seed, size=SETUP.size, boxes=SETUP.boxes)
+    agents, size, boxes = tiled(k)
+    world = Foraging(agents, seed, size=size, boxes=boxes)
     h = build_hierarchy(world, behaviors, BRANCHING, runtime=runtime)
     n = world.n_agents + sum(layer.n_agents for layer in h.layers)
     h.run(warmup)
@@ -58,9 +76,10 @@ def hitab_rate(
     return n * steps / (time.perf_counter() - t0), n
 
 
-def mesa_rate(steps: int, warmup: int, seed: int) -> float:
-    """Agent-steps per second of the Mesa model (781 agents)."""
-    model = ForagingModel(SETUP.agents, size=SETUP.size, boxes=SETUP.boxes, seed=seed)
+def mesa_rate(steps: int, warmup: int, seed: int, k: int = 1) -> float:
+    """Agent-steps per second of the Mesa model (781 agents per tile)."""
+    agents, size, boxes = tiled(k)
+    model = ForagingModel(agents, size=size, boxes=boxes, seed=seed)
     n = len(model.foragers) + sum(len(level) for level in model.levels)
     for _ in range(warmup):
         model.step()
@@ -78,13 +97,15 @@ def main() -> None:
     ap.add_argument("--warmup", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--trained", type=Path, default=None)
+    ap.add_argument("--scales", default="1,4,16", help="tilings for the scaling rows ('' for none)")
     args = ap.parse_args()
+    scales = [int(x) for x in args.scales.split(",") if x.strip()]
 
     hand = hand_coded_behaviors()
     vec, n = hitab_rate(hand, VectorisedRuntime, args.steps, args.warmup, args.seed)
     ref, _ = hitab_rate(hand, ReferenceInterpreter, args.ref_steps, args.warmup, args.seed)
     mesa = mesa_rate(args.mesa_steps, args.warmup, args.seed)
-    figures: dict[str, float | int | str] = {
+    figures: dict[str, object] = {
         "setup": "5x5x5x5, 625 agents + 156 controllers, hand-coded, 225 x 225, 31 boxes",
         "agents_counted": n,
         "vectorised_agent_steps_per_s": round(vec),
@@ -100,6 +121,20 @@ def main() -> None:
     print(f"vectorised {vec:,.0f} agent-steps/s (target >= 1,000,000)")
     print(f"reference  {ref:,.0f} agent-steps/s: ratio {vec / ref:.1f} (target >= 30)")
     print(f"mesa 3     {mesa:,.0f} agent-steps/s: ratio {vec / mesa:.1f} (target >= 10)")
+    rows = []
+    for k in scales:
+        if k == 1:
+            v, m, agents = vec, mesa, n
+        else:
+            v, agents = hitab_rate(hand, VectorisedRuntime, args.steps, args.warmup, args.seed, k)
+            m = mesa_rate(max(args.mesa_steps // k, 20), args.warmup, args.seed, k)
+        rows.append({"tiles": k, "agents": agents, "vectorised": round(v), "mesa": round(m)})
+        print(
+            f"x{k:<3} {agents:>6} agents: vectorised {v:>10,.0f}, mesa {m:>9,.0f} "
+            f"agent-steps/s, ratio {v / m:.1f}"
+        )
+    if rows:
+        figures["scaling"] = rows
     print(json.dumps(figures))
 
 

@@ -88,14 +88,20 @@ class Node:
     flags: tuple[str, ...]
     children: dict[int, int] = field(default_factory=dict)
     leaves: dict[int, int] = field(default_factory=dict)
+    _classified_list: object = field(default=None, init=False, repr=False, compare=False)
+    _classified: bool = field(default=False, init=False, repr=False, compare=False)
 
     @property
     def has_classifiers(self) -> bool:
         """Whether any state has a classifier (otherwise the node never changes by itself).
 
-        A plain property, not cached: training replaces a node's classifiers in place.
+        Remembered for the current :attr:`classifiers` list: training and hand-coding replace
+        the list (never its items), which makes this recompute.
         """
-        return any(c is not None for c in self.classifiers)
+        if self._classified_list is not self.classifiers:
+            self._classified = any(c is not None for c in self.classifiers)
+            self._classified_list = self.classifiers
+        return self._classified
 
     @cached_property
     def leaf_of(self) -> IntArray:

@@ -66,6 +66,10 @@ class VectorisedRuntime(Runtime):
             tuple[str, tuple[str, ...]], tuple[FloatArray, NDArray[np.bool_]]
         ] = {}
         self._child_flags: dict[str, NDArray[np.bool_]] = {}
+        # Groups reused while nobody's root state (or leaf) changes; the arrays above are
+        # written only by this class.
+        self._root_groups: list[tuple[int, IntArray]] | None = None
+        self._leaf_groups: list[tuple[int, IntArray]] | None = None
         self._flag_lut: dict[str, tuple[IntArray, IntArray]] = {}
         self._flag_slot = [{f: i for i, f in enumerate(node.flags)} for node in p.nodes]
         self._flag_index = [
@@ -165,8 +169,12 @@ class VectorisedRuntime(Runtime):
                 self.leaf[idx] = node.leaf_of[new]
             if not node.children:
                 continue
-            if groups is None or ch.size:
+            if ni == 0 and not ch.size and self._root_groups is not None:
+                groups = self._root_groups  # every agent, and nobody moved since
+            elif groups is None or ch.size:
                 groups = _groups(new, n_states)  # else nobody moved: the groups still hold
+            if ni == 0:
+                self._root_groups = groups
             for s, g in groups:
                 k = node.children.get(s)
                 if k is not None:
@@ -187,8 +195,9 @@ class VectorisedRuntime(Runtime):
         leaf, prev = self.leaf, self.prev_leaf
         n_leaves = len(leaves)
         changed = leaf != prev
+        any_changed = bool(changed.any())
         # Leaf ids shifted by one so that "no leaf" (-1) is group 0 and can be skipped.
-        if changed.any():
+        if any_changed:
             ch = changed.nonzero()[0]
             for lid, g in _groups(prev[ch] + 1, n_leaves + 1):
                 if lid:
@@ -198,7 +207,9 @@ class VectorisedRuntime(Runtime):
                 if lid:
                     lf = leaves[lid - 1]
                     lf.behavior.start(world, ch[g], lf.args)
-        for lid, idx in _groups(leaf + 1, n_leaves + 1):
+        if any_changed or self._leaf_groups is None:
+            self._leaf_groups = _groups(leaf + 1, n_leaves + 1)
+        for lid, idx in self._leaf_groups:
             if not lid:
                 continue
             lf = leaves[lid - 1]

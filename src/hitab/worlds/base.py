@@ -67,7 +67,8 @@ class World(ABC):
 
     def begin_step(self) -> None:
         """Draw this step's per-agent uniforms (shape (n_agents, n_uniforms))."""
-        self.step_uniforms = self.rng.random((self.n_agents, self.n_uniforms))
+        if self.n_uniforms:  # drawing none leaves the generator as it is
+            self.step_uniforms = self.rng.random((self.n_agents, self.n_uniforms))
 
     @abstractmethod
     def advance(self) -> None:

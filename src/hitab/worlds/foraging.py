@@ -248,11 +248,12 @@ class Foraging(World):
     # -- physics -----------------------------------------------------------------------------
 
     def advance(self) -> None:
-        step = np.where(
-            self.moving[:, None],
-            SPEED * np.stack([np.cos(self.heading), np.sin(self.heading)], axis=1),
-            0.0,
-        )
+        step = np.zeros((self.n_agents, 2))
+        mv = self.moving.nonzero()[0]  # trigonometry only for the agents stepping forward
+        if mv.size:
+            h = self.heading[mv]
+            step[mv, 0] = SPEED * np.cos(h)
+            step[mv, 1] = SPEED * np.sin(h)
         held = self.attached >= 0
         n_boxes = len(self.box_need)
         if held.any():
@@ -326,6 +327,9 @@ def _fw(w: World) -> Foraging:
 
 
 def _target_delta(w: Foraging, idx: IntArray, target: str) -> FloatArray:
+    if target == DEPOSIT:  # as resolve(), without building the repeated rows
+        out: FloatArray = w.deposit - w.pos[idx]
+        return out
     return w.resolve(target, idx) - w.pos[idx]
 
 
