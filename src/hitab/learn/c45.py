@@ -25,8 +25,8 @@ The tree (sections 2.2.1 and 4.1 of the dissertation; Quinlan, *C4.5*, 1993):
   (and, for :meth:`C45.responsible_examples`, its parent's examples).
 - *Pruning* (optional): Pessimistic Error Pruning (Quinlan 1987), see :func:`pessimistic_prune`.
 
-The fitted tree is a :class:`Tree` of flat arrays; a batch is classified by descending all rows
-together, one array-indexing step per tree level.
+The fitted tree is a :class:`Tree` of flat arrays; a batch is classified node by node from the
+root, each inner node routing the rows that reach it with a few array operations.
 """
 
 from __future__ import annotations
@@ -151,28 +151,6 @@ def _as_counts(counts: ArrayLike, what: str) -> FloatArray:
 def _nlog2n(x: FloatArray) -> FloatArray:
     """Elementwise ``x * log2(x)`` with ``0 log 0 = 0``, for counts (0 or >= 1)."""
     return x * np.log2(np.maximum(x, 1.0))
-
-
-def branch_offsets(x: FloatArray, kind: IntArray, lo: FloatArray, hi: FloatArray) -> IntArray:
-    """Which child of its node each row goes to (the routing rule of prediction).
-
-    Growing uses :func:`_route`, the same rule specialised to a single node; the tests check that
-    every training example reaches the leaf whose examples it is among.
-
-    Args:
-        x: array of shape (n,), each row's value of its node's split feature.
-        kind: array of shape (n,) (or a scalar), the node's :class:`SplitKind`.
-        lo: array of shape (n,) (or a scalar), threshold or arc start.
-        hi: array of shape (n,) (or a scalar), arc end.
-
-    Returns:
-        array of shape (n,), child offsets (0-based) within each node's children.
-    """
-    above = x > lo
-    in_arc = np.where(lo <= hi, (x >= lo) & (x < hi), (x >= lo) | (x < hi))
-    value = np.floor(x + 0.5)
-    off = np.where(kind == _THRESHOLD, above, np.where(kind == _ARC, ~in_arc, value))
-    return off.astype(np.intp)
 
 
 @dataclass
@@ -301,7 +279,9 @@ def _plan(columns: tuple[Column, ...]) -> _Plan:
 
 
 def _route(x: FloatArray, kind: int, lo: float, hi: float) -> IntArray:
-    """:func:`branch_offsets` for one node (the same rule, specialised for speed)."""
+    """Which child each row of one node goes to while growing: the rule of
+    :meth:`C45.leaf_index` (discrete values are validated integers here; the tests check that
+    every training example reaches the leaf whose examples it is among)."""
     if kind == SplitKind.THRESHOLD:
         return (x > lo).astype(np.intp)
     if kind == SplitKind.ARC:
@@ -788,26 +768,44 @@ class C45(TransitionClassifier):
         X = self._check_X(X)
         t = self.tree_
         node = np.zeros(X.shape[0], dtype=np.intp)
-        rows = np.arange(X.shape[0])
-        while rows.size:
-            nd = node[rows]
-            inner = t.feature[nd] >= 0
-            if not inner.all():
-                rows, nd = rows[inner], nd[inner]
-                if not rows.size:
-                    break
-            f = t.feature[nd]
+        # Node by node from the root, each with the rows that reach it: a node's split is then
+        # a scalar rule (a handful of array operations), and empty branches cost nothing.
+        todo: list[tuple[int, IntArray]] = [(0, np.arange(X.shape[0]))]
+        while todo:
+            nd, rows = todo.pop()
+            f = int(t.feature[nd])
+            if f < 0:
+                node[rows] = nd
+                continue
             x = X[rows, f]
-            off = branch_offsets(x, t.kind[nd], t.lo[nd], t.hi[nd])
-            bad = (off < 0) | (off >= t.n_children[nd])
-            if bad.any():
-                i = int(np.argmax(bad))
-                col = self.columns_[int(f[i])]
-                raise HitabError(
-                    f"feature {col.name!r} got value {float(x[i]):g}, expected an index in "
-                    f"[0, {col.domain.n_values})"
-                )
-            node[rows] = t.first_child[nd] + off
+            kind, lo, hi = int(t.kind[nd]), float(t.lo[nd]), float(t.hi[nd])
+            first, n_children = int(t.first_child[nd]), int(t.n_children[nd])
+            if kind == _THRESHOLD:
+                right = x > lo
+            elif kind == _ARC:
+                right = ~((x >= lo) & (x < hi) if lo <= hi else (x >= lo) | (x < hi))
+            else:
+                off = np.floor(x + 0.5).astype(np.intp)
+                bad = (off < 0) | (off >= n_children)
+                if bad.any():
+                    i = int(bad.argmax())
+                    col = self.columns_[f]
+                    raise HitabError(
+                        f"feature {col.name!r} got value {float(x[i]):g}, expected an index in "
+                        f"[0, {col.domain.n_values})"
+                    )
+                for c in range(n_children):
+                    sub = rows[off == c]
+                    if sub.size:
+                        todo.append((first + c, sub))
+                continue
+            if right.all():
+                todo.append((first + 1, rows))
+            elif not right.any():
+                todo.append((first, rows))
+            else:
+                todo.append((first, rows[~right]))
+                todo.append((first + 1, rows[right]))
         return node
 
     def predict_proba(self, X: FloatArray) -> FloatArray:
