@@ -100,7 +100,7 @@ class VectorisedRuntime(Runtime):
                         have[missing] = True
                 X[:, j] = values[idx]
             elif f.builtin == "counter":
-                X[:, j] = self.counter[node.index, idx]
+                X[:, j] = self.counter[node.index][idx]
             else:
                 col = np.zeros(len(idx))
                 for s, k in node.children.items():
@@ -108,11 +108,11 @@ class VectorisedRuntime(Runtime):
                     if not m.any():
                         continue
                     if f.builtin == "child-counter":
-                        col[m] = self.counter[k, idx[m]]
+                        col[m] = self.counter[k][idx[m]]
                     else:
                         slot = self._flag_slot[k].get(f.flag or "")
                         if slot is not None:
-                            col[m] = self.flags[k, idx[m], slot]
+                            col[m] = self.flags[k][idx[m], slot]
                 X[:, j] = col
         return X
 
@@ -131,7 +131,7 @@ class VectorisedRuntime(Runtime):
                 continue
             ni = node.index
             n_states = len(node.kinds)
-            cur = self.state[ni, idx]
+            cur = self.state[ni][idx]  # row view, then a 1-d take: cheaper
             new = cur.copy()
             groups: list[tuple[int, IntArray]] | None = None
             if node.has_classifiers:
@@ -139,7 +139,7 @@ class VectorisedRuntime(Runtime):
                 todo = [(g, node.classifiers[s]) for s, g in groups if node.classifiers[s]]
                 if todo:
                     X = self._features(node, idx, cur)
-                    ud = u[idx, node.depth]
+                    ud = u[:, node.depth][idx]
                     for g, clf in todo:
                         new[g] = clf.choose(X[g], ud[g])  # type: ignore[union-attr]
             if forced is not None and ni == 0:
@@ -155,15 +155,15 @@ class VectorisedRuntime(Runtime):
                     kinds = node.kinds[to]
                     fl = kinds == _FLAG
                     if fl.any():
-                        self.flags[ni, agents[fl], self._flag_index[ni][to[fl]]] = True
+                        self.flags[ni][agents[fl], self._flag_index[ni][to[fl]]] = True
                         new[ch[fl]] = node.start
                     inc = kinds == _INC
                     if inc.any():
-                        self.counter[ni, agents[inc]] += 1
+                        self.counter[ni][agents[inc]] += 1
                     rst = kinds == _RESET
                     if rst.any():
-                        self.counter[ni, agents[rst]] = 0
-            self.state[ni, idx] = new
+                        self.counter[ni][agents[rst]] = 0
+            self.state[ni][idx] = new
             if node.leaves:
                 # Agents in a child's state get -1 here and their leaf when the child runs.
                 self.leaf[idx] = node.leaf_of[new]
@@ -181,9 +181,9 @@ class VectorisedRuntime(Runtime):
                     sub = idx[g]
                     fresh = sub[changed[g]]
                     if fresh.size:
-                        self.state[k, fresh] = p.nodes[k].start
-                        self.counter[k, fresh] = 0
-                        self.flags[k, fresh] = False
+                        self.state[k][fresh] = p.nodes[k].start
+                        self.counter[k][fresh] = 0
+                        self.flags[k][fresh] = False
                     active[k] = sub
         if not out:
             return np.zeros((0, 4), dtype=np.intp)
@@ -254,5 +254,5 @@ class VectorisedRuntime(Runtime):
         for node in p.nodes:
             idx = self._active[node.index]
             if idx.size:
-                out[idx, node.depth] = self.state[node.index, idx]
+                out[idx, node.depth] = self.state[node.index][idx]
         return out
