@@ -230,6 +230,42 @@ def experiment_foraging(
     out.print(f"wrote {report}", markup=False)
 
 
+@experiment_app.command("foraging-diagnostics")
+def experiment_foraging_diagnostics(
+    behaviors: Annotated[
+        Path, typer.Option(help="trained behaviors (behaviors.json of a foraging run)")
+    ] = Path("docs/results/foraging/behaviors.json"),
+    occupancy_steps: Annotated[int, typer.Option(help="steps of each occupancy run")] = 20_000,
+    swap_setup: Annotated[str, typer.Option(help="setup of the swaps")] = "exp1",
+    swap_structure: Annotated[str, typer.Option(help="structure of the swaps")] = "flat",
+    swap_steps: Annotated[int, typer.Option(help="steps of each swap run")] = 20_000,
+    seeds: Annotated[int, typer.Option(help="world seeds per swap")] = 5,
+    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)")] = 0,
+    out_dir: Annotated[Path, typer.Option("--out", help="folder of the report")] = Path(
+        "docs/results"
+    ),
+) -> None:
+    """Why the foraging results come out as they do: occupancy of the third setup, swaps."""
+    from hitab.experiments.foraging_diagnostics import run_diagnostics
+
+    if swap_setup not in ("exp1", "exp2", "exp3"):
+        raise HitabError(f"unknown setup {swap_setup!r}, expected exp1, exp2 or exp3")
+    if not behaviors.exists():
+        raise HitabError(f"no trained behaviors at {behaviors} (run hitab experiment foraging)")
+    report = run_diagnostics(
+        behaviors_file=behaviors,
+        out=out_dir,
+        occupancy_steps=occupancy_steps,
+        swap_setup=swap_setup,
+        swap_structure=swap_structure,
+        swap_steps=swap_steps,
+        seeds=seeds,
+        workers=workers,
+        console=err,
+    )
+    out.print(f"wrote {report}", markup=False)
+
+
 def _existing(db: Path) -> Database:
     """Open a database that must exist already (listing or exporting creates nothing)."""
     from hitab.training.storage import Database

@@ -21,15 +21,8 @@ from hitab.experiments.foraging_training import (
     ForagingBehaviors,
     build_hierarchy,
     sample_counts_table,
-    train_behaviors,
 )
 from hitab.worlds.foraging import Foraging
-
-
-@pytest.fixture(scope="module")
-def trained() -> ForagingBehaviors:
-    """The whole training pipeline, with shortened long episodes to keep the suite fast."""
-    return train_behaviors(seed=0, effort=0.4)
 
 
 def test_training_records_examples_and_round_trips(trained: ForagingBehaviors) -> None:

@@ -1,0 +1,403 @@
+"""Why the box-foraging results come out as they do: two measurements behind the report.
+
+``hitab experiment foraging-diagnostics`` runs both and writes
+``docs/results/foraging-diagnostics.md`` (and ``foraging/diagnostics.json``):
+
+- **Occupancy** (:func:`occupancy`): one run of a setup and structure, sampled every ``every``
+  steps: the share of level-1 controllers that a controller above commands (their root runs a
+  wrapper of the level above, not their own ``control-forage-1``), the share of agents holding a
+  box, and the share holding a box that has fewer holders than it needs (waiting for help). For
+  the third setup it tells whether the hierarchy's agents are busy with big boxes while no one
+  forages for small ones, and how often the swarm's agents wait.
+- **Swaps** (:func:`swap_task`): the trained team with one automaton at a time replaced by its
+  hand-coded version (its teacher's rule, :func:`~hitab.worlds.scripts.install_hand_coded`),
+  several seeds each, beside the fully trained and fully hand-coded teams. A swap that recovers
+  most of the gap names the learned behavior that costs the boxes. Welch t-tests against the
+  fully trained team, Bonferroni-corrected over the swaps.
+
+Every task is a pure function of its arguments (the world seed decides everything), so the
+numbers are reproducible whichever worker runs them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hitab.errors import HitabError
+from hitab.experiments.foraging import CONFIDENCE, SETUPS
+from hitab.experiments.foraging_training import (
+    AGENT_ORDER,
+    ForagingBehaviors,
+    build_hierarchy,
+    hand_coded_behaviors,
+)
+from hitab.teams.hierarchy import Hierarchy, parse_structure
+from hitab.worlds.foraging import Foraging
+from hitab.worlds.foraging_teachers import control_forage_name
+from hitab.worlds.scripts import install_hand_coded
+
+TRAINED = "trained"
+HAND_CODED = "hand-coded"
+
+
+@dataclass(frozen=True)
+class Occupancy:
+    """What one run's agents and level-1 controllers were doing, sampled over time.
+
+    Attributes:
+        setup, structure, behaviors, seed, steps: the run.
+        times: sample times.
+        commanded: share of level-1 controllers commanded from above (0 without levels >= 2).
+        holding: share of agents holding a box.
+        waiting: share of agents holding a box that has fewer holders than it needs.
+        collected: boxes collected by each sample time.
+    """
+
+    setup: str
+    structure: str
+    behaviors: str
+    seed: int
+    steps: int
+    times: list[int]
+    commanded: list[float]
+    holding: list[float]
+    waiting: list[float]
+    collected: list[int]
+
+    def mean(self, name: str) -> float:
+        """Time average of one sampled share."""
+        values: list[float] = getattr(self, name)
+        return float(np.mean(values)) if values else 0.0
+
+
+def _behaviors(label: str, trained: dict[str, Any] | None) -> ForagingBehaviors:
+    if label == HAND_CODED:
+        return hand_coded_behaviors()
+    if trained is None:
+        raise HitabError("the trained behaviors are needed (--behaviors FILE)")
+    return ForagingBehaviors.from_dict(trained)
+
+
+def occupancy(
+    setup: str,
+    structure: str,
+    label: str,
+    trained: dict[str, Any] | None,
+    *,
+    steps: int,
+    seed: int,
+    every: int,
+) -> Occupancy:
+    """Run one setup and structure with ``label`` behaviors, sampling every ``every`` steps."""
+    s = SETUPS[setup]
+    branching = parse_structure(structure)
+    world = Foraging(s.agents, seed, size=s.size, boxes=s.boxes)
+    h = build_hierarchy(world, _behaviors(label, trained), branching)
+    own = None
+    if len(branching) >= 2:
+        # The level-1 controllers' root is commanded; "own" is the state running their automaton.
+        root = h.runtimes[1].program.nodes[0].automaton
+        own = next(
+            i
+            for i, st in enumerate(root.states)
+            if st.run is not None and st.run.name == control_forage_name(1)
+        )
+    times: list[int] = []
+    commanded: list[float] = []
+    holding: list[float] = []
+    waiting: list[float] = []
+    collected: list[int] = []
+    for t in range(1, steps + 1):
+        h.step()
+        if t % every:
+            continue
+        att = world.attached
+        held = att >= 0
+        holders = np.bincount(att[held], minlength=world.box_need.size)
+        box = np.maximum(att, 0)
+        lacking = held & (holders[box] < world.box_need[box])
+        times.append(t)
+        if own is not None:
+            roots = h.runtimes[1].stacks()[:, 0]
+            commanded.append(float(np.mean(roots != own)))
+        else:
+            commanded.append(0.0)
+        holding.append(float(held.mean()))
+        waiting.append(float(lacking.mean()))
+        collected.append(world.collected)
+    return Occupancy(
+        setup, structure, label, seed, steps, times, commanded, holding, waiting, collected
+    )
+
+
+def swap_names(structure: str) -> list[str]:
+    """The automata a swap can replace in ``structure``: the agents', then the controllers'."""
+    levels = len(parse_structure(structure))
+    names = list(AGENT_ORDER)
+    if levels == 0:
+        names.remove("join")  # only controllers command it
+    if levels >= 1:
+        names.append(control_forage_name(1))
+    if levels >= 2:
+        names.append("control-forage-N")  # every level >= 2 at once (one trained automaton)
+    return names
+
+
+def swap_task(
+    setup: str,
+    structure: str,
+    swap: str,
+    trained: dict[str, Any],
+    *,
+    steps: int,
+    seed: int,
+) -> tuple[str, int, int]:
+    """Boxes collected in ``steps`` by the trained team with ``swap`` hand-coded.
+
+    ``swap`` is an automaton name of :func:`swap_names`, ``"trained"`` (nothing swapped) or
+    ``"hand-coded"`` (everything).
+
+    Returns:
+        ``(swap, seed, boxes)``.
+    """
+    s = SETUPS[setup]
+    world = Foraging(s.agents, seed, size=s.size, boxes=s.boxes)
+    swapped(world, structure, swap, trained).run(steps)
+    return swap, seed, world.collected
+
+
+def swapped(world: Foraging, structure: str, swap: str, trained: dict[str, Any]) -> Hierarchy:
+    """The team of :func:`swap_task` on ``world``, built and ready to run.
+
+    The swapped automaton is replaced by its script's draft (the trained one may select fewer
+    features than the rule reads), whose transitions are then the rule.
+    """
+    branching = parse_structure(structure)
+    levels = len(branching)
+    if swap == HAND_CODED:
+        return build_hierarchy(world, hand_coded_behaviors(), branching)
+    behaviors = _behaviors(TRAINED, trained)
+    if swap == TRAINED:
+        return build_hierarchy(world, behaviors, branching)
+    if swap not in swap_names(structure):
+        raise HitabError(
+            f"cannot swap {swap!r} in structure {structure!r}, expected one of: "
+            f"{', '.join(swap_names(structure))}"
+        )
+    hand = hand_coded_behaviors()
+    if swap == control_forage_name(1):
+        behaviors = replace(behaviors, level1=hand.level1)
+        names = {swap}
+    elif swap == "control-forage-N":
+        behaviors = replace(behaviors, upper=hand.upper)
+        names = {control_forage_name(k) for k in range(2, levels + 1)}
+    else:
+        drafts = {a.name: a for a in hand.agents}
+        agents = tuple(drafts[a.name] if a.name == swap else a for a in behaviors.agents)
+        behaviors = replace(behaviors, agents=agents)
+        names = {swap}
+    h = build_hierarchy(world, behaviors, branching)
+    install_hand_coded(h.runtimes, [sc for sc in behaviors.scripts(levels) if sc.name in names])
+    return h
+
+
+@dataclass(frozen=True)
+class SwapRow:
+    """One swap's boxes over the seeds, and its test against the fully trained team."""
+
+    swap: str
+    boxes: list[int]
+    mean: float
+    half_width: float
+    t: float
+    p_adjusted: float
+
+
+def summarise_swaps(results: Sequence[tuple[str, int, int]], order: Sequence[str]) -> list[SwapRow]:
+    """Mean, 95 % interval and the Bonferroni-corrected Welch test against ``"trained"``."""
+    from scipy import stats
+
+    by: dict[str, list[tuple[int, int]]] = {}
+    for swap, seed, boxes in results:
+        by.setdefault(swap, []).append((seed, boxes))
+    base = np.array([b for _, b in sorted(by[TRAINED])], dtype=np.float64)
+    tested = [s for s in order if s != TRAINED]
+    rows = []
+    for swap in order:
+        x = np.array([b for _, b in sorted(by[swap])], dtype=np.float64)
+        n = x.size
+        hw = (
+            float(x.std(ddof=1) / math.sqrt(n) * stats.t.ppf(0.5 + CONFIDENCE / 2, n - 1))
+            if n > 1
+            else 0.0
+        )
+        t_stat, p_adj = 0.0, 1.0
+        if swap != TRAINED and n > 1 and (x.std() > 0 or base.std() > 0):
+            res = stats.ttest_ind(x, base, equal_var=False)
+            t_stat = float(res.statistic)
+            p_adj = min(1.0, float(res.pvalue) * len(tested))
+        rows.append(SwapRow(swap, x.astype(int).tolist(), float(x.mean()), hw, t_stat, p_adj))
+    return rows
+
+
+def _run(
+    jobs: Sequence[Callable[[], Any]], workers: int, progress: Callable[[], None]
+) -> list[Any]:
+    results: list[Any] = [None] * len(jobs)
+    if workers <= 1:
+        for i, job in enumerate(jobs):
+            results[i] = job()
+            progress()
+        return results
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        pending = {pool.submit(job): i for i, job in enumerate(jobs)}
+        for fut in as_completed(pending):
+            results[pending[fut]] = fut.result()
+            progress()
+    return results
+
+
+class _Job:
+    """A picklable call of a module-level function (for the worker processes)."""
+
+    def __init__(self, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> None:
+        self.fn, self.args, self.kwargs = fn, args, kwargs
+
+    def __call__(self) -> Any:
+        return self.fn(*self.args, **self.kwargs)
+
+
+def run_diagnostics(
+    *,
+    behaviors_file: Path,
+    out: Path = Path("docs/results"),
+    occupancy_steps: int = 20_000,
+    swap_setup: str = "exp1",
+    swap_structure: str = "flat",
+    swap_steps: int = 20_000,
+    seeds: int = 5,
+    workers: int = 0,
+    console: Any = None,
+) -> Path:
+    """Run both measurements and write the report; returns its path."""
+    from rich.console import Console
+    from rich.progress import Progress
+
+    from hitab.experiments.foraging import default_workers
+
+    con = console if console is not None else Console(stderr=True)
+    if seeds < 1 or occupancy_steps < 1 or swap_steps < 1:
+        raise HitabError("seeds and steps must be positive")
+    trained = json.loads(behaviors_file.read_text())
+    every = max(1, occupancy_steps // 200)
+    occ_jobs = [
+        _Job(occupancy, "exp3", st, lb, trained, steps=occupancy_steps, seed=0, every=every)
+        for st, lb in (("5x5x5x5", TRAINED), ("5x5x5x5", HAND_CODED), ("flat", TRAINED))
+    ]
+    order = [TRAINED, *swap_names(swap_structure), HAND_CODED]
+    swap_jobs = [
+        _Job(swap_task, swap_setup, swap_structure, sw, trained, steps=swap_steps, seed=s)
+        for sw in order
+        for s in range(seeds)
+    ]
+    n_workers = workers or default_workers()
+    t0 = time.perf_counter()
+    with Progress(console=con) as bar:
+        task = bar.add_task(
+            f"diagnostics: {len(occ_jobs) + len(swap_jobs)} runs on {n_workers} worker(s)",
+            total=len(occ_jobs) + len(swap_jobs),
+        )
+        done = _run([*occ_jobs, *swap_jobs], n_workers, lambda: bar.advance(task))
+    seconds = time.perf_counter() - t0
+    occ: list[Occupancy] = done[: len(occ_jobs)]
+    swaps = summarise_swaps(done[len(occ_jobs) :], order)
+    folder = out / "foraging"
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "diagnostics.json").write_text(
+        json.dumps(
+            {
+                "occupancy": [asdict(o) for o in occ],
+                "swaps": [asdict(r) for r in swaps],
+                "swap_setup": swap_setup,
+                "swap_structure": swap_structure,
+                "swap_steps": swap_steps,
+                "seconds": seconds,
+            }
+        )
+        + "\n"
+    )
+    report = out / "foraging-diagnostics.md"
+    report.write_text(_report(occ, swaps, swap_setup, swap_structure, swap_steps, seconds))
+    return report
+
+
+def _report(
+    occ: Sequence[Occupancy],
+    swaps: Sequence[SwapRow],
+    setup: str,
+    structure: str,
+    steps: int,
+    seconds: float,
+) -> str:
+    lines = [
+        "# Box foraging: diagnostics",
+        "",
+        "Generated by `hitab experiment foraging-diagnostics` "
+        "(`src/hitab/experiments/foraging_diagnostics.py`) with the trained behaviors of "
+        "`docs/results/foraging/behaviors.json`; see [foraging.md](foraging.md) for the "
+        f"experiments these explain. Wall time {seconds:.0f} s.",
+        "",
+        "## Occupancy in the third setup (625 agents, 225 x 225, 31 boxes)",
+        "",
+        f"One run (world seed {occ[0].seed}) of {occ[0].steps:,} steps per row, sampled every "
+        f"{occ[0].times[0] if occ[0].times else 0} steps; time averages of the shares.",
+        "",
+        "| structure | behaviors | level-1 groups commanded from above | agents holding a box "
+        "| agents waiting at a box that lacks holders | boxes |",
+        "| --- | --- | ---: | ---: | ---: | ---: |",
+    ]
+    for o in occ:
+        lines.append(
+            f"| {o.structure} | {o.behaviors} | {100 * o.mean('commanded'):.0f} % | "
+            f"{100 * o.mean('holding'):.0f} % | {100 * o.mean('waiting'):.0f} % | "
+            f"{o.collected[-1] if o.collected else 0} |"
+        )
+    lines += [
+        "",
+        f"## Swaps: {setup}, structure {structure}, {steps:,} steps, {len(swaps[0].boxes)} seeds",
+        "",
+        "The trained team with one automaton replaced by its teacher's own rule. Welch t-tests "
+        "against the fully trained team, Bonferroni-corrected over the rows tested.",
+        "",
+        "| team | boxes (mean ± 95 % CI) | per seed | t | p (Bonferroni) |",
+        "| --- | ---: | --- | ---: | ---: |",
+    ]
+    for r in swaps:
+        label = r.swap if r.swap in (TRAINED, HAND_CODED) else f"trained, hand-coded {r.swap}"
+        test = "" if r.swap == TRAINED else f"{r.t:.2f} | {r.p_adjusted:.3g}"
+        lines.append(
+            f"| {label} | {r.mean:.1f} ± {r.half_width:.1f} | "
+            f"{', '.join(map(str, r.boxes))} | {test or ' | '} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+__all__ = [
+    "Occupancy",
+    "SwapRow",
+    "occupancy",
+    "run_diagnostics",
+    "summarise_swaps",
+    "swap_names",
+    "swap_task",
+    "swapped",
+]

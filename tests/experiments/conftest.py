@@ -1,0 +1,13 @@
+"""Fixtures shared by the experiment tests."""
+
+from __future__ import annotations
+
+import pytest
+
+from hitab.experiments.foraging_training import ForagingBehaviors, train_behaviors
+
+
+@pytest.fixture(scope="session")
+def trained() -> ForagingBehaviors:
+    """The whole foraging training pipeline, with shortened long episodes (suite speed)."""
+    return train_behaviors(seed=0, effort=0.4)

@@ -1,0 +1,116 @@
+"""Foraging diagnostics: swaps replace exactly what they name; occupancy shares; the report."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hitab.errors import HitabError
+from hitab.experiments.foraging import SETUPS
+from hitab.experiments.foraging_diagnostics import (
+    occupancy,
+    run_diagnostics,
+    summarise_swaps,
+    swap_names,
+    swap_task,
+    swapped,
+)
+from hitab.experiments.foraging_training import (
+    ForagingBehaviors,
+    build_hierarchy,
+    hand_coded_behaviors,
+)
+from hitab.learn.c45 import C45
+from hitab.worlds.foraging import Foraging
+from hitab.worlds.scripts import HandCoded
+
+
+def _world() -> Foraging:
+    s = SETUPS["exp2"]
+    return Foraging(s.agents, 3, size=s.size, boxes=s.boxes)
+
+
+def _kinds(h: object, level: int, name: str) -> set[type]:
+    rt = h.runtimes[level]  # type: ignore[attr-defined]
+    return {
+        type(c)
+        for node in rt.program.nodes
+        if node.automaton.name == name
+        for c in node.classifiers
+        if c is not None
+    }
+
+
+def test_swap_replaces_only_the_named_automaton(trained: ForagingBehaviors) -> None:
+    d = trained.to_dict()
+    h = swapped(_world(), "5x5", "goto", d)
+    assert _kinds(h, 0, "goto") == {HandCoded}
+    assert _kinds(h, 0, "wander") == {C45}
+    assert _kinds(h, 1, "control-forage-1") == {C45}
+    h = swapped(_world(), "5x5", "control-forage-N", d)
+    assert _kinds(h, 2, "control-forage-2") == {HandCoded}
+    assert _kinds(h, 1, "control-forage-1") == {C45}
+    assert _kinds(h, 0, "goto") == {C45}
+
+
+def test_swap_trained_and_hand_coded_are_the_plain_teams(trained: ForagingBehaviors) -> None:
+    d = trained.to_dict()
+    for label, behaviors in (("trained", trained), ("hand-coded", hand_coded_behaviors())):
+        w = _world()
+        build_hierarchy(w, behaviors, (5,)).run(400)
+        assert swap_task("exp2", "5", label, d, steps=400, seed=3) == (label, 3, w.collected)
+
+
+def test_bad_swap_is_a_clear_error(trained: ForagingBehaviors) -> None:
+    assert "join" not in swap_names("flat")  # independent agents never run it
+    assert swap_names("5x5")[-2:] == ["control-forage-1", "control-forage-N"]
+    with pytest.raises(HitabError, match="cannot swap 'join' in structure 'flat'"):
+        swap_task("exp1", "flat", "join", trained.to_dict(), steps=1, seed=0)
+
+
+def test_occupancy_shares(trained: ForagingBehaviors) -> None:
+    o = occupancy("exp2", "5x5", "hand-coded", None, steps=600, seed=1, every=50)
+    assert o.times == list(range(50, 601, 50))
+    for name in ("commanded", "holding", "waiting"):
+        values = np.array(getattr(o, name))
+        assert values.shape == (12,)
+        assert ((values >= 0) & (values <= 1)).all()
+    assert all(w <= h for w, h in zip(o.waiting, o.holding, strict=True))
+    flat = occupancy("exp1", "flat", "trained", trained.to_dict(), steps=100, seed=1, every=50)
+    assert flat.commanded == [0.0, 0.0]
+    with pytest.raises(HitabError, match="trained behaviors are needed"):
+        occupancy("exp1", "flat", "trained", None, steps=1, seed=0, every=1)
+
+
+def test_swap_statistics_on_known_numbers() -> None:
+    rows = summarise_swaps(
+        [("trained", 0, 10), ("trained", 1, 12), ("wander", 0, 20), ("wander", 1, 22)],
+        ["trained", "wander"],
+    )
+    assert [r.swap for r in rows] == ["trained", "wander"]
+    assert rows[0].mean == 11.0
+    assert rows[0].p_adjusted == 1.0
+    assert rows[1].t == pytest.approx(10.0 / np.sqrt(2 * 2.0 / 2))
+    assert rows[1].p_adjusted < 0.05
+
+
+def test_report_is_written(trained: ForagingBehaviors, tmp_path: Path) -> None:
+    file = tmp_path / "behaviors.json"
+    file.write_text(json.dumps(trained.to_dict()))
+    report = run_diagnostics(
+        behaviors_file=file,
+        out=tmp_path,
+        occupancy_steps=40,
+        swap_steps=40,
+        seeds=2,
+        workers=1,
+    )
+    text = report.read_text()
+    assert "| 5x5x5x5 | hand-coded |" in text
+    assert "| trained, hand-coded wander |" in text
+    data = json.loads((tmp_path / "foraging" / "diagnostics.json").read_text())
+    assert len(data["occupancy"]) == 3
+    assert next(r["swap"] for r in data["swaps"]) == "trained"
