@@ -1,0 +1,87 @@
+"""Does the Mesa model of ``benchmarks/mesa_foraging.py`` do the same foraging as hitab?
+
+The speed comparison in ``benchmarks/foraging.py`` is only fair if the Mesa model runs the same
+hand-coded logic. Its random draws differ (Mesa's generator, one agent at a time), so
+trajectories cannot be compared; the boxes collected can. This runs both on the same setups and
+world seeds and prints the boxes collected, their means with 95 % t-intervals and a two-tailed
+Welch t-test per setup: a significant difference would mean the two models differ.
+
+Usage: ``python benchmarks/mesa_agreement.py [--steps 30000] [--seeds 5]``. The last line
+printed is a JSON object with the figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from hitab.experiments.foraging import SETUPS
+from hitab.experiments.foraging_training import build_hierarchy, hand_coded_behaviors
+from hitab.teams.hierarchy import parse_structure
+from hitab.worlds.foraging import Foraging
+from mesa_foraging import ForagingModel
+
+CASES = (("exp2", "5x5"), ("exp2", "5"), ("exp1", "flat"))
+
+
+def boxes(setup: str, structure: str, steps: int, seed: int) -> tuple[int, int]:
+    """Boxes collected by hitab and by the Mesa model from world seed ``seed``."""
+    s = SETUPS[setup]
+    branching = parse_structure(structure)
+    w = Foraging(s.agents, seed, size=s.size, boxes=s.boxes)
+    build_hierarchy(w, hand_coded_behaviors(), branching).run(steps)
+    m = ForagingModel(s.agents, size=s.size, boxes=s.boxes, branching=branching, seed=seed)
+    for _ in range(steps):
+        m.step()
+    return w.collected, m.collected
+
+
+def interval(x: np.ndarray) -> float:
+    """Half width of the 95 % t-interval of the mean."""
+    if x.size < 2:
+        return 0.0
+    return float(x.std(ddof=1) / math.sqrt(x.size) * stats.t.ppf(0.975, x.size - 1))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=30_000)
+    ap.add_argument("--seeds", type=int, default=5)
+    args = ap.parse_args()
+    rows = []
+    for setup, structure in CASES:
+        pairs = np.array([boxes(setup, structure, args.steps, s) for s in range(args.seeds)])
+        h, m = pairs[:, 0].astype(float), pairs[:, 1].astype(float)
+        p = float(stats.ttest_ind(h, m, equal_var=False).pvalue) if args.seeds > 1 else 1.0
+        rows.append(
+            {
+                "setup": setup,
+                "structure": structure,
+                "hitab": pairs[:, 0].tolist(),
+                "mesa": pairs[:, 1].tolist(),
+                "hitab_mean": round(float(h.mean()), 2),
+                "hitab_ci": round(interval(h), 2),
+                "mesa_mean": round(float(m.mean()), 2),
+                "mesa_ci": round(interval(m), 2),
+                "p": round(p, 3) if not math.isnan(p) else 1.0,
+            }
+        )
+        r = rows[-1]
+        print(
+            f"{setup} {structure:>5}: hitab {r['hitab_mean']:.1f} ± {r['hitab_ci']:.1f}, "
+            f"mesa {r['mesa_mean']:.1f} ± {r['mesa_ci']:.1f} boxes in {args.steps:,} steps "
+            f"({args.seeds} seeds), Welch p = {r['p']}"
+        )
+    print(json.dumps({"steps": args.steps, "seeds": args.seeds, "cases": rows}))
+
+
+if __name__ == "__main__":
+    main()
