@@ -57,6 +57,7 @@ class Occupancy:
         setup, structure, behaviors, seed, steps: the run.
         times: sample times.
         commanded: share of level-1 controllers commanded from above (0 without levels >= 2).
+        joining: share of agents whose commanded behavior is ``join`` (gathering at a point).
         holding: share of agents holding a box.
         waiting: share of agents holding a box that has fewer holders than it needs.
         collected: boxes collected by each sample time.
@@ -69,6 +70,7 @@ class Occupancy:
     steps: int
     times: list[int]
     commanded: list[float]
+    joining: list[float]
     holding: list[float]
     waiting: list[float]
     collected: list[int]
@@ -111,8 +113,16 @@ def occupancy(
             for i, st in enumerate(root.states)
             if st.run is not None and st.run.name == control_forage_name(1)
         )
+    joins = np.zeros(0, dtype=np.intp)
+    if branching:
+        agent_root = h.runtimes[0].program.nodes[0].automaton
+        joins = np.array(
+            [i for i, st in enumerate(agent_root.states) if st.run and st.run.name == "join"],
+            dtype=np.intp,
+        )
     times: list[int] = []
     commanded: list[float] = []
+    joining: list[float] = []
     holding: list[float] = []
     waiting: list[float] = []
     collected: list[int] = []
@@ -131,11 +141,12 @@ def occupancy(
             commanded.append(float(np.mean(roots != own)))
         else:
             commanded.append(0.0)
+        joining.append(float(np.isin(h.runtimes[0].stacks()[:, 0], joins).mean()))
         holding.append(float(held.mean()))
         waiting.append(float(lacking.mean()))
         collected.append(world.collected)
     return Occupancy(
-        setup, structure, label, seed, steps, times, commanded, holding, waiting, collected
+        setup, structure, label, seed, steps, times, commanded, joining, holding, waiting, collected
     )
 
 
@@ -361,14 +372,15 @@ def _report(
         f"One run (world seed {occ[0].seed}) of {occ[0].steps:,} steps per row, sampled every "
         f"{occ[0].times[0] if occ[0].times else 0} steps; time averages of the shares.",
         "",
-        "| structure | behaviors | level-1 groups commanded from above | agents holding a box "
-        "| agents waiting at a box that lacks holders | boxes |",
-        "| --- | --- | ---: | ---: | ---: | ---: |",
+        "| structure | behaviors | level-1 groups commanded from above | agents joining "
+        "| agents holding a box | agents waiting at a box that lacks holders | boxes |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: |",
     ]
     for o in occ:
         lines.append(
             f"| {o.structure} | {o.behaviors} | {100 * o.mean('commanded'):.0f} % | "
-            f"{100 * o.mean('holding'):.0f} % | {100 * o.mean('waiting'):.0f} % | "
+            f"{100 * o.mean('joining'):.0f} % | {100 * o.mean('holding'):.0f} % | "
+            f"{100 * o.mean('waiting'):.0f} % | "
             f"{o.collected[-1] if o.collected else 0} |"
         )
     lines += [
