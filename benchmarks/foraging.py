@@ -11,7 +11,12 @@ one after the other, from the same start:
 - a Mesa 3 model of the same hand-coded foraging (``benchmarks/mesa_foraging.py``).
 
 Each is first run for ``--warmup`` steps (1,000: the first hundreds of steps, with every agent
-wandering, are cheaper than the rest, when groups gather and pull), then timed.
+wandering, are cheaper than the rest, when groups gather and pull), then timed over the next
+``--steps`` (4,000), in windows of ``--window`` steps whose rates are printed too: the cost per
+step changes as the agents' activities do, and the Mesa model's much more than hitab's. The
+reference interpreter is timed over the first ``--ref-steps`` of those steps only (it is about
+30 times slower), and its ratio is taken over the same steps, which the vectorised runtime
+runs identically.
 
 Agent-steps count every agent of the hierarchy, controllers included (781 per step). With
 ``--trained FILE`` (a ``behaviors.json`` written by ``hitab experiment foraging``) the trained
@@ -22,7 +27,7 @@ four-level hierarchies, a field ``sqrt(k)`` times as wide, ``k`` times the boxes
 logic are unchanged), timed with the vectorised runtime and with Mesa. The targets are for
 ``k = 1``; the scaling rows show how each cost grows with the number of agents.
 
-Usage: ``python benchmarks/foraging.py [--steps 500] [--ref-steps 20] [--mesa-steps 300]``.
+Usage: ``python benchmarks/foraging.py [--steps 4000] [--ref-steps 50] [--trained FILE]``.
 The last line printed is a JSON object with the figures.
 """
 
@@ -33,6 +38,7 @@ import json
 import math
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -57,77 +63,114 @@ def tiled(k: int) -> tuple[int, tuple[float, float], tuple[int, ...]]:
     return SETUP.agents * k, (SETUP.size[0] * side, SETUP.size[1] * side), SETUP.boxes * k
 
 
-def hitab_rate(
+def _windows(step: Callable[[int], None], n: int, sizes: list[int]) -> list[float]:
+    """Agent-steps per second of ``n`` agents over consecutive windows of ``sizes`` steps."""
+    rates = []
+    for size in sizes:
+        t0 = time.perf_counter()
+        step(size)
+        rates.append(n * size / (time.perf_counter() - t0))
+    return rates
+
+
+def _overall(rates: list[float], sizes: list[int]) -> float:
+    """The rate over all the windows together (total agent-steps over total time)."""
+    return sum(sizes) / sum(s / r for s, r in zip(sizes, rates, strict=True))
+
+
+def hitab_rates(
     behaviors: ForagingBehaviors,
     runtime: type[Runtime],
-    steps: int,
+    sizes: list[int],
     warmup: int,
     seed: int,
     k: int = 1,
-) -> tuple[float, int]:
-    """Agent-steps per second of a hitab hierarchy, and the number of agents counted."""
+) -> tuple[list[float], int]:
+    """Agent-steps per second of a hitab hierarchy per window, and the agents counted."""
     agents, size, boxes = tiled(k)
     world = Foraging(agents, seed, size=size, boxes=boxes)
     h = build_hierarchy(world, behaviors, BRANCHING, runtime=runtime)
     n = world.n_agents + sum(layer.n_agents for layer in h.layers)
     h.run(warmup)
-    t0 = time.perf_counter()
-    h.run(steps)
-    return n * steps / (time.perf_counter() - t0), n
+    return _windows(h.run, n, sizes), n
 
 
-def mesa_rate(steps: int, warmup: int, seed: int, k: int = 1) -> float:
-    """Agent-steps per second of the Mesa model (781 agents per tile)."""
+def mesa_rates(sizes: list[int], warmup: int, seed: int, k: int = 1) -> list[float]:
+    """Agent-steps per second of the Mesa model (781 agents per tile) per window."""
     agents, size, boxes = tiled(k)
     model = ForagingModel(agents, size=size, boxes=boxes, seed=seed)
     n = len(model.foragers) + sum(len(level) for level in model.levels)
-    for _ in range(warmup):
-        model.step()
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        model.step()
-    return n * steps / (time.perf_counter() - t0)
+
+    def run(steps: int) -> None:
+        for _ in range(steps):
+            model.step()
+
+    run(warmup)
+    return _windows(run, n, sizes)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=500)
-    ap.add_argument("--ref-steps", type=int, default=20)
-    ap.add_argument("--mesa-steps", type=int, default=300)
+    ap.add_argument("--steps", type=int, default=4000, help="timed steps after the warm-up")
+    ap.add_argument("--window", type=int, default=500, help="steps per reported window")
+    ap.add_argument("--ref-steps", type=int, default=50, help="reference steps (window start)")
     ap.add_argument("--warmup", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--trained", type=Path, default=None)
     ap.add_argument("--scales", default="1,4,16", help="tilings for the scaling rows ('' for none)")
     args = ap.parse_args()
     scales = [int(x) for x in args.scales.split(",") if x.strip()]
+    if args.ref_steps >= args.steps:
+        ap.error("--ref-steps must be smaller than --steps")
+
+    def sizes(total: int) -> list[int]:
+        out = [args.window] * (total // args.window)
+        return out + ([total % args.window] if total % args.window else [])
 
     hand = hand_coded_behaviors()
-    vec, n = hitab_rate(hand, VectorisedRuntime, args.steps, args.warmup, args.seed)
-    ref, _ = hitab_rate(hand, ReferenceInterpreter, args.ref_steps, args.warmup, args.seed)
-    mesa = mesa_rate(args.mesa_steps, args.warmup, args.seed)
+    # The reference interpreter follows exactly the vectorised trajectory (the runtime tests
+    # check it), so both are timed over the same first --ref-steps steps of the window.
+    vec_sizes = [args.ref_steps, *sizes(args.steps - args.ref_steps)]
+    vec_w, n = hitab_rates(hand, VectorisedRuntime, vec_sizes, args.warmup, args.seed)
+    vec = _overall(vec_w, vec_sizes)
+    (ref,), _ = hitab_rates(hand, ReferenceInterpreter, [args.ref_steps], args.warmup, args.seed)
+    mesa_sizes = sizes(args.steps)
+    mesa_w = mesa_rates(mesa_sizes, args.warmup, args.seed)
+    mesa = _overall(mesa_w, mesa_sizes)
+    t0, t1 = args.warmup, args.warmup + args.steps
     figures: dict[str, object] = {
         "setup": "5x5x5x5, 625 agents + 156 controllers, hand-coded, 225 x 225, 31 boxes",
         "agents_counted": n,
+        "timed_steps": [t0, t1],
         "vectorised_agent_steps_per_s": round(vec),
         "reference_agent_steps_per_s": round(ref),
         "mesa_agent_steps_per_s": round(mesa),
-        "ratio_over_reference": round(vec / ref, 1),
+        "ratio_over_reference": round(vec_w[0] / ref, 1),
         "ratio_over_mesa": round(vec / mesa, 1),
+        "vectorised_windows": [round(r) for r in vec_w[1:]],
+        "mesa_windows": [round(r) for r in mesa_w],
     }
     if args.trained is not None:
         trained = ForagingBehaviors.from_dict(json.loads(args.trained.read_text()))
-        rate, _ = hitab_rate(trained, VectorisedRuntime, args.steps, args.warmup, args.seed)
-        figures["trained_vectorised_agent_steps_per_s"] = round(rate)
+        tw, _ = hitab_rates(trained, VectorisedRuntime, sizes(args.steps), args.warmup, args.seed)
+        figures["trained_vectorised_agent_steps_per_s"] = round(_overall(tw, sizes(args.steps)))
+    print(f"steps {t0:,} to {t1:,} after a {args.warmup:,}-step warm-up:")
     print(f"vectorised {vec:,.0f} agent-steps/s (target >= 1,000,000)")
-    print(f"reference  {ref:,.0f} agent-steps/s: ratio {vec / ref:.1f} (target >= 30)")
+    print(
+        f"reference  {ref:,.0f} agent-steps/s over steps {t0:,}-{t0 + args.ref_steps:,}, "
+        f"where the vectorised runtime did {vec_w[0]:,.0f}: ratio {vec_w[0] / ref:.1f} "
+        "(target >= 30)"
+    )
     print(f"mesa 3     {mesa:,.0f} agent-steps/s: ratio {vec / mesa:.1f} (target >= 10)")
     rows = []
     for k in scales:
         if k == 1:
             v, m, agents = vec, mesa, n
         else:
-            v, agents = hitab_rate(hand, VectorisedRuntime, args.steps, args.warmup, args.seed, k)
-            m = mesa_rate(max(args.mesa_steps // k, 20), args.warmup, args.seed, k)
+            few = sizes(max(args.steps // k, args.window))
+            vw, agents = hitab_rates(hand, VectorisedRuntime, few, args.warmup, args.seed, k)
+            v = _overall(vw, few)
+            m = _overall(mesa_rates(few, args.warmup, args.seed, k), few)
         rows.append({"tiles": k, "agents": agents, "vectorised": round(v), "mesa": round(m)})
         print(
             f"x{k:<3} {agents:>6} agents: vectorised {v:>10,.0f}, mesa {m:>9,.0f} "
