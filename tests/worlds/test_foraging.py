@@ -164,6 +164,19 @@ def test_hand_coded_choose_draws_as_the_base_class(which: int, state: str) -> No
         clf.choose(X, u[:-1])
 
 
+def test_stateless_scripts_share_one_classifier_per_node() -> None:
+    """wander (a mix) and goto (a stateless rule) get one classifier for all their states;
+    state-dependent rules one per state. The runtimes agreeing on foraging (below) covers the
+    vectorised runtime's single call for a shared classifier."""
+    w = Foraging(5, 0, size=(60.0, 60.0), boxes=(5,))
+    h = build_hierarchy(w, hand_coded_behaviors(), (5,))
+    for node in h.runtimes[0].program.nodes:
+        clfs = [c for c in node.classifiers if c is not None]
+        distinct = len({id(c) for c in clfs})
+        shared = node.automaton.name in ("wander", "goto")
+        assert distinct == (1 if shared else len(clfs)), node.automaton.name
+
+
 def _columns(script: Script) -> list[Column]:
     from hitab.model.automaton import Catalog
 

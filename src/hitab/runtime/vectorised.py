@@ -140,6 +140,16 @@ class VectorisedRuntime(Runtime):
                 if todo:
                     X = self._features(node, idx, cur)
                     ud = u[:, node.depth][idx]
+                    first = todo[0][1]
+                    if (
+                        len(todo) > 1
+                        and all(c is first for _, c in todo)
+                        and sum(g.size for g, _ in todo) == idx.size
+                    ):
+                        # Every agent's state shares one classifier (e.g. a stateless
+                        # hand-coded rule): one call; rows are decided independently.
+                        new = np.array(first.choose(X, ud), dtype=np.intp)  # type: ignore[union-attr]
+                        todo = []
                     for g, clf in todo:
                         new[g] = clf.choose(X[g], ud[g])  # type: ignore[union-attr]
             if forced is not None and ni == 0:

@@ -199,7 +199,7 @@ def forage_rule(state: str, f: Features) -> Decision:
 
 AGENT_SCRIPTS: tuple[Script, ...] = (
     Script(wander_draft(), mix=WANDER_MIX, keep_every=1),
-    Script(goto_draft(), goto_rule),
+    Script(goto_draft(), goto_rule, stateless=True),
     Script(return_with_box_draft(), return_with_box_rule),
     Script(join_draft(), join_rule),
     Script(forage_draft(), forage_rule),

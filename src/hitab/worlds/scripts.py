@@ -65,12 +65,16 @@ class Script:
         mix: next-state probabilities, the same from every state (a random walk).
         keep_every: as a teacher, add an explicit "keep doing this" example every this many
             steps spent in one state (None: never).
+        stateless: the rule ignores its ``state`` argument (a ``mix`` always does). Hand-coded,
+            such a script gives every state of a node one shared classifier, which the
+            vectorised runtime calls once for all of the node's agents.
     """
 
     draft: Automaton
     rule: Rule | None = None
     mix: Mapping[str, float] | None = field(default=None, hash=False)
     keep_every: int | None = None
+    stateless: bool = False
 
     def __post_init__(self) -> None:
         if (self.rule is None) == (self.mix is None):
@@ -268,8 +272,15 @@ def install_hand_coded(runtimes: Iterable[Runtime], scripts: Iterable[Script]) -
                     f"{[str(f) for f in script.draft.features]}"
                 )
             columns = rt.catalog.columns(a)
+            shared = None
+            if script.stateless or script.mix is not None:
+                shared = HandCoded.for_state(script, "start", columns)
             node.classifiers = [
-                None if s.kind is StateKind.FLAG else HandCoded.for_state(script, s.name, columns)
+                None
+                if s.kind is StateKind.FLAG
+                else shared
+                if shared is not None
+                else HandCoded.for_state(script, s.name, columns)
                 for s in a.states
             ]
             changed += 1
