@@ -130,11 +130,7 @@ def occupancy(
         h.step()
         if t % every:
             continue
-        att = world.attached
-        held = att >= 0
-        holders = np.bincount(att[held], minlength=world.box_need.size)
-        box = np.maximum(att, 0)
-        lacking = held & (holders[box] < world.box_need[box])
+        held = world.attached >= 0
         times.append(t)
         if own is not None:
             roots = h.runtimes[1].stacks()[:, 0]
@@ -143,7 +139,7 @@ def occupancy(
             commanded.append(0.0)
         joining.append(float(np.isin(h.runtimes[0].stacks()[:, 0], joins).mean()))
         holding.append(float(held.mean()))
-        waiting.append(float(lacking.mean()))
+        waiting.append(float(world.waiting().mean()))
         collected.append(world.collected)
     return Occupancy(
         setup, structure, label, seed, steps, times, commanded, joining, holding, waiting, collected

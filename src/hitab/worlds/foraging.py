@@ -200,6 +200,13 @@ class Foraging(World):
                 self._recheck[free] = self.t + np.where(seen, 1, np.maximum(safe, 1))
         return self._vis_box, self._vis_dist
 
+    def waiting(self) -> NDArray[np.bool_]:
+        """Whether each agent holds a box that has fewer holders than it needs (shape (n,))."""
+        held = self.attached >= 0
+        holders = np.bincount(self.attached[held], minlength=self.box_need.size)
+        box = np.maximum(self.attached, 0)
+        return np.asarray(held & (holders[box] < self.box_need[box]))
+
     def _invalidate(self, agents: IntArray | None = None) -> None:
         """Recompute the vision of ``agents`` (default: everyone) when it is next needed."""
         if agents is None:

@@ -326,11 +326,7 @@ def _needs_help(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArra
     """
     layer = statistics.controller_layer(world)
     base = _foraging(layer.base)
-    held = base.attached >= 0
-    box = np.maximum(base.attached, 0)
-    holders = np.bincount(base.attached[held], minlength=base.box_need.size)
-    lacking = held & (holders[box] < base.box_need[box])
-    need = np.where(lacking, base.box_need[box], 0)
+    need = np.where(base.waiting(), base.box_need[np.maximum(base.attached, 0)], 0)
     over = need[layer.leaves[idx]] > statistics.agents_per_subordinate(layer)
     return np.asarray(over.any(axis=1), dtype=np.float64)
 
