@@ -23,7 +23,7 @@ from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from hitab.experiments.foraging import SETUPS
+from hitab.experiments.foraging import SETUPS, _half_width
 from hitab.experiments.foraging_training import build_hierarchy, hand_coded_behaviors
 from hitab.teams.hierarchy import parse_structure
 from hitab.worlds.foraging import Foraging
@@ -44,13 +44,6 @@ def boxes(setup: str, structure: str, steps: int, seed: int) -> tuple[int, int]:
     return w.collected, m.collected
 
 
-def interval(x: np.ndarray) -> float:
-    """Half width of the 95 % t-interval of the mean."""
-    if x.size < 2:
-        return 0.0
-    return float(x.std(ddof=1) / math.sqrt(x.size) * stats.t.ppf(0.975, x.size - 1))
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=30_000)
@@ -68,9 +61,9 @@ def main() -> None:
                 "hitab": pairs[:, 0].tolist(),
                 "mesa": pairs[:, 1].tolist(),
                 "hitab_mean": round(float(h.mean()), 2),
-                "hitab_ci": round(interval(h), 2),
+                "hitab_ci": round(float(_half_width(h)), 2),
                 "mesa_mean": round(float(m.mean()), 2),
-                "mesa_ci": round(interval(m), 2),
+                "mesa_ci": round(float(_half_width(m)), 2),
                 "p": round(p, 3) if not math.isnan(p) else 1.0,
             }
         )

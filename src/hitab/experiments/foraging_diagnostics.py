@@ -22,18 +22,18 @@ numbers are reproducible whichever worker runs them.
 from __future__ import annotations
 
 import json
-import math
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, replace
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from hitab.errors import HitabError
-from hitab.experiments.foraging import CONFIDENCE, SETUPS
+from hitab.experiments.foraging import SETUPS, _half_width
 from hitab.experiments.foraging_training import (
     AGENT_ORDER,
     ForagingBehaviors,
@@ -242,11 +242,7 @@ def summarise_swaps(results: Sequence[tuple[str, int, int]], order: Sequence[str
     for swap in order:
         x = np.array([b for _, b in sorted(by[swap])], dtype=np.float64)
         n = x.size
-        hw = (
-            float(x.std(ddof=1) / math.sqrt(n) * stats.t.ppf(0.5 + CONFIDENCE / 2, n - 1))
-            if n > 1
-            else 0.0
-        )
+        hw = float(_half_width(x))
         t_stat, p_adj = 0.0, 1.0
         if swap != TRAINED and n > 1 and (x.std() > 0 or base.std() > 0):
             res = stats.ttest_ind(x, base, equal_var=False)
@@ -273,16 +269,6 @@ def _run(
     return results
 
 
-class _Job:
-    """A picklable call of a module-level function (for the worker processes)."""
-
-    def __init__(self, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> None:
-        self.fn, self.args, self.kwargs = fn, args, kwargs
-
-    def __call__(self) -> Any:
-        return self.fn(*self.args, **self.kwargs)
-
-
 def run_diagnostics(
     *,
     behaviors_file: Path,
@@ -307,12 +293,12 @@ def run_diagnostics(
     trained = json.loads(behaviors_file.read_text())
     every = max(1, occupancy_steps // 200)
     occ_jobs = [
-        _Job(occupancy, "exp3", st, lb, trained, steps=occupancy_steps, seed=0, every=every)
+        partial(occupancy, "exp3", st, lb, trained, steps=occupancy_steps, seed=0, every=every)
         for st, lb in (("5x5x5x5", TRAINED), ("5x5x5x5", HAND_CODED), ("flat", TRAINED))
     ]
     order = [TRAINED, *swap_names(swap_structure), HAND_CODED]
     swap_jobs = [
-        _Job(swap_task, swap_setup, swap_structure, sw, trained, steps=swap_steps, seed=s)
+        partial(swap_task, swap_setup, swap_structure, sw, trained, steps=swap_steps, seed=s)
         for sw in order
         for s in range(seeds)
     ]
