@@ -140,3 +140,85 @@ def test_wrong_agent_count() -> None:
             top="x",
             specs=[controllers_for_testbed(1), controllers_for_testbed(2)],
         )
+
+
+def test_member_rows_are_the_gathers() -> None:
+    """Block views of per-member arrays equal indexing by the member lists, in any order."""
+    from hitab.teams.hierarchy import ControllerLayer
+
+    rng = np.random.default_rng(0)
+    world = Testbed(12, 0)
+    below = random_library(Testbed.vocabulary(), 1, depth=1).catalog
+    spec = controllers_for_testbed()
+    blocks = np.arange(12).reshape(4, 3)
+    shuffled = rng.permutation(12).reshape(4, 3)
+    for members in (blocks, shuffled):
+        layer = ControllerLayer(world, 1, members, below, spec, has_superior=False)
+        for values in (rng.random(12), rng.random((12, 2)), rng.integers(0, 5, 12)):
+            for idx in (np.arange(4), np.array([1, 3]), np.array([2])):
+                np.testing.assert_array_equal(layer.leaf_values(values, idx), values[members[idx]])
+                np.testing.assert_array_equal(
+                    layer.subordinate_values(values, idx), values[members[idx]]
+                )
+
+
+def test_pass_cache_lives_for_one_controller_pass() -> None:
+    """Statistics share per-agent arrays only while the controllers decide, and a level with
+    behaviors of its own (which may change the world) empties the cache for the levels below."""
+    h = random_hierarchy(3, (2, 2), VectorisedRuntime)
+    top, low = h.layers[1], h.layers[0]
+    calls: list[str] = []
+    seen: list[bool] = []
+
+    def compute() -> np.ndarray:
+        calls.append("computed")
+        return np.zeros(h.world.n_agents)
+
+    def spy(rt: Runtime, layer: object, put: bool) -> None:
+        inner = rt._decide_and_act
+
+        def wrapped(forced: np.ndarray | None) -> np.ndarray:
+            assert layer.pass_cache is not None  # type: ignore[attr-defined]
+            if put:
+                layer.per_pass("probe", compute)  # type: ignore[attr-defined]
+            else:
+                seen.append("probe" in layer.pass_cache)  # type: ignore[attr-defined]
+            return inner(forced)
+
+        rt._decide_and_act = wrapped  # type: ignore[method-assign]
+
+    spy(h.runtimes[2], top, True)
+    spy(h.runtimes[1], low, False)
+    h.step()
+    assert calls == ["computed"]
+    assert seen == [True]
+    assert top.pass_cache is None
+    assert low.pass_cache is None
+    assert top.per_pass("probe", compute) is not top.per_pass("probe", compute)  # no pass: fresh
+    calls.clear()
+    h._own_behaviors[2] = True  # as if the top level ran a behavior of its own
+    h.step()
+    assert seen == [True, False]
+
+
+def test_unread_transitions_are_not_built() -> None:
+    """Levels below the top skip building transition rows; their trajectories are unchanged."""
+    a = random_hierarchy(5, (2, 2), VectorisedRuntime)
+    b = random_hierarchy(5, (2, 2), VectorisedRuntime)
+    assert [rt.keep_transitions for rt in a.runtimes] == [False, False, True]
+    for rt in b.runtimes:
+        rt.keep_transitions = True
+    for _ in range(60):
+        np.testing.assert_array_equal(a.step(), b.step())
+        for x, y in zip(a.stacks(), b.stacks(), strict=True):
+            np.testing.assert_array_equal(x, y)
+    case = random_library(Testbed.vocabulary(), 2, depth=2)
+    kept = VectorisedRuntime(Testbed(6, 1), case.root, case.catalog)
+    dropped = VectorisedRuntime(Testbed(6, 1), case.root, case.catalog)
+    dropped.keep_transitions = False
+    rows = 0
+    for _ in range(40):
+        rows += len(kept.step().transitions)
+        assert len(dropped.step().transitions) == 0
+        np.testing.assert_array_equal(kept.stacks(), dropped.stacks())
+    assert rows > 0

@@ -71,6 +71,9 @@ class Runtime(ABC):
         self.n_agents = world.n_agents
         self._hooks: list[Hook] = []
         self.last: StepRecord | None = None
+        self.keep_transitions = True
+        """Whether :meth:`decide_and_act` returns the transitions. A hierarchy turns it off for
+        the levels whose transitions nobody reads; a runtime may then return no rows."""
 
     def add_hook(self, hook: Hook) -> None:
         """Call ``hook(runtime, record)`` after every step."""

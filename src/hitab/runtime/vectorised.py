@@ -39,8 +39,9 @@ def _groups(values: IntArray, n: int) -> list[tuple[int, IntArray]]:
     if present.size == 1:
         return [(int(present[0]), np.arange(values.size))]
     order = values.argsort(kind="stable")
-    ends = counts.cumsum()
-    return [(int(v), order[ends[v] - counts[v] : ends[v]]) for v in present]
+    ends = counts.cumsum().tolist()  # Python ints: cheaper to slice with than numpy scalars
+    sizes = counts.tolist()
+    return [(v, order[ends[v] - sizes[v] : ends[v]]) for v in present.tolist()]
 
 
 class VectorisedRuntime(Runtime):
@@ -122,6 +123,7 @@ class VectorisedRuntime(Runtime):
         self._feature_cache = {}
         self._child_flags.clear()
         out: list[IntArray] = []
+        keep = self.keep_transitions
         active = self._active
         for i in range(1, len(p.nodes)):
             active[i] = _EMPTY
@@ -157,10 +159,11 @@ class VectorisedRuntime(Runtime):
             changed = new != cur
             ch = changed.nonzero()[0]
             if ch.size:
-                agents, frm, to = idx[ch], cur[ch], new[ch]
-                rows = np.empty((ch.size, 4), dtype=np.intp)
-                rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3] = agents, node.depth, frm, to
-                out.append(rows)
+                agents, to = idx[ch], new[ch]
+                if keep:
+                    rows = np.empty((ch.size, 4), dtype=np.intp)
+                    rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3] = agents, node.depth, cur[ch], to
+                    out.append(rows)
                 if node.has_special:
                     kinds = node.kinds[to]
                     fl = kinds == _FLAG

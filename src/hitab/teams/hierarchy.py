@@ -160,6 +160,14 @@ class ControllerLayer(World):
             self.own_targets.add(SUPERIOR_TARGET)
         self.leaves = leaves if leaves is not None else subordinates
         """Array of shape (n_controllers, agents per controller): the world agents under each."""
+        # Hierarchies number every level's members in blocks (controller i commands the i-th
+        # run of subordinates), so rows of per-member arrays are reshaped views, not gathers.
+        self._leaf_blocks = _is_blocks(self.leaves)
+        self._sub_blocks = _is_blocks(self.subordinates)
+        self.pass_cache: dict[Any, Any] | None = None
+        """Shared by every layer of a hierarchy while its controllers decide within one step
+        (:meth:`Hierarchy.step`), None otherwise: statistics keep there the per-agent arrays
+        every level reads (the agents do not change until the controllers are done)."""
         self.codes: dict[tuple[str, tuple[str, ...]], int] = {}
         self._commands: dict[tuple[str, tuple[str, ...]], tuple[int, str | None]] = {}
         n_below = subordinates.size
@@ -238,7 +246,38 @@ class ControllerLayer(World):
 
     def subordinate_values(self, values: NDArray[Any], idx: IntArray) -> NDArray[Any]:
         """Rows of a per-subordinate array for controllers ``idx``: shape (len(idx), branching)."""
+        if self._sub_blocks:
+            return values.reshape(self.subordinates.shape + values.shape[1:])[idx]
         return values[self.subordinates[idx]]
+
+    def leaf_values(self, values: NDArray[Any], idx: IntArray) -> NDArray[Any]:
+        """Rows of a per-agent array of the base world for controllers ``idx``.
+
+        Shape ``(len(idx), agents per controller, *values.shape[1:])``: the values of the world
+        agents under each controller, in :attr:`leaves` order.
+        """
+        if self._leaf_blocks:
+            shape = self.leaves.shape if values.ndim == 1 else self.leaves.shape + values.shape[1:]
+            return values.reshape(shape)[idx]
+        return values[self.leaves[idx]]
+
+    def per_pass(self, key: Any, compute: Callable[[], NDArray[Any]]) -> NDArray[Any]:
+        """``compute()``, once per controller pass of a step while :attr:`pass_cache` is set.
+
+        For per-agent arrays that every level's statistics aggregate (read-only by contract).
+        """
+        cache = self.pass_cache
+        if cache is None:
+            return compute()
+        out = cache.get(key)
+        if out is None:
+            out = cache[key] = compute()
+        return out
+
+
+def _is_blocks(members: IntArray) -> bool:
+    """Whether row ``i`` of ``members`` lists ``i * m ... i * m + m - 1`` (m = row length)."""
+    return bool(np.array_equal(members.ravel(), np.arange(members.size)))
 
 
 def commanded_root(
@@ -336,6 +375,7 @@ class Hierarchy:
         self.catalogs = catalogs
         self._runtime_class = runtime
         self.runtimes: list[Runtime] = []
+        self._own_behaviors: list[bool] = []
         self.levels: list[Level] = []
         self.on_start: list[Callable[[list[Runtime]], object]] = []
         """Called with every level's runtime after each :meth:`start` (e.g. to install
@@ -387,7 +427,12 @@ class Hierarchy:
         for k, layer in enumerate(layers, start=1):
             layer.below_runtime = runtimes[k - 1]
             layer.below_world = worlds[k - 1]
+        for rt in runtimes[:n_levels]:
+            rt.keep_transitions = False  # step() returns the top level's transitions only
         self.runtimes = runtimes
+        self._own_behaviors = [
+            any(not isinstance(lf.behavior, Wrapper) for lf in rt.program.leaves) for rt in runtimes
+        ]
         self.levels = [Level(w, r, c) for w, r, c in zip(worlds, runtimes, catalogs, strict=True)]
         for hook in self.on_start:
             hook(runtimes)
@@ -417,17 +462,28 @@ class Hierarchy:
             self.world.advance()
             return top
         top = np.zeros((0, 4), dtype=np.intp)
-        for k in range(self.n_levels, 0, -1):
-            layer = self.layers[k - 1]
-            layer.begin_step()
-            layer.commands[:] = 0  # start: idle unless a wrapper commands otherwise
-            if k == self.n_levels:
-                top = self.runtimes[k].decide_and_act(forced)
-            else:  # forced by the level above: one valid commanded state per agent
-                self.runtimes[k]._decide_and_act(forced)
-            below = self.levels[k - 1].world
-            below.superior_target[:] = layer.command_pos
-            forced = layer.commands
+        # While the controllers decide, the agents and their world stand still (wrappers only
+        # write commands), so the statistics every level reads are computed once for the pass.
+        cache: dict[Any, Any] = {}
+        for layer in self.layers:
+            layer.pass_cache = cache
+        try:
+            for k in range(self.n_levels, 0, -1):
+                layer = self.layers[k - 1]
+                layer.begin_step()
+                layer.commands[:] = 0  # start: idle unless a wrapper commands otherwise
+                if k == self.n_levels:
+                    top = self.runtimes[k].decide_and_act(forced)
+                else:  # forced by the level above: one valid commanded state per agent
+                    self.runtimes[k]._decide_and_act(forced)
+                if self._own_behaviors[k]:
+                    cache.clear()  # a controller's own behavior may have changed anything
+                below = self.levels[k - 1].world
+                below.superior_target[:] = layer.command_pos
+                forced = layer.commands
+        finally:
+            for layer in self.layers:
+                layer.pass_cache = None
         self.runtimes[0]._decide_and_act(forced)
         self.world.advance()
         for layer in self.layers:

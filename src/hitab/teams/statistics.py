@@ -54,7 +54,7 @@ def any_leaf_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
     def fn(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
         layer = controller_layer(world)
         raised = agent_runtime(layer).child_flag(flag)
-        return np.asarray(raised[layer.leaves[idx]].any(axis=1), dtype=np.float64)
+        return np.asarray(layer.leaf_values(raised, idx).any(axis=1), dtype=np.float64)
 
     return FeatureSpec(name, BOOLEAN, fn, (), doc or f"an agent under me raised {flag}")
 
@@ -65,7 +65,7 @@ def all_leaf_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
     def fn(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
         layer = controller_layer(world)
         raised = agent_runtime(layer).child_flag(flag)
-        return np.asarray(raised[layer.leaves[idx]].all(axis=1), dtype=np.float64)
+        return np.asarray(layer.leaf_values(raised, idx).all(axis=1), dtype=np.float64)
 
     return FeatureSpec(name, BOOLEAN, fn, (), doc or f"every agent under me raised {flag}")
 
@@ -75,8 +75,8 @@ def any_leaf(name: str, mask: AgentMask, doc: str) -> FeatureSpec:
 
     def fn(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
         layer = controller_layer(world)
-        values = mask(layer.base)
-        return np.asarray(values[layer.leaves[idx]].any(axis=1), dtype=np.float64)
+        values = layer.per_pass(("mask", mask), lambda: mask(layer.base))
+        return np.asarray(layer.leaf_values(values, idx).any(axis=1), dtype=np.float64)
 
     return FeatureSpec(name, BOOLEAN, fn, (), doc)
 

@@ -276,12 +276,13 @@ class Foraging(World):
             movable = holders >= self.box_need
             shift = np.where(movable[:, None], push / np.maximum(holders, 1)[:, None], 0.0)
             r = self.box_r[:, None]
-            new_pos = np.clip(self.box_pos + shift, r, self.size - r)
+            # np.minimum(np.maximum(...)) is np.clip without its dispatch overhead.
+            new_pos = np.minimum(np.maximum(self.box_pos + shift, r), self.size - r)
             shift = new_pos - self.box_pos
             self.box_pos = new_pos
             step[held] = shift[boxes]  # holders move with their box (or wait with it)
         moved = self.pos + step
-        self.pos = np.clip(moved, 0.0, self.size)
+        self.pos = np.minimum(np.maximum(moved, 0.0), self.size)
         # An agent walking into the field's edge bounces off it (its heading is mirrored), so
         # random walkers do not pile up along the edges.
         hit = moved != self.pos

@@ -326,9 +326,14 @@ def _needs_help(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArra
     """
     layer = statistics.controller_layer(world)
     base = _foraging(layer.base)
-    need = np.where(base.waiting(), base.box_need[np.maximum(base.attached, 0)], 0)
-    over = need[layer.leaves[idx]] > statistics.agents_per_subordinate(layer)
-    return np.asarray(over.any(axis=1), dtype=np.float64)
+    need = layer.per_pass("foraging:need", lambda: _waiting_need(base))
+    most = layer.leaf_values(need, idx).max(axis=1)
+    return np.asarray(most > statistics.agents_per_subordinate(layer), dtype=np.float64)
+
+
+def _waiting_need(base: Foraging) -> IntArray:
+    """Per agent: the need of the box it holds if that box lacks holders, else 0."""
+    return np.where(base.waiting(), base.box_need[np.maximum(base.attached, 0)], 0)
 
 
 def _pick(world: World, idx: IntArray, biggest: bool) -> FloatArray:
@@ -339,10 +344,9 @@ def _pick(world: World, idx: IntArray, biggest: bool) -> FloatArray:
     """
     layer = statistics.controller_layer(world)
     base = _foraging(layer.base)
-    leaves = layer.leaves[idx]
-    pos = base.pos[leaves]
-    centre = pos.sum(axis=1) / leaves.shape[1]  # the mean, without np.mean's overhead
-    held = base.attached[leaves]
+    pos = layer.leaf_values(base.pos, idx)
+    centre = pos.sum(axis=1) / pos.shape[1]  # the mean, without np.mean's overhead
+    held = layer.leaf_values(base.attached, idx)
     gap = ((pos - centre[:, None, :]) ** 2).sum(axis=2)
     score = np.where(held >= 0, gap, np.inf)
     if biggest:

@@ -125,12 +125,14 @@ class Script:
                 f"select (selected: {', '.join(str(f) for f in self.draft.features) or 'none'})"
             ) from None
         index = self._index
-        for to in (*(c[1] for c in decision.cases), decision.default):
-            if to not in index:
-                raise DefinitionError(f"script of {self.name!r} chose unknown state {to!r}")
-        chosen = np.full(n, index[decision.default], dtype=np.intp)
-        for cond, to in reversed(decision.cases):  # earlier cases win
-            chosen = np.where(cond, index[to], chosen)
+        try:
+            chosen = np.full(n, index[decision.default], dtype=np.intp)
+            for cond, to in reversed(decision.cases):  # earlier cases win
+                chosen = np.where(cond, index[to], chosen)
+        except KeyError as e:
+            raise DefinitionError(
+                f"script of {self.name!r} chose unknown state {e.args[0]!r}"
+            ) from None
         return chosen
 
     def proba(self, state: str, features: Features, n: int) -> FloatArray:
@@ -197,6 +199,10 @@ class HandCoded(TransitionClassifier):
         clf.classes_ = np.arange(len(script.draft.states), dtype=np.intp)
         return clf
 
+    @cached_property
+    def _names(self) -> list[str]:
+        return [c.name for c in self.columns_]
+
     def _fit(self, X: FloatArray, y: IntArray) -> None:
         raise HitabError("a hand-coded transition function does not learn from examples")
 
@@ -222,8 +228,8 @@ class HandCoded(TransitionClassifier):
         if u.shape != (n,):
             raise HitabError(f"u must have shape ({n},), got {u.shape}")
         if script.mix is None:
-            features = {c.name: X[:, j] for j, c in enumerate(self.columns_)}
-            return script.decide(self.state, features, n)
+            XT = X.T  # column views; cheaper than iterating X.T
+            return script.decide(self.state, {c: XT[j] for j, c in enumerate(self._names)}, n)
         return np.searchsorted(script.cumulative, u, side="right").astype(np.intp)
 
     def render(self, class_names: Sequence[str] | None = None) -> str:
