@@ -71,7 +71,16 @@ class VectorisedRuntime(Runtime):
         # written only by this class.
         self._root_groups: list[tuple[int, IntArray]] | None = None
         self._leaf_groups: list[tuple[int, IntArray]] | None = None
-        self._flag_lut: dict[str, tuple[IntArray, IntArray]] = {}
+        # World features read by one node only are evaluated straight into its matrix: a node
+        # runs at most once a step, so caching them would only cost. (After replace_root
+        # changes the root's features this may be out of date: values are right either way.)
+        readers: dict[tuple[str, tuple[str, ...]], int] = {}
+        for node in p.nodes:
+            for key in {f.key for f in node.features if f.spec is not None}:
+                readers[key] = readers.get(key, 0) + 1
+        self._shared = {key for key, n in readers.items() if n > 1}
+        self._flag_lut: dict[str, IntArray] = {}
+        self._flag_stride = self._all * self.flags.shape[2]
         self._flag_slot = [{f: i for i, f in enumerate(node.flags)} for node in p.nodes]
         self._flag_index = [
             np.cumsum(node.kinds == _FLAG) - 1 for node in p.nodes
@@ -81,7 +90,9 @@ class VectorisedRuntime(Runtime):
         X = np.empty((len(idx), len(node.features)))
         cache = self._feature_cache
         for j, f in enumerate(node.features):
-            if f.spec is not None:
+            if f.spec is not None and f.key not in self._shared:
+                X[:, j] = f.evaluate(self.world, idx)
+            elif f.spec is not None:
                 # A world feature is evaluated at most once per step and agent, for the agents
                 # that need it: decisions do not change the world, and features are elementwise
                 # (check_world verifies that a row alone equals the row in a batch), so every
@@ -153,7 +164,10 @@ class VectorisedRuntime(Runtime):
                         new = np.array(first.choose(X, ud), dtype=np.intp)  # type: ignore[union-attr]
                         todo = []
                     for g, clf in todo:
-                        new[g] = clf.choose(X[g], ud[g])  # type: ignore[union-attr]
+                        if g.size == idx.size:  # the node's agents are all in this state
+                            new = np.array(clf.choose(X, ud), dtype=np.intp)  # type: ignore[union-attr]
+                        else:
+                            new[g] = clf.choose(X[g], ud[g])  # type: ignore[union-attr]
             if forced is not None and ni == 0:
                 new = np.where(forced >= 0, forced, new)
             changed = new != cur
@@ -239,24 +253,22 @@ class VectorisedRuntime(Runtime):
         cached = self._child_flags.get(flag)
         if cached is not None:
             return cached
-        # One gather: per root state, the child node and that node's slot for the flag
-        # (the root's states never change, replace_root included).
+        # One gather: per root state, the flat offset in self.flags of the child node's slot
+        # for the flag at agent 0, -1 where there is none (the root's states never change,
+        # replace_root included); agent i's value sits i * max_flags further on.
         lut = self._flag_lut.get(flag)
         if lut is None:
             root = self.program.nodes[0]
-            node_of = np.zeros(len(root.kinds), dtype=np.intp)
-            slot_of = np.full(len(root.kinds), -1, dtype=np.intp)
+            n, width = self.flags.shape[1], self.flags.shape[2]
+            lut = np.full(len(root.kinds), -1, dtype=np.intp)
             for s, k in root.children.items():
                 slot = self._flag_slot[k].get(flag)
                 if slot is not None:
-                    node_of[s], slot_of[s] = k, slot
-            lut = self._flag_lut[flag] = (node_of, slot_of)
-        node_of, slot_of = lut
-        cur = self.state[0]
-        slots = slot_of[cur]
-        out: NDArray[np.bool_] = self.flags[node_of[cur], self._all, np.maximum(slots, 0)] & (
-            slots >= 0
-        )
+                    lut[s] = k * n * width + slot
+            self._flag_lut[flag] = lut
+        at = lut[self.state[0]]
+        values = self.flags.ravel().take(np.maximum(at, 0) + self._flag_stride)
+        out: NDArray[np.bool_] = values & (at >= 0)
         out.flags.writeable = False
         self._child_flags[flag] = out
         return out

@@ -226,12 +226,20 @@ class ControllerLayer(World):
                 raise HitabError(f"no commanded state for {sub_name}({', '.join(sub_args)})")
             hit = self._commands[(name, args)] = (code, pointed)
         code, pointed = hit
-        subs = self.subordinates[idx]
-        self.commands[subs] = code
+        commands: NDArray[Any]
+        command_pos: NDArray[Any]
+        if self._sub_blocks:  # row i of these views is controller i's subordinates
+            commands = self.commands.reshape(self.subordinates.shape)
+            command_pos = self.command_pos.reshape((*self.subordinates.shape, 2))
+            rows = idx
+        else:
+            commands, command_pos = self.commands, self.command_pos
+            rows = self.subordinates[idx]
+        commands[rows] = code
         if pointed is not None:
             # Every subordinate of controller i gets controller i's position: (n, 1, 2) rows
             # broadcast over the (n, branching) subordinates.
-            self.command_pos[subs] = self.resolve(pointed, idx)[:, None, :]
+            command_pos[rows] = self.resolve(pointed, idx)[:, None, :]
 
     def resolve(self, target: str, idx: IntArray) -> FloatArray:
         if target == SUPERIOR_TARGET:

@@ -354,7 +354,7 @@ def _direction_to(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatAr
     d = _target_delta(w, idx, args[0])
     bearing = np.arctan2(d[:, 1], d[:, 0]) - w.heading[idx]
     here = (d[:, 0] == 0.0) & (d[:, 1] == 0.0)  # nothing to face (e.g. no box seen): ahead
-    return np.where(here, 0.0, np.mod(bearing, TWO_PI))
+    return np.where(here, 0.0, bearing)  # the toroidal domain wraps it into [0, 2 pi)
 
 
 def _can_see(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:

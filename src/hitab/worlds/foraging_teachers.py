@@ -347,7 +347,8 @@ def _pick(world: World, idx: IntArray, biggest: bool) -> FloatArray:
     pos = layer.leaf_values(base.pos, idx)
     centre = pos.sum(axis=1) / pos.shape[1]  # the mean, without np.mean's overhead
     held = layer.leaf_values(base.attached, idx)
-    gap = ((pos - centre[:, None, :]) ** 2).sum(axis=2)
+    d = pos - centre[:, None, :]
+    gap = d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]  # a sum over the short last axis is slow
     score = np.where(held >= 0, gap, np.inf)
     if biggest:
         need = np.where(held >= 0, base.box_need[np.maximum(held, 0)], 0)
