@@ -67,9 +67,11 @@ class VectorisedRuntime(Runtime):
             tuple[str, tuple[str, ...]], tuple[FloatArray, NDArray[np.bool_]]
         ] = {}
         self._child_flags: dict[str, NDArray[np.bool_]] = {}
-        # Groups reused while nobody's root state (or leaf) changes; the arrays above are
-        # written only by this class.
-        self._root_groups: list[tuple[int, IntArray]] | None = None
+        # Per node: the index array it ran on last step and the groups of its agents' states
+        # after that step (None: not computed); leaf groups reused while no leaf changes. The
+        # arrays above are written only by this class.
+        self._seen_idx: list[IntArray | None] = [None] * n_nodes
+        self._seen_groups: list[list[tuple[int, IntArray]] | None] = [None] * n_nodes
         self._leaf_groups: list[tuple[int, IntArray]] | None = None
         # World features read by one node only are evaluated straight into its matrix: a node
         # runs at most once a step, so caching them would only cost. (After replace_root
@@ -138,6 +140,7 @@ class VectorisedRuntime(Runtime):
         active = self._active
         for i in range(1, len(p.nodes)):
             active[i] = _EMPTY
+        seen_idx, seen_groups = self._seen_idx, self._seen_groups
         for node in p.nodes:
             idx = active[node.index]
             if idx.size == 0:
@@ -146,9 +149,14 @@ class VectorisedRuntime(Runtime):
             n_states = len(node.kinds)
             cur = self.state[ni][idx]  # row view, then a 1-d take: cheaper
             new = cur.copy()
-            groups: list[tuple[int, IntArray]] | None = None
+            # The same index array as last step means the same agents, whose states nobody has
+            # touched since (only this node writes them, and resets come with a new array):
+            # last step's groups of states still hold.
+            reused = idx is seen_idx[ni]
+            groups = seen_groups[ni] if reused else None
             if node.has_classifiers:
-                groups = _groups(cur, n_states)
+                if groups is None:
+                    groups = _groups(cur, n_states)
                 todo = [(g, node.classifiers[s]) for s, g in groups if node.classifiers[s]]
                 if todo:
                     X = self._features(node, idx, cur)
@@ -190,28 +198,30 @@ class VectorisedRuntime(Runtime):
                     rst = kinds == _RESET
                     if rst.any():
                         self.counter[ni][agents[rst]] = 0
-            self.state[ni][idx] = new
+                self.state[ni][idx] = new
+                groups = None  # states moved
             if node.leaves:
                 # Agents in a child's state get -1 here and their leaf when the child runs.
                 self.leaf[idx] = node.leaf_of[new]
-            if not node.children:
-                continue
-            if ni == 0 and not ch.size and self._root_groups is not None:
-                groups = self._root_groups  # every agent, and nobody moved since
-            elif groups is None or ch.size:
-                groups = _groups(new, n_states)  # else nobody moved: the groups still hold
-            if ni == 0:
-                self._root_groups = groups
-            for s, g in groups:
-                k = node.children.get(s)
-                if k is not None:
+            if node.children:
+                if groups is None:
+                    groups = _groups(new, n_states)
+                same = reused and not ch.size  # every child keeps last step's agents
+                for s, g in groups:
+                    k = node.children.get(s)
+                    if k is None:
+                        continue
+                    if same:
+                        active[k] = seen_idx[k]
+                        continue
                     sub = idx[g]
-                    fresh = sub[changed[g]]
+                    fresh = sub[changed[g]] if ch.size else _EMPTY
                     if fresh.size:
                         self.state[k][fresh] = p.nodes[k].start
                         self.counter[k][fresh] = 0
                         self.flags[k][fresh] = False
                     active[k] = sub
+            seen_idx[ni], seen_groups[ni] = idx, groups
         if not out:
             return np.zeros((0, 4), dtype=np.intp)
         return np.concatenate(out)
