@@ -24,6 +24,7 @@ _FLAG = KIND_CODES[StateKind.FLAG]
 _INC = KIND_CODES[StateKind.INCREMENT_COUNTER]
 _RESET = KIND_CODES[StateKind.RESET_COUNTER]
 _EMPTY = np.zeros(0, dtype=np.intp)
+_NEVER = np.zeros(0, dtype=np.intp)  # "no index array yet": never a node's (empty ones skip)
 
 
 def _groups(values: IntArray, n: int) -> list[tuple[int, IntArray]]:
@@ -70,7 +71,7 @@ class VectorisedRuntime(Runtime):
         # Per node: the index array it ran on last step and the groups of its agents' states
         # after that step (None: not computed); leaf groups reused while no leaf changes. The
         # arrays above are written only by this class.
-        self._seen_idx: list[IntArray | None] = [None] * n_nodes
+        self._seen_idx: list[IntArray] = [_NEVER] * n_nodes
         self._seen_groups: list[list[tuple[int, IntArray]] | None] = [None] * n_nodes
         self._leaf_groups: list[tuple[int, IntArray]] | None = None
         # World features read by one node only are evaluated straight into its matrix: a node
