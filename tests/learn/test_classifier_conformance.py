@@ -14,6 +14,7 @@ from hitab.learn.checks import (
     ClassifierCheckError,
     check_classifier,
     check_hyperparameters,
+    check_ignores_u,
     check_predict_proba,
 )
 
@@ -61,7 +62,17 @@ class _PositionalKNN(KNN):
         super().__init__(k=k)
 
 
+class _LyingKNN(KNN):
+    """Breaks the protocol: claims to ignore the uniforms while drawing with them."""
+
+    @property
+    def ignores_u(self) -> bool:
+        return True
+
+
 def test_checks_catch_broken_classifiers() -> None:
+    with pytest.raises(ClassifierCheckError, match="changed with the uniforms"):
+        check_ignores_u(lambda: _LyingKNN(k=5))
     with pytest.raises(ClassifierCheckError, match="expected"):
         check_predict_proba(_UnnormalisedKNN)
     with pytest.raises(ClassifierCheckError, match="KEYWORD_ONLY"):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -160,6 +162,10 @@ def test_hand_coded_choose_draws_as_the_base_class(which: int, state: str) -> No
     slow = TransitionClassifier.choose(clf, X, u)
     np.testing.assert_array_equal(fast, slow)
     assert len(np.unique(fast)) > 1
+    # A rule ignores the uniforms (the runtime may skip it on repeated inputs); a mix does not.
+    assert clf.ignores_u == (script.mix is None)
+    if clf.ignores_u:
+        np.testing.assert_array_equal(clf.choose(X, rng.random(n)), fast)
     with pytest.raises(HitabError, match="u must have shape"):
         clf.choose(X, u[:-1])
 
@@ -272,3 +278,36 @@ def test_runtimes_agree_on_foraging_hierarchies(branching: tuple[int, ...]) -> N
             np.testing.assert_array_equal(a, b, err_msg=f"step {t}")
     np.testing.assert_array_equal(wr.pos, wv.pos)
     np.testing.assert_array_equal(wr.attached, wv.attached)
+
+
+def test_settled_nodes_skip_classification_exactly(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Nodes whose agents, states and features repeat a step where nothing changed skip their
+    deterministic classifiers, without changing the trajectory."""
+    from hitab.runtime import vectorised
+    from hitab.runtime.program import Node
+
+    calls = [0]
+    classify = vectorised._classify
+
+    def counting(*args: Any) -> Any:
+        calls[0] += 1
+        return classify(*args)
+
+    monkeypatch.setattr(vectorised, "_classify", counting)
+
+    def run() -> tuple[int, list[np.ndarray]]:
+        calls[0] = 0
+        w = Foraging(25, 7, size=(60.0, 60.0), boxes=(1, 5, 5, 25))
+        h = build_hierarchy(w, hand_coded_behaviors(), (5, 5))
+        trace = []
+        for _ in range(250):
+            h.step()
+            trace += [*h.stacks(), w.pos.copy(), w.attached.copy()]
+        return calls[0], trace
+
+    skipping, a = run()
+    monkeypatch.setattr(Node, "deterministic", property(lambda self: False))
+    full, b = run()
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)
+    assert skipping < 0.8 * full  # the path is taken, often

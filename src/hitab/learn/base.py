@@ -129,6 +129,15 @@ class TransitionClassifier(ABC):
         proba = self.predict_proba(X)
         return np.asarray(self.classes_[np.argmax(proba, axis=1)], dtype=np.intp)
 
+    @property
+    def ignores_u(self) -> bool:
+        """Whether :meth:`choose` is a function of ``X`` alone (every row has one sure class).
+
+        The vectorised runtime then skips a node whose agents, states and features are those of
+        a step at which nothing changed. False unless a subclass knows better.
+        """
+        return False
+
     def choose(self, X: FloatArray, u: FloatArray) -> IntArray:
         """Draw one class per row from ``predict_proba`` using the given uniforms.
 

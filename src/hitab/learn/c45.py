@@ -742,6 +742,13 @@ class C45(TransitionClassifier):
         cum = np.cumsum(self._proba, axis=1)
         cum[:, -1] = np.inf  # the last class takes whatever rounding leaves over
         self._cum = cum
+        leaves = tree.counts[tree.feature < 0]
+        self._pure = bool((np.count_nonzero(leaves, axis=1) == 1).all())
+
+    @property
+    def ignores_u(self) -> bool:
+        """True when every leaf holds examples of a single class (False before fitting)."""
+        return bool(getattr(self, "_pure", False))
 
     def choose(self, X: FloatArray, u: FloatArray) -> IntArray:
         """Draw one class per row from its leaf's class counts (see the base class).

@@ -232,6 +232,32 @@ def check_choose(factory: EstimatorFactory) -> None:
             _fail(f"row {i}: choose alone gave {one[0]}, expected {first[i]} as in the batch")
 
 
+def check_ignores_u(factory: EstimatorFactory) -> None:
+    """A classifier claiming ``ignores_u`` picks the same classes whatever the uniforms.
+
+    The vectorised runtime relies on the claim to skip a node whose inputs repeat; a classifier
+    with one sure class per training example (a single class, or separable data fitted exactly)
+    is tried as well as a noisy one.
+    """
+    X, _ = mixed_data(30, 6)
+    for clf in (_fitted(factory), _fitted_single_class(factory)):
+        if not isinstance(clf.ignores_u, bool):
+            _fail(f"ignores_u is {clf.ignores_u!r}, expected a bool")
+        if not clf.ignores_u:
+            continue
+        rng = np.random.default_rng(1)
+        first = clf.choose(X, np.zeros(X.shape[0]))
+        for _ in range(5):
+            u = np.asarray(rng.random(X.shape[0]), dtype=np.float64)
+            if not np.array_equal(clf.choose(X, u), first):
+                _fail("ignores_u is True but choose changed with the uniforms")
+
+
+def _fitted_single_class(factory: EstimatorFactory) -> TransitionClassifier:
+    X, _ = mixed_data(20, 3)
+    return factory().fit(X, np.full(X.shape[0], 2), MIXED_COLUMNS)
+
+
 def check_sample_seeded(factory: EstimatorFactory) -> None:
     """``sample`` is reproducible under a seed and returns labels from ``classes_``."""
     clf = _fitted(factory)
@@ -379,6 +405,7 @@ CLASSIFIER_CHECKS: list[Callable[[EstimatorFactory], None]] = [
     check_predict_proba,
     check_batch_consistency,
     check_choose,
+    check_ignores_u,
     check_sample_seeded,
     check_mixed_columns,
     check_single_class,

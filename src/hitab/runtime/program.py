@@ -90,6 +90,8 @@ class Node:
     leaves: dict[int, int] = field(default_factory=dict)
     _classified_list: object = field(default=None, init=False, repr=False, compare=False)
     _classified: bool = field(default=False, init=False, repr=False, compare=False)
+    _deterministic_list: object = field(default=None, init=False, repr=False, compare=False)
+    _deterministic: bool = field(default=False, init=False, repr=False, compare=False)
 
     @property
     def has_classifiers(self) -> bool:
@@ -102,6 +104,17 @@ class Node:
             self._classified = any(c is not None for c in self.classifiers)
             self._classified_list = self.classifiers
         return self._classified
+
+    @property
+    def deterministic(self) -> bool:
+        """Whether every classifier's choice depends on the features alone (``ignores_u``).
+
+        Remembered for the current :attr:`classifiers` list, as :attr:`has_classifiers`.
+        """
+        if self._deterministic_list is not self.classifiers:
+            self._deterministic = all(c is None or c.ignores_u for c in self.classifiers)
+            self._deterministic_list = self.classifiers
+        return self._deterministic
 
     @cached_property
     def leaf_of(self) -> IntArray:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from hitab.learn.base import TransitionClassifier
 from hitab.model.automaton import Automaton, Catalog, StateKind
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
@@ -45,6 +46,30 @@ def _groups(values: IntArray, n: int) -> list[tuple[int, IntArray]]:
     return [(v, order[ends[v] - sizes[v] : ends[v]]) for v in present.tolist()]
 
 
+def _classify(
+    todo: list[tuple[IntArray, TransitionClassifier]], X: FloatArray, u: FloatArray, new: IntArray
+) -> IntArray:
+    """Next states of a node's agents: ``todo`` pairs each state's rows with its classifier.
+
+    ``X`` and ``u`` are the node's feature rows and uniforms; ``new`` (current states, a copy)
+    is updated for the rows in ``todo`` or replaced when one call decides every row.
+    """
+    first = todo[0][1]
+    if (
+        len(todo) > 1
+        and all(c is first for _, c in todo)
+        and sum(g.size for g, _ in todo) == len(new)
+    ):
+        # Every agent's state shares one classifier (e.g. a stateless hand-coded rule): one
+        # call; rows are decided independently.
+        return np.array(first.choose(X, u), dtype=np.intp)
+    for g, clf in todo:
+        if g.size == len(new):  # the node's agents are all in this state
+            return np.array(clf.choose(X, u), dtype=np.intp)
+        new[g] = clf.choose(X[g], u[g])
+    return new
+
+
 class VectorisedRuntime(Runtime):
     """Steps all agents of a world at once (see the module docstring)."""
 
@@ -73,6 +98,9 @@ class VectorisedRuntime(Runtime):
         # arrays above are written only by this class.
         self._seen_idx: list[IntArray] = [_NEVER] * n_nodes
         self._seen_groups: list[list[tuple[int, IntArray]] | None] = [None] * n_nodes
+        # Per node: (classifiers, features) of the last step if its classifiers are all
+        # deterministic and none of its agents changed state then; else None.
+        self._settled: list[tuple[object, FloatArray] | None] = [None] * n_nodes
         self._leaf_groups: list[tuple[int, IntArray]] | None = None
         # World features read by one node only are evaluated straight into its matrix: a node
         # runs at most once a step, so caching them would only cost. (After replace_root
@@ -142,6 +170,8 @@ class VectorisedRuntime(Runtime):
         for i in range(1, len(p.nodes)):
             active[i] = _EMPTY
         seen_idx, seen_groups = self._seen_idx, self._seen_groups
+        settled = self._settled
+        memo_x: FloatArray | None = None
         for node in p.nodes:
             idx = active[node.index]
             if idx.size == 0:
@@ -158,29 +188,28 @@ class VectorisedRuntime(Runtime):
             if node.has_classifiers:
                 if groups is None:
                     groups = _groups(cur, n_states)
-                todo = [(g, node.classifiers[s]) for s, g in groups if node.classifiers[s]]
+                todo = [(g, c) for s, g in groups if (c := node.classifiers[s]) is not None]
                 if todo:
                     X = self._features(node, idx, cur)
-                    ud = u[:, node.depth][idx]
-                    first = todo[0][1]
-                    if (
-                        len(todo) > 1
-                        and all(c is first for _, c in todo)
-                        and sum(g.size for g, _ in todo) == idx.size
-                    ):
-                        # Every agent's state shares one classifier (e.g. a stateless
-                        # hand-coded rule): one call; rows are decided independently.
-                        new = np.array(first.choose(X, ud), dtype=np.intp)  # type: ignore[union-attr]
-                        todo = []
-                    for g, clf in todo:
-                        if g.size == idx.size:  # the node's agents are all in this state
-                            new = np.array(clf.choose(X, ud), dtype=np.intp)  # type: ignore[union-attr]
-                        else:
-                            new[g] = clf.choose(X[g], ud[g])  # type: ignore[union-attr]
+                    memo = settled[ni]
+                    # Last step these agents were in these states, saw these features and
+                    # stayed: deterministic classifiers keep them there again.
+                    unchanged = (
+                        reused
+                        and memo is not None
+                        and memo[0] is node.classifiers
+                        and np.array_equal(X, memo[1])
+                    )
+                    if not unchanged:
+                        new = _classify(todo, X, u[:, node.depth][idx], new)
+                    if node.deterministic and not (forced is not None and ni == 0):
+                        memo_x = X
             if forced is not None and ni == 0:
                 new = np.where(forced >= 0, forced, new)
             changed = new != cur
             ch = changed.nonzero()[0]
+            settled[ni] = (node.classifiers, memo_x) if memo_x is not None and not ch.size else None
+            memo_x = None
             if ch.size:
                 agents, to = idx[ch], new[ch]
                 if keep:

@@ -199,6 +199,11 @@ class HandCoded(TransitionClassifier):
         clf.classes_ = np.arange(len(script.draft.states), dtype=np.intp)
         return clf
 
+    @property
+    def ignores_u(self) -> bool:
+        """A rule is deterministic; a mix draws with ``u``."""
+        return self.script is not None and self.script.mix is None
+
     @cached_property
     def _names(self) -> list[str]:
         return [c.name for c in self.columns_]
