@@ -14,9 +14,10 @@ Each is first run for ``--warmup`` steps (1,000: the first hundreds of steps, wi
 wandering, are cheaper than the rest, when groups gather and pull), then timed over the next
 ``--steps`` (4,000), in windows of ``--window`` steps whose rates are printed too: the cost per
 step changes as the agents' activities do, and the Mesa model's much more than hitab's. The
-reference interpreter is timed over the first ``--ref-steps`` of those steps only (it is about
-30 times slower), and its ratio is taken over the same steps, which the vectorised runtime
-runs identically.
+reference interpreter is timed over the first ``--ref-steps`` (200) of those steps only (it is
+about 30 times slower), and its ratio is taken over the same steps, which the vectorised runtime
+runs identically (200 steps rather than fewer: the vectorised runtime does them in a fraction of
+a second, where a hiccup of the shared machine shows).
 
 Agent-steps count every agent of the hierarchy, controllers included (781 per step). With
 ``--trained FILE`` (a ``behaviors.json`` written by ``hitab experiment foraging``) the trained
@@ -27,7 +28,7 @@ four-level hierarchies, a field ``sqrt(k)`` times as wide, ``k`` times the boxes
 logic are unchanged), timed with the vectorised runtime and with Mesa. The targets are for
 ``k = 1``; the scaling rows show how each cost grows with the number of agents.
 
-Usage: ``python benchmarks/foraging.py [--steps 4000] [--ref-steps 50] [--trained FILE]``.
+Usage: ``python benchmarks/foraging.py [--steps 4000] [--ref-steps 200] [--trained FILE]``.
 The last line printed is a JSON object with the figures.
 """
 
@@ -113,7 +114,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=4000, help="timed steps after the warm-up")
     ap.add_argument("--window", type=int, default=500, help="steps per reported window")
-    ap.add_argument("--ref-steps", type=int, default=50, help="reference steps (window start)")
+    ap.add_argument("--ref-steps", type=int, default=200, help="reference steps (window start)")
     ap.add_argument("--warmup", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--trained", type=Path, default=None)
