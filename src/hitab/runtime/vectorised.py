@@ -66,7 +66,7 @@ def _classify(
     for g, clf in todo:
         if g.size == len(new):  # the node's agents are all in this state
             return np.array(clf.choose(X, u), dtype=np.intp)
-        new[g] = clf.choose(X[g], u[g])
+        new[g] = clf.choose(X.take(g, axis=0), u[g])  # take: cheaper than X[g]
     return new
 
 

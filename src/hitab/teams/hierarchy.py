@@ -243,7 +243,7 @@ class ControllerLayer(World):
 
     def resolve(self, target: str, idx: IntArray) -> FloatArray:
         if target == SUPERIOR_TARGET:
-            return self.superior_target[idx].copy()
+            return self.superior_target.take(idx, axis=0)
         fn = self._targets.get(target)
         if fn is None:
             raise HitabError(f"controller level {self.level} has no target {target!r}")
@@ -255,7 +255,7 @@ class ControllerLayer(World):
     def subordinate_values(self, values: NDArray[Any], idx: IntArray) -> NDArray[Any]:
         """Rows of a per-subordinate array for controllers ``idx``: shape (len(idx), branching)."""
         if self._sub_blocks:
-            return values.reshape(self.subordinates.shape + values.shape[1:])[idx]
+            return values.reshape(self.subordinates.shape + values.shape[1:]).take(idx, axis=0)
         return values[self.subordinates[idx]]
 
     def leaf_values(self, values: NDArray[Any], idx: IntArray) -> NDArray[Any]:
@@ -266,7 +266,7 @@ class ControllerLayer(World):
         """
         if self._leaf_blocks:
             shape = self.leaves.shape if values.ndim == 1 else self.leaves.shape + values.shape[1:]
-            return values.reshape(shape)[idx]
+            return values.reshape(shape).take(idx, axis=0)  # take: cheaper than [idx]
         return values[self.leaves[idx]]
 
     def per_pass(self, key: Any, compute: Callable[[], NDArray[Any]]) -> NDArray[Any]:

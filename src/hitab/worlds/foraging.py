@@ -186,7 +186,7 @@ class Foraging(World):
                 self._recheck[held] = self.t + 1
             free = due[~holding]
             if free.size:
-                pos = self.pos[free]
+                pos = self.pos.take(free, axis=0)  # take: a fraction of a fancy row index
                 dx2 = pos[:, 0:1] - self.box_pos[None, :, 0]
                 dy2 = pos[:, 1:2] - self.box_pos[None, :, 1]
                 edge = np.sqrt(dx2 * dx2 + dy2 * dy2) - self.box_r[None, :]
@@ -220,12 +220,12 @@ class Foraging(World):
             return np.broadcast_to(self.deposit, (len(idx), 2)).copy()
         if target == BOX:
             box = self._vision(idx)[0][idx]
-            out = self.pos[idx].copy()  # no box seen: the agent itself
+            out = self.pos.take(idx, axis=0)  # no box seen: the agent itself
             seen = box >= 0
             out[seen] = self.box_pos[box[seen]]
             return out
         if target == SUPERIOR_TARGET:
-            return self.superior_target[idx].copy()
+            return self.superior_target.take(idx, axis=0)
         raise HitabError(
             f"world 'foraging' has no target {target!r}, expected {BOX}, {DEPOSIT} or "
             f"{SUPERIOR_TARGET}"
@@ -261,9 +261,9 @@ class Foraging(World):
             h = self.heading[mv]
             step[mv, 0] = SPEED * np.cos(h)
             step[mv, 1] = SPEED * np.sin(h)
-        held = self.attached >= 0
+        held = (self.attached >= 0).nonzero()[0]  # indices: cheaper than a mask on 2-d rows
         n_boxes = len(self.box_need)
-        if held.any():
+        if held.size:
             boxes = self.attached[held]
             holders = np.bincount(boxes, minlength=n_boxes)
             push = np.stack(
@@ -280,7 +280,7 @@ class Foraging(World):
             new_pos = np.minimum(np.maximum(self.box_pos + shift, r), self.size - r)
             shift = new_pos - self.box_pos
             self.box_pos = new_pos
-            step[held] = shift[boxes]  # holders move with their box (or wait with it)
+            step[held] = shift.take(boxes, axis=0)  # holders move with their box (or wait)
         moved = self.pos + step
         self.pos = np.minimum(np.maximum(moved, 0.0), self.size)
         # An agent walking into the field's edge bounces off it (its heading is mirrored), so
@@ -336,15 +336,15 @@ def _fw(w: World) -> Foraging:
 
 def _target_delta(w: Foraging, idx: IntArray, target: str) -> FloatArray:
     if target == DEPOSIT:  # as resolve(), without building the repeated rows
-        out: FloatArray = w.deposit - w.pos[idx]
+        out: FloatArray = w.deposit - w.pos.take(idx, axis=0)
         return out
-    return w.resolve(target, idx) - w.pos[idx]
+    return w.resolve(target, idx) - w.pos.take(idx, axis=0)
 
 
 def _distance_to(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
     w = _fw(world)
     if args[0] == BOX:
-        return w._vision(idx)[1][idx].copy()
+        return w._vision(idx)[1].take(idx)
     d = _target_delta(w, idx, args[0])
     return np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
 
