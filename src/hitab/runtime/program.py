@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import NDArray
 
 from hitab.errors import DefinitionError
 from hitab.learn.base import TransitionClassifier
@@ -128,6 +129,11 @@ class Node:
     def has_special(self) -> bool:
         """Whether the automaton has flag or counter states (states never change in place)."""
         return bool(np.isin(self.kinds, _SPECIAL_CODES).any())
+
+    @cached_property
+    def is_special(self) -> NDArray[np.bool_]:
+        """Per state: whether it is a flag or counter state."""
+        return np.isin(self.kinds, _SPECIAL_CODES)
 
 
 def ground(ref: Ref, bindings: Mapping[str, str]) -> tuple[str, ...]:

@@ -137,18 +137,19 @@ class VectorisedRuntime(Runtime):
                     cache[f.key] = (values, have)
                 else:
                     values, have = entry
-                    missing = idx[~have[idx]]
-                    if missing.size:
+                    present = have.take(idx)
+                    if np.count_nonzero(present) < present.size:  # cheaper than .all()
+                        missing = idx[~present]
                         values[missing] = f.evaluate(self.world, missing)
                         have[missing] = True
-                X[:, j] = values[idx]
+                X[:, j] = values.take(idx)
             elif f.builtin == "counter":
                 X[:, j] = self.counter[node.index][idx]
             else:
                 col = np.zeros(len(idx))
                 for s, k in node.children.items():
                     m = cur == s
-                    if not m.any():
+                    if not np.count_nonzero(m):
                         continue
                     if f.builtin == "child-counter":
                         col[m] = self.counter[k][idx[m]]
@@ -198,7 +199,8 @@ class VectorisedRuntime(Runtime):
                         reused
                         and memo is not None
                         and memo[0] is node.classifiers
-                        and np.array_equal(X, memo[1])
+                        and memo[1].shape == X.shape
+                        and np.count_nonzero(memo[1] != X) == 0
                     )
                     if not unchanged:
                         new = _classify(todo, X, u[:, node.depth][idx], new)
@@ -216,17 +218,17 @@ class VectorisedRuntime(Runtime):
                     rows = np.empty((ch.size, 4), dtype=np.intp)
                     rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3] = agents, node.depth, cur[ch], to
                     out.append(rows)
-                if node.has_special:
+                if node.has_special and np.count_nonzero(node.is_special[to]):
                     kinds = node.kinds[to]
                     fl = kinds == _FLAG
-                    if fl.any():
+                    if np.count_nonzero(fl):
                         self.flags[ni][agents[fl], self._flag_index[ni][to[fl]]] = True
                         new[ch[fl]] = node.start
                     inc = kinds == _INC
-                    if inc.any():
+                    if np.count_nonzero(inc):
                         self.counter[ni][agents[inc]] += 1
                     rst = kinds == _RESET
-                    if rst.any():
+                    if np.count_nonzero(rst):
                         self.counter[ni][agents[rst]] = 0
                 self.state[ni][idx] = new
                 groups = None  # states moved
@@ -262,7 +264,7 @@ class VectorisedRuntime(Runtime):
         leaf, prev = self.leaf, self.prev_leaf
         n_leaves = len(leaves)
         changed = leaf != prev
-        any_changed = bool(changed.any())
+        any_changed = bool(np.count_nonzero(changed))
         # Leaf ids shifted by one so that "no leaf" (-1) is group 0 and can be skipped.
         if any_changed:
             ch = changed.nonzero()[0]

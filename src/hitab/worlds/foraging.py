@@ -286,7 +286,7 @@ class Foraging(World):
         # An agent walking into the field's edge bounces off it (its heading is mirrored), so
         # random walkers do not pile up along the edges.
         hit = moved != self.pos
-        if hit.any():
+        if np.count_nonzero(hit):
             h = self.heading
             h = np.where(hit[:, 0], np.pi - h, h)
             h = np.where(hit[:, 1], -h, h)

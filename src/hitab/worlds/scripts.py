@@ -126,8 +126,15 @@ class Script:
             ) from None
         index = self._index
         try:
-            chosen = np.full(n, index[decision.default], dtype=np.intp)
-            for cond, to in reversed(decision.cases):  # earlier cases win
+            cases = decision.cases
+            last = cases[-1][0] if cases else None
+            if isinstance(last, np.ndarray) and last.shape == (n,):
+                # The last case and the default in one call (no np.full first).
+                chosen = np.where(last, index[cases[-1][1]], index[decision.default])
+                cases = cases[:-1]
+            else:
+                chosen = np.full(n, index[decision.default], dtype=np.intp)
+            for cond, to in reversed(cases):  # earlier cases win
                 chosen = np.where(cond, index[to], chosen)
         except KeyError as e:
             raise DefinitionError(
