@@ -179,8 +179,8 @@ class Foraging(World):
             held = due[holding]  # a holder sees the box it holds: one distance each
             if held.size:
                 b = self.attached[held]
-                dx = self.pos[held, 0] - self.box_pos[b, 0]
-                dy = self.pos[held, 1] - self.box_pos[b, 1]
+                dx = self.pos[:, 0].take(held) - self.box_pos[:, 0].take(b)
+                dy = self.pos[:, 1].take(held) - self.box_pos[:, 1].take(b)
                 self._vis_box[held] = b
                 self._vis_dist[held] = np.maximum(np.sqrt(dx * dx + dy * dy) - self.box_r[b], 0.0)
                 self._recheck[held] = self.t + 1
@@ -191,7 +191,7 @@ class Foraging(World):
                 dy2 = pos[:, 1:2] - self.box_pos[None, :, 1]
                 edge = np.sqrt(dx2 * dx2 + dy2 * dy2) - self.box_r[None, :]
                 nearest = edge.argmin(axis=1)
-                gap = edge[np.arange(free.size), nearest]
+                gap = edge.min(axis=1)  # the value at nearest
                 dist = np.maximum(gap, 0.0)
                 seen = dist <= VISION
                 self._vis_box[free] = np.where(seen, nearest, -1)
