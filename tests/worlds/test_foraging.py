@@ -142,6 +142,12 @@ def test_script_as_hand_coded_classifier() -> None:
     clf.columns_ = [c for c in _columns(goto)]
     names = goto.draft.state_names
     assert [names[i] for i in clf.predict(X)] == ["done", "forward", "left", "right"]
+    # The column names follow a replaced columns_ list (choose remembers them per list).
+    late = HandCoded.for_state(goto, "forward", [])
+    with pytest.raises(HitabError, match="reads feature"):
+        late.choose(X[:, :0], np.zeros(4))
+    late.columns_ = list(_columns(goto))
+    assert [names[i] for i in late.choose(X, np.zeros(4))] == ["done", "forward", "left", "right"]
     with pytest.raises(HitabError, match="does not learn"):
         HandCoded(script=goto, state="forward").fit(X, np.zeros(4, dtype=np.intp))
 

@@ -186,7 +186,7 @@ class Foraging(World):
                 self._recheck[held] = self.t + 1
             free = due[~holding]
             if free.size:
-                pos = self.pos.take(free, axis=0)  # take: a fraction of a fancy row index
+                pos = self.pos.take(free, axis=0)  # take: far cheaper than pos[free]
                 dx2 = pos[:, 0:1] - self.box_pos[None, :, 0]
                 dy2 = pos[:, 1:2] - self.box_pos[None, :, 1]
                 edge = np.sqrt(dx2 * dx2 + dy2 * dy2) - self.box_r[None, :]

@@ -211,9 +211,13 @@ class HandCoded(TransitionClassifier):
         """A rule is deterministic; a mix draws with ``u``."""
         return self.script is not None and self.script.mix is None
 
-    @cached_property
+    @property
     def _names(self) -> list[str]:
-        return [c.name for c in self.columns_]
+        """The column names, remembered for the current :attr:`columns_` list."""
+        memo: tuple[object, list[str]] | None = self.__dict__.get("_names_memo")
+        if memo is None or memo[0] is not self.columns_:
+            memo = self.__dict__["_names_memo"] = (self.columns_, [c.name for c in self.columns_])
+        return memo[1]
 
     def _fit(self, X: FloatArray, y: IntArray) -> None:
         raise HitabError("a hand-coded transition function does not learn from examples")
