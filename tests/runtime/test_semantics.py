@@ -188,3 +188,28 @@ def test_hooks_receive_records(runtime: type[Runtime]) -> None:
     rt.run(3)
     assert [t for t, _ in got] == [1, 2, 3]
     assert rt.stack_names(0) == ["x"]
+
+
+def test_behaviors_say_whether_they_have_hooks() -> None:
+    """The vectorised runtime groups entries and exits only for behaviors with hooks."""
+    from hitab.model.behaviors import BasicBehavior, FunctionBehavior
+
+    def noop(world: object, idx: object, args: object) -> None:
+        return None
+
+    class Stepper(BasicBehavior):
+        name = "stepper"
+
+        def step(self, world: object, idx: object, args: object) -> None:
+            return None
+
+    class Starter(Stepper):
+        def start(self, world: object, idx: object, args: object) -> None:
+            return None
+
+    assert not FunctionBehavior("plain", noop).has_hooks
+    assert FunctionBehavior("hooked", noop, stop=noop).has_hooks
+    assert not Stepper().has_hooks
+    assert Starter().has_hooks
+    vocab = Testbed.vocabulary()
+    assert vocab.behaviors["goto"].has_hooks  # the hooks the test above counts

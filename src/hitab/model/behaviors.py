@@ -63,6 +63,12 @@ class BasicBehavior(ABC):
     def stop(self, world: World, idx: IntArray, args: tuple[str, ...]) -> None:  # noqa: B027
         """Called for the agents in ``idx`` that leave this behavior. Optional hook."""
 
+    @property
+    def has_hooks(self) -> bool:
+        """Whether :meth:`start` or :meth:`stop` may do anything (runtimes skip them if not)."""
+        cls = type(self)
+        return cls.start is not BasicBehavior.start or cls.stop is not BasicBehavior.stop
+
 
 StepFn = Callable[["World", IntArray, tuple[str, ...]], None]
 
@@ -97,6 +103,10 @@ class FunctionBehavior(BasicBehavior):
     def stop(self, world: World, idx: IntArray, args: tuple[str, ...]) -> None:
         if self._stop is not None:
             self._stop(world, idx, args)
+
+    @property
+    def has_hooks(self) -> bool:
+        return self._start is not None or self._stop is not None
 
     def __repr__(self) -> str:
         return f"FunctionBehavior({self.name!r}, params={self.params}, one_shot={self.one_shot})"

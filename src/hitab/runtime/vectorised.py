@@ -102,6 +102,8 @@ class VectorisedRuntime(Runtime):
         # deterministic and none of its agents changed state then; else None.
         self._settled: list[tuple[object, FloatArray] | None] = [None] * n_nodes
         self._leaf_groups: list[tuple[int, IntArray]] | None = None
+        # Entries and exits are grouped only if some behavior has a start or stop hook.
+        self._hooks_used = any(lf.behavior.has_hooks for lf in p.leaves)
         # World features read by one node only are evaluated straight into its matrix: a node
         # runs at most once a step, so caching them would only cost. (After replace_root
         # changes the root's features this may be out of date: values are right either way.)
@@ -266,7 +268,7 @@ class VectorisedRuntime(Runtime):
         changed = leaf != prev
         any_changed = bool(np.count_nonzero(changed))
         # Leaf ids shifted by one so that "no leaf" (-1) is group 0 and can be skipped.
-        if any_changed:
+        if any_changed and self._hooks_used:
             ch = changed.nonzero()[0]
             for lid, g in _groups(prev[ch] + 1, n_leaves + 1):
                 if lid:
