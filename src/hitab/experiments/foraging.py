@@ -30,7 +30,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -43,6 +43,9 @@ from hitab.experiments.foraging_training import (
 )
 from hitab.teams.hierarchy import parse_structure
 from hitab.worlds.foraging import Foraging
+
+T = TypeVar("T")
+R = TypeVar("R")
 
 DEFAULT_RUNS = 100
 """Runs per treatment in the dissertation."""
@@ -325,7 +328,7 @@ def execute(
     dask: str | None = None,
     on_result: Callable[[RunResult], None] | None = None,
 ) -> list[RunResult]:
-    """Run the tasks and return their results in task order.
+    """Run the tasks and return their results in task order (:func:`map_runs` of run_task).
 
     Args:
         tasks: the runs.
@@ -333,9 +336,26 @@ def execute(
         dask: the scheduler address of an existing Dask cluster (``tcp://host:8786``).
         on_result: called as each run finishes (e.g. to advance a progress bar).
     """
-    results: list[RunResult | None] = [None] * len(tasks)
+    return map_runs(run_task, tasks, workers=workers, dask=dask, on_result=on_result)
 
-    def done(i: int, r: RunResult) -> None:
+
+def map_runs(
+    fn: Callable[[T], R],
+    tasks: Sequence[T],
+    *,
+    workers: int = 1,
+    dask: str | None = None,
+    on_result: Callable[[R], None] | None = None,
+) -> list[R]:
+    """``[fn(t) for t in tasks]``, in this process, in worker processes or on a Dask cluster.
+
+    ``fn`` and the tasks must be picklable for workers and Dask (module-level functions,
+    dataclasses, ``functools.partial`` of those). Results come back in task order; ``on_result``
+    is called as each finishes.
+    """
+    results: dict[int, R] = {}
+
+    def done(i: int, r: R) -> None:
         results[i] = r
         if on_result is not None:
             on_result(r)
@@ -346,22 +366,21 @@ def execute(
 
         # dask.distributed's Client and as_completed carry no type annotations.
         with Client(dask) as client:  # type: ignore[no-untyped-call]
-            futures = client.map(run_task, list(tasks), pure=False)
+            futures = client.map(fn, list(tasks), pure=False)
             index = {f.key: i for i, f in enumerate(futures)}
             for fut in dask_completed(futures):  # type: ignore[no-untyped-call]
                 done(index[fut.key], fut.result())
     elif workers <= 1:
         for i, task in enumerate(tasks):
-            done(i, run_task(task))
+            done(i, fn(task))
     else:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            pending = {pool.submit(run_task, task): i for i, task in enumerate(tasks)}
+            pending = {pool.submit(fn, task): i for i, task in enumerate(tasks)}
             for fut in as_completed(pending):
                 done(pending[fut], fut.result())
-    out = [r for r in results if r is not None]
-    if len(out) != len(tasks):
-        raise HitabError(f"{len(tasks) - len(out)} run(s) returned no result")
-    return out
+    if len(results) != len(tasks):
+        raise HitabError(f"{len(tasks) - len(results)} run(s) returned no result")
+    return [results[i] for i in range(len(tasks))]
 
 
 # -- statistics -------------------------------------------------------------------------------

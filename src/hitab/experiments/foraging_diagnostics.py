@@ -24,7 +24,6 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, replace
 from functools import partial
 from pathlib import Path
@@ -33,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from hitab.errors import HitabError
-from hitab.experiments.foraging import SETUPS, _half_width
+from hitab.experiments.foraging import SETUPS, _half_width, map_runs
 from hitab.experiments.foraging_training import (
     AGENT_ORDER,
     ForagingBehaviors,
@@ -252,21 +251,9 @@ def summarise_swaps(results: Sequence[tuple[str, int, int]], order: Sequence[str
     return rows
 
 
-def _run(
-    jobs: Sequence[Callable[[], Any]], workers: int, progress: Callable[[], None]
-) -> list[Any]:
-    results: list[Any] = [None] * len(jobs)
-    if workers <= 1:
-        for i, job in enumerate(jobs):
-            results[i] = job()
-            progress()
-        return results
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        pending = {pool.submit(job): i for i, job in enumerate(jobs)}
-        for fut in as_completed(pending):
-            results[pending[fut]] = fut.result()
-            progress()
-    return results
+def _call(job: Callable[[], Any]) -> Any:
+    """Run one job (a picklable ``functools.partial``); :func:`map_runs` maps it."""
+    return job()
 
 
 def run_diagnostics(
@@ -309,7 +296,8 @@ def run_diagnostics(
             f"diagnostics: {len(occ_jobs) + len(swap_jobs)} runs on {n_workers} worker(s)",
             total=len(occ_jobs) + len(swap_jobs),
         )
-        done = _run([*occ_jobs, *swap_jobs], n_workers, lambda: bar.advance(task))
+        jobs: list[Callable[[], Any]] = [*occ_jobs, *swap_jobs]
+        done = map_runs(_call, jobs, workers=n_workers, on_result=lambda _: bar.advance(task))
     seconds = time.perf_counter() - t0
     occ: list[Occupancy] = done[: len(occ_jobs)]
     swaps = summarise_swaps(done[len(occ_jobs) :], order)
