@@ -246,10 +246,11 @@ def experiment_foraging_diagnostics(
     ),
 ) -> None:
     """Why the foraging results come out as they do: occupancy of the third setup, swaps."""
+    from hitab.experiments.foraging import SETUPS
     from hitab.experiments.foraging_diagnostics import run_diagnostics
 
-    if swap_setup not in ("exp1", "exp2", "exp3"):
-        raise HitabError(f"unknown setup {swap_setup!r}, expected exp1, exp2 or exp3")
+    if swap_setup not in SETUPS:
+        raise HitabError(f"unknown setup {swap_setup!r}, expected one of: {', '.join(SETUPS)}")
     if not behaviors.exists():
         raise HitabError(f"no trained behaviors at {behaviors} (run hitab experiment foraging)")
     report = run_diagnostics(
