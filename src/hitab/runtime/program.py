@@ -128,7 +128,7 @@ class Node:
     @cached_property
     def has_special(self) -> bool:
         """Whether the automaton has flag or counter states (states never change in place)."""
-        return bool(np.isin(self.kinds, _SPECIAL_CODES).any())
+        return bool(self.is_special.any())
 
     @cached_property
     def is_special(self) -> NDArray[np.bool_]:
