@@ -64,14 +64,24 @@ def tiled(k: int) -> tuple[int, tuple[float, float], tuple[int, ...]]:
     return SETUP.agents * k, (SETUP.size[0] * side, SETUP.size[1] * side), SETUP.boxes * k
 
 
-def _windows(step: Callable[[int], None], n: int, sizes: list[int]) -> list[float]:
-    """Agent-steps per second of ``n`` agents over consecutive windows of ``sizes`` steps."""
-    rates = []
+class Timed:
+    """Agent-steps per second per window, by process CPU time and by wall-clock time."""
+
+    def __init__(self) -> None:
+        self.cpu: list[float] = []
+        self.wall: list[float] = []
+
+
+def _windows(step: Callable[[int], None], n: int, sizes: list[int]) -> Timed:
+    """Rates of ``n`` agents over consecutive windows of ``sizes`` steps."""
+    out = Timed()
     for size in sizes:
-        t0 = time.perf_counter()
+        c0, w0 = time.process_time(), time.perf_counter()
         step(size)
-        rates.append(n * size / (time.perf_counter() - t0))
-    return rates
+        c1, w1 = time.process_time(), time.perf_counter()
+        out.cpu.append(n * size / max(c1 - c0, 1e-9))
+        out.wall.append(n * size / (w1 - w0))
+    return out
 
 
 def _overall(rates: list[float], sizes: list[int]) -> float:
@@ -86,8 +96,8 @@ def hitab_rates(
     warmup: int,
     seed: int,
     k: int = 1,
-) -> tuple[list[float], int]:
-    """Agent-steps per second of a hitab hierarchy per window, and the agents counted."""
+) -> tuple[Timed, int]:
+    """Rates of a hitab hierarchy per window, and the agents counted."""
     agents, size, boxes = tiled(k)
     world = Foraging(agents, seed, size=size, boxes=boxes)
     h = build_hierarchy(world, behaviors, BRANCHING, runtime=runtime)
@@ -96,8 +106,8 @@ def hitab_rates(
     return _windows(h.run, n, sizes), n
 
 
-def mesa_rates(sizes: list[int], warmup: int, seed: int, k: int = 1) -> list[float]:
-    """Agent-steps per second of the Mesa model (781 agents per tile) per window."""
+def mesa_rates(sizes: list[int], warmup: int, seed: int, k: int = 1) -> Timed:
+    """Rates of the Mesa model (781 agents per tile) per window."""
     agents, size, boxes = tiled(k)
     model = ForagingModel(agents, size=size, boxes=boxes, seed=seed)
     n = len(model.foragers) + sum(len(level) for level in model.levels)
@@ -132,15 +142,17 @@ def main() -> None:
     # The reference interpreter follows exactly the vectorised trajectory (the runtime tests
     # check it), so both are timed over the same first --ref-steps steps of the window.
     vec_sizes = [args.ref_steps, *sizes(args.steps - args.ref_steps)]
-    vec_w, n = hitab_rates(hand, VectorisedRuntime, vec_sizes, args.warmup, args.seed)
-    vec = _overall(vec_w, vec_sizes)
-    (ref,), _ = hitab_rates(hand, ReferenceInterpreter, [args.ref_steps], args.warmup, args.seed)
+    vec_t, n = hitab_rates(hand, VectorisedRuntime, vec_sizes, args.warmup, args.seed)
+    ref_t, _ = hitab_rates(hand, ReferenceInterpreter, [args.ref_steps], args.warmup, args.seed)
     mesa_sizes = sizes(args.steps)
-    mesa_w = mesa_rates(mesa_sizes, args.warmup, args.seed)
-    mesa = _overall(mesa_w, mesa_sizes)
+    mesa_t = mesa_rates(mesa_sizes, args.warmup, args.seed)
+    vec_w, (ref,), mesa_w = vec_t.cpu, ref_t.cpu, mesa_t.cpu
+    vec, mesa = _overall(vec_w, vec_sizes), _overall(mesa_w, mesa_sizes)
+    vec_wall, mesa_wall = _overall(vec_t.wall, vec_sizes), _overall(mesa_t.wall, mesa_sizes)
     t0, t1 = args.warmup, args.warmup + args.steps
     figures: dict[str, object] = {
         "setup": "5x5x5x5, 625 agents + 156 controllers, hand-coded, 225 x 225, 31 boxes",
+        "clock": "process CPU time (wall-clock figures under *_wall)",
         "agents_counted": n,
         "timed_steps": [t0, t1],
         "vectorised_agent_steps_per_s": round(vec),
@@ -150,13 +162,16 @@ def main() -> None:
         "ratio_over_mesa": round(vec / mesa, 1),
         "vectorised_windows": [round(r) for r in vec_w[1:]],
         "mesa_windows": [round(r) for r in mesa_w],
+        "vectorised_agent_steps_per_s_wall": round(vec_wall),
+        "ratio_over_reference_wall": round(vec_t.wall[0] / ref_t.wall[0], 1),
+        "ratio_over_mesa_wall": round(vec_wall / mesa_wall, 1),
     }
     if args.trained is not None:
         trained = ForagingBehaviors.from_dict(json.loads(args.trained.read_text()))
         tw, _ = hitab_rates(trained, VectorisedRuntime, sizes(args.steps), args.warmup, args.seed)
-        figures["trained_vectorised_agent_steps_per_s"] = round(_overall(tw, sizes(args.steps)))
-    print(f"steps {t0:,} to {t1:,} after a {args.warmup:,}-step warm-up:")
-    print(f"vectorised {vec:,.0f} agent-steps/s (target >= 1,000,000)")
+        figures["trained_vectorised_agent_steps_per_s"] = round(_overall(tw.cpu, sizes(args.steps)))
+    print(f"steps {t0:,} to {t1:,} after a {args.warmup:,}-step warm-up, by process CPU time:")
+    print(f"vectorised {vec:,.0f} agent-steps/s (target >= 1,000,000; wall clock {vec_wall:,.0f})")
     print(
         f"reference  {ref:,.0f} agent-steps/s over steps {t0:,}-{t0 + args.ref_steps:,}, "
         f"where the vectorised runtime did {vec_w[0]:,.0f}: ratio {vec_w[0] / ref:.1f} "
@@ -170,8 +185,8 @@ def main() -> None:
         else:
             few = sizes(max(args.steps // k, args.window))
             vw, agents = hitab_rates(hand, VectorisedRuntime, few, args.warmup, args.seed, k)
-            v = _overall(vw, few)
-            m = _overall(mesa_rates(few, args.warmup, args.seed, k), few)
+            v = _overall(vw.cpu, few)
+            m = _overall(mesa_rates(few, args.warmup, args.seed, k).cpu, few)
         rows.append({"tiles": k, "agents": agents, "vectorised": round(v), "mesa": round(m)})
         print(
             f"x{k:<3} {agents:>6} agents: vectorised {v:>10,.0f}, mesa {m:>9,.0f} "

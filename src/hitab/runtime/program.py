@@ -26,6 +26,7 @@ from hitab.worlds.base import World
 
 KIND_CODES = {k: i for i, k in enumerate(StateKind)}
 """Integer code of each state kind, for array lookups."""
+_FLAG_CODE = KIND_CODES[StateKind.FLAG]
 _SPECIAL_CODES = [
     KIND_CODES[k] for k in (StateKind.FLAG, StateKind.INCREMENT_COUNTER, StateKind.RESET_COUNTER)
 ]
@@ -89,33 +90,48 @@ class Node:
     flags: tuple[str, ...]
     children: dict[int, int] = field(default_factory=dict)
     leaves: dict[int, int] = field(default_factory=dict)
-    _classified_list: object = field(default=None, init=False, repr=False, compare=False)
-    _classified: bool = field(default=False, init=False, repr=False, compare=False)
-    _deterministic_list: object = field(default=None, init=False, repr=False, compare=False)
-    _deterministic: bool = field(default=False, init=False, repr=False, compare=False)
+    _memo_list: object = field(default=None, init=False, repr=False, compare=False)
+    _memo: tuple[bool, bool, TransitionClassifier | None] = field(
+        default=(False, False, None), init=False, repr=False, compare=False
+    )
 
-    @property
-    def has_classifiers(self) -> bool:
-        """Whether any state has a classifier (otherwise the node never changes by itself).
+    def _summary(self) -> tuple[bool, bool, TransitionClassifier | None]:
+        """(has_classifiers, deterministic, shared_classifier), for the current list.
 
         Remembered for the current :attr:`classifiers` list: training and hand-coding replace
         the list (never its items), which makes this recompute.
         """
-        if self._classified_list is not self.classifiers:
-            self._classified = any(c is not None for c in self.classifiers)
-            self._classified_list = self.classifiers
-        return self._classified
+        if self._memo_list is not self.classifiers:
+            cs = self.classifiers
+            held = [c for c, k in zip(cs, self.kinds, strict=True) if k != _FLAG_CODE]
+            first = held[0] if held else None
+            shared = first if first is not None and all(c is first for c in held) else None
+            self._memo = (
+                any(c is not None for c in cs),
+                all(c is None or c.ignores_u for c in cs),
+                shared,
+            )
+            self._memo_list = cs
+        return self._memo
+
+    @property
+    def has_classifiers(self) -> bool:
+        """Whether any state has a classifier (otherwise the node never changes by itself)."""
+        return self._summary()[0]
 
     @property
     def deterministic(self) -> bool:
-        """Whether every classifier's choice depends on the features alone (``ignores_u``).
+        """Whether every classifier's choice depends on the features alone (``ignores_u``)."""
+        return self._summary()[1]
 
-        Remembered for the current :attr:`classifiers` list, as :attr:`has_classifiers`.
+    @property
+    def shared_classifier(self) -> TransitionClassifier | None:
+        """The one classifier of every state an agent can be in (all but flag states), if any.
+
+        An agent never stays in a flag state, so such a node decides all its agents with one
+        call, whatever their states (e.g. a stateless hand-coded rule, or a mix).
         """
-        if self._deterministic_list is not self.classifiers:
-            self._deterministic = all(c is None or c.ignores_u for c in self.classifiers)
-            self._deterministic_list = self.classifiers
-        return self._deterministic
+        return self._summary()[2]
 
     @cached_property
     def leaf_of(self) -> IntArray:

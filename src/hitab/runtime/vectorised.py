@@ -18,7 +18,7 @@ from hitab.model.automaton import Automaton, Catalog, StateKind
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
 from hitab.runtime.base import Runtime
-from hitab.runtime.program import KIND_CODES, Node
+from hitab.runtime.program import KIND_CODES, GroundFeature, Node
 from hitab.worlds.base import World
 
 _FLAG = KIND_CODES[StateKind.FLAG]
@@ -113,6 +113,7 @@ class VectorisedRuntime(Runtime):
                 readers[key] = readers.get(key, 0) + 1
         self._shared = {key for key, n in readers.items() if n > 1}
         self._flag_lut: dict[str, IntArray] = {}
+        self._builtin_luts: dict[tuple[int, str | None, str | None], IntArray] = {}
         self._flag_stride = self._all * self.flags.shape[2]
         self._flag_slot = [{f: i for i, f in enumerate(node.flags)} for node in p.nodes]
         self._flag_index = [
@@ -129,7 +130,8 @@ class VectorisedRuntime(Runtime):
                 # A world feature is evaluated at most once per step and agent, for the agents
                 # that need it: decisions do not change the world, and features are elementwise
                 # (check_world verifies that a row alone equals the row in a batch), so every
-                # node reads the same values, and rows nobody needs are never computed.
+                # node reads the same values, and rows nobody needs are never computed (which
+                # measured faster than evaluating all agents at the first read).
                 entry = cache.get(f.key)
                 if entry is None:
                     values = np.empty(self.n_agents)
@@ -146,21 +148,41 @@ class VectorisedRuntime(Runtime):
                         have[missing] = True
                 X[:, j] = values.take(idx)
             elif f.builtin == "counter":
-                X[:, j] = self.counter[node.index][idx]
+                X[:, j] = self.counter[node.index].take(idx)
             else:
-                col = np.zeros(len(idx))
-                for s, k in node.children.items():
-                    m = cur == s
-                    if not np.count_nonzero(m):
-                        continue
-                    if f.builtin == "child-counter":
-                        col[m] = self.counter[k][idx[m]]
-                    else:
-                        slot = self._flag_slot[k].get(f.flag or "")
-                        if slot is not None:
-                            col[m] = self.flags[k][idx[m], slot]
-                X[:, j] = col
+                # A child's flag or counter, read in one gather: per state of this node, the
+                # flat offset of the child's value for agent 0 (-1: no child, or a child
+                # without that flag, which reads 0); agent i's value sits i counters or i flag
+                # rows further on.
+                lut = self._builtin(node, f)
+                at = lut.take(cur)
+                got: NDArray[np.generic]
+                if f.builtin == "child-counter":
+                    got = self.counter.reshape(-1).take(np.maximum(at, 0) + idx)
+                else:
+                    width = self.flags.shape[2]
+                    got = self.flags.reshape(-1).take(np.maximum(at, 0) + idx * width)
+                X[:, j] = np.where(at >= 0, got, 0)
         return X
+
+    def _builtin(self, node: Node, f: GroundFeature) -> IntArray:
+        """Gather table of a child-counter or flag column (see :meth:`_features`)."""
+        key = (node.index, f.builtin, f.flag)
+        lut = self._builtin_luts.get(key)
+        if lut is not None:
+            return lut
+        n, width = self.flags.shape[1], self.flags.shape[2]
+        lut = np.full(len(node.kinds), -1, dtype=np.intp)
+        if f.builtin == "child-counter":
+            for s, k in node.children.items():
+                lut[s] = k * n
+        else:
+            for s, k in node.children.items():
+                slot = self._flag_slot[k].get(f.flag or "")
+                if slot is not None:
+                    lut[s] = k * n * width + slot
+        self._builtin_luts[key] = lut
+        return lut
 
     def _decide(self, u: FloatArray, forced: IntArray | None) -> IntArray:
         p = self.program
@@ -189,10 +211,14 @@ class VectorisedRuntime(Runtime):
             reused = idx is seen_idx[ni]
             groups = seen_groups[ni] if reused else None
             if node.has_classifiers:
-                if groups is None:
-                    groups = _groups(cur, n_states)
-                todo = [(g, c) for s, g in groups if (c := node.classifiers[s]) is not None]
-                if todo:
+                # One classifier for every state: one call, and no need to group the states.
+                shared = node.shared_classifier
+                todo = None
+                if shared is None:
+                    if groups is None:
+                        groups = _groups(cur, n_states)
+                    todo = [(g, c) for s, g in groups if (c := node.classifiers[s]) is not None]
+                if shared is not None or todo:
                     X = self._features(node, idx, cur)
                     memo = settled[ni]
                     # Last step these agents were in these states, saw these features and
@@ -204,7 +230,11 @@ class VectorisedRuntime(Runtime):
                         and memo[1].shape == X.shape
                         and np.count_nonzero(memo[1] != X) == 0
                     )
-                    if not unchanged:
+                    if unchanged:
+                        pass
+                    elif shared is not None:
+                        new = np.array(shared.choose(X, u[:, node.depth][idx]), dtype=np.intp)
+                    elif todo:
                         new = _classify(todo, X, u[:, node.depth][idx], new)
                     if node.deterministic and not (forced is not None and ni == 0):
                         memo_x = X
