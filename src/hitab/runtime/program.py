@@ -20,13 +20,14 @@ from hitab.errors import DefinitionError
 from hitab.learn.base import TransitionClassifier
 from hitab.model.automaton import Automaton, Catalog, StateKind, builtin_flag
 from hitab.model.behaviors import BasicBehavior
-from hitab.model.features import FeatureSpec, FloatArray, IntArray
+from hitab.model.features import FeatureKind, FeatureSpec, FloatArray, IntArray
 from hitab.model.refs import Ref
 from hitab.worlds.base import World
 
 KIND_CODES = {k: i for i, k in enumerate(StateKind)}
 """Integer code of each state kind, for array lookups."""
 _FLAG_CODE = KIND_CODES[StateKind.FLAG]
+_TOROIDAL = FeatureKind.TOROIDAL
 _SPECIAL_CODES = [
     KIND_CODES[k] for k in (StateKind.FLAG, StateKind.INCREMENT_COUNTER, StateKind.RESET_COUNTER)
 ]
@@ -55,12 +56,14 @@ class GroundFeature:
         """Evaluate a world feature for agents ``idx``; shape (len(idx),)."""
         if self.spec is None:
             raise DefinitionError(f"{self.text!r} is built in; the runtime computes it")
-        out = np.asarray(self.spec.fn(world, idx, self.args), dtype=np.float64)
+        spec = self.spec
+        out = np.asarray(spec.fn(world, idx, self.args), dtype=np.float64)
         if out.shape != (len(idx),):
             raise DefinitionError(
                 f"feature {self.text!r} returned shape {out.shape}, expected ({len(idx)},)"
             )
-        return self.spec.domain.normalise(out)
+        # Only toroidal values change (normalise leaves the others as they are): skip the call.
+        return spec.domain.normalise(out) if spec.domain.kind is _TOROIDAL else out
 
 
 @dataclass(frozen=True)

@@ -153,6 +153,8 @@ class ControllerLayer(World):
         self.subordinates = subordinates
         self.below_runtime: Runtime | None = None
         self.below_world: World | None = None
+        self.agents_runtime: Runtime | None = None
+        """The runtime of the world agents at the bottom (set with the attachments)."""
         self._targets = {t.name: fn for t, fn in spec.targets}
         self.vocab = controller_vocabulary(below, spec, has_superior=has_superior)
         self.own_targets = {t.name for t, _ in spec.targets}
@@ -435,6 +437,7 @@ class Hierarchy:
         for k, layer in enumerate(layers, start=1):
             layer.below_runtime = runtimes[k - 1]
             layer.below_world = worlds[k - 1]
+            layer.agents_runtime = runtimes[0]
         for rt in runtimes[:n_levels]:
             rt.keep_transitions = False  # step() returns the top level's transitions only
         self.runtimes = runtimes

@@ -37,6 +37,8 @@ def controller_layer(world: World) -> ControllerLayer:
 
 def agent_runtime(layer: ControllerLayer) -> Runtime:
     """The runtime of the world agents at the bottom of ``layer``'s hierarchy."""
+    if layer.agents_runtime is not None:  # set by the hierarchy with the attachments
+        return layer.agents_runtime
     level: World = layer
     while isinstance(level, ControllerLayer):
         below = level.below_world
