@@ -31,8 +31,8 @@ _NEVER = np.zeros(0, dtype=np.intp)  # "no index array yet": never a node's (emp
 def _groups(values: IntArray, n: int) -> list[tuple[int, IntArray]]:
     """Positions of each value present in ``values`` (ints in ``[0, n)``), ascending.
 
-    One stable argsort instead of a mask per possible value: the groups come out in value
-    order, each listing its positions in increasing order (as a boolean mask would).
+    A mask per value present when there are a few of them, else one stable argsort: the
+    groups come out in value order, each listing its positions in increasing order.
     """
     if values.size == 0:
         return []
@@ -40,6 +40,8 @@ def _groups(values: IntArray, n: int) -> list[tuple[int, IntArray]]:
     present = counts.nonzero()[0]
     if present.size == 1:
         return [(int(present[0]), np.arange(values.size))]
+    if present.size <= 4:  # a mask per value: cheaper than a sort for a few values
+        return [(v, (values == v).nonzero()[0]) for v in present.tolist()]
     order = values.argsort(kind="stable")
     ends = counts.cumsum().tolist()  # Python ints: cheaper to slice with than numpy scalars
     sizes = counts.tolist()
