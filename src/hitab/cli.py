@@ -211,6 +211,13 @@ def experiment_foraging(
     behaviors: Annotated[
         Path | None, typer.Option(help="trained behaviors saved by an earlier run (no training)")
     ] = None,
+    store: Annotated[
+        Path | None,
+        typer.Option(help="run store, kept as runs finish (default OUT/foraging/SETUP-runs.jsonl)"),
+    ] = None,
+    resume: Annotated[
+        bool, typer.Option(help="reuse the runs already in the store (same settings and code)")
+    ] = True,
 ) -> None:
     """Box foraging with agent hierarchies (Figures 7.7-7.9): run a setup, write the report."""
     from hitab.experiments.foraging import run_setup
@@ -225,6 +232,8 @@ def experiment_foraging(
         seed=seed,
         train_seed=train_seed,
         behaviors_file=behaviors,
+        store=store,
+        resume=resume,
         console=err,
     )
     out.print(f"wrote {report}", markup=False)

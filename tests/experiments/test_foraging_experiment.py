@@ -154,5 +154,18 @@ def test_cli_command_writes_the_report(trained: ForagingBehaviors, tmp_path: Pat
     assert (tmp_path / "foraging" / "exp2-runs.csv").read_text().count("\n") == 5
     assert (tmp_path / "foraging" / "exp2.png").stat().st_size > 1000
     assert "2 runs of 40 steps" in (tmp_path / "foraging.md").read_text()
+    store = tmp_path / "foraging" / "exp2-runs.jsonl"
+    assert len(store.read_text().splitlines()) == 4  # every finished run, kept as it came
+    again = CliRunner().invoke(app, args)  # the same command again: resumes, runs nothing
+    assert again.exit_code == 0, again.output
+    assert "4 of 4 runs loaded" in again.output
+    assert (
+        "4 of the 4 runs were loaded from the run store" in (tmp_path / "foraging.md").read_text()
+    )
+    assert len(store.read_text().splitlines()) == 4
+    fresh = CliRunner().invoke(app, [*args, "--no-resume"])
+    assert fresh.exit_code == 0
+    assert "loaded" not in fresh.output
+    assert len(store.read_text().splitlines()) == 8
     bad = CliRunner().invoke(app, ["experiment", "foraging", "--setup", "exp9", "--runs", "1"])
     assert bad.exit_code != 0

@@ -41,6 +41,7 @@ from hitab.experiments.foraging_training import (
     hand_coded_behaviors,
     sample_counts_table,
 )
+from hitab.experiments.runstore import RunStore, digest, run_key
 from hitab.teams.hierarchy import parse_structure
 from hitab.worlds.foraging import Foraging
 
@@ -383,6 +384,73 @@ def map_runs(
     return [results[i] for i in range(len(tasks))]
 
 
+def task_key(task: RunTask) -> str:
+    """The run store key of a task: its setup, treatment, seed, steps, behaviors and the code."""
+    setup = SETUPS[task.setup]
+    treatment = setup.treatment(task.treatment)
+    return run_key(
+        {
+            "experiment": "foraging",
+            "setup": task.setup,
+            "agents": setup.agents,
+            "size": list(setup.size),
+            "boxes": list(setup.boxes),
+            "treatment": task.treatment,
+            "structure": treatment.structure,
+            "behaviors_kind": treatment.behaviors,
+            "run": task.run,
+            "seed": task.seed,
+            "steps": task.steps,
+            "sample_every": task.sample_every,
+            "behaviors": digest(task.behaviors) if task.behaviors is not None else None,
+        }
+    )
+
+
+def execute_stored(
+    tasks: Sequence[RunTask],
+    store: RunStore,
+    *,
+    resume: bool = True,
+    workers: int = 1,
+    dask: str | None = None,
+    on_result: Callable[[RunResult], None] | None = None,
+) -> tuple[list[RunResult], int]:
+    """:func:`execute` with a run store: finished runs are kept, and reused when resuming.
+
+    Each new run is appended to ``store`` as soon as its result comes back, so a run that
+    finished is never lost; with ``resume``, runs already in the store (same settings, same
+    code) are loaded instead of run again.
+
+    Returns:
+        the results in task order, and how many of them came from the store.
+    """
+    keys = [task_key(t) for t in tasks]
+    results: list[RunResult | None] = [None] * len(tasks)
+    for i, key in enumerate(keys):
+        stored = store.get(key) if resume else None
+        if stored is not None:
+            try:
+                results[i] = RunResult(**stored)
+            except TypeError:  # written by another version of RunResult: run it again
+                results[i] = None
+    todo = [i for i, r in enumerate(results) if r is None]
+    key_of = {(tasks[i].setup, tasks[i].treatment, tasks[i].run): keys[i] for i in todo}
+
+    def done(r: RunResult) -> None:
+        store.put(key_of[(r.setup, r.treatment, r.run)], asdict(r))
+        if on_result is not None:
+            on_result(r)
+
+    fresh = execute([tasks[i] for i in todo], workers=workers, dask=dask, on_result=done)
+    for i, r in zip(todo, fresh, strict=True):
+        results[i] = r
+    out = [r for r in results if r is not None]
+    if len(out) != len(tasks):  # every slot was filled above
+        raise HitabError(f"{len(tasks) - len(out)} run(s) returned no result")
+    return out, len(tasks) - len(todo)
+
+
 # -- statistics -------------------------------------------------------------------------------
 
 
@@ -500,6 +568,7 @@ def write_setup(
     behaviors: ForagingBehaviors | None,
     workers: str,
     seconds: float,
+    loaded: int = 0,
 ) -> list[Path]:
     """Write a setup's per-run CSV, figure and summary under ``out/foraging/``.
 
@@ -554,6 +623,7 @@ def write_setup(
         "steps": results[0].steps,
         "executor": workers,
         "seconds": round(seconds, 1),
+        "loaded_runs": loaded,
         "arms": [asdict(a) for a in arms],
         "tests": [asdict(t) for t in tests],
         "mean_run_seconds": {
@@ -643,7 +713,14 @@ def write_report(out: Path) -> Path:
             "",
             f"Dissertation: Figure {setup.figure}, {DEFAULT_RUNS} runs of {DEFAULT_STEPS:,} "
             f"steps per treatment. **This report: {s['runs']} runs of {s['steps']:,} steps per "
-            f"treatment** ({s['executor']}, {s['seconds']:.0f} s of wall time). Field "
+            f"treatment** ({s['executor']}, {s['seconds']:.0f} s of wall time"
+            + (
+                f"; {s['loaded_runs']} of the {s['runs'] * len(setup.treatments)} runs were "
+                "loaded from the run store, computed earlier by the same code"
+                if s.get("loaded_runs")
+                else ""
+            )
+            + "). Field "
             f"{setup.size[0]:.0f} x {setup.size[1]:.0f}, {setup.agents} agents, boxes: {boxes}."
             + (f" {setup.note}" if setup.note else ""),
             "",
@@ -712,9 +789,15 @@ def run_setup(
     train_seed: int = 0,
     behaviors_file: Path | None = None,
     sample_every: int | None = None,
+    store: Path | None = None,
+    resume: bool = True,
     console: Any = None,
 ) -> Path:
     """Train (or load) the behaviors, run one setup with a progress bar, write the reports.
+
+    Every finished run is appended to a run store (:mod:`hitab.experiments.runstore`) as it
+    comes back; run again with the same settings and code, the setup loads the runs already
+    there and runs only the rest, so an interrupted experiment resumes where it stopped.
 
     Args:
         name: ``exp1``, ``exp2`` or ``exp3``.
@@ -727,6 +810,9 @@ def run_setup(
         train_seed: seed of the scripted teachers' training.
         behaviors_file: trained behaviors saved by an earlier run (skips training).
         sample_every: sampling period of the curves.
+        store: the run store (default ``out/foraging/<name>-runs.jsonl``).
+        resume: reuse the runs already in the store (False: run everything again, still
+            appending to the store).
         console: a rich console for progress and messages (default: a new one).
 
     Returns:
@@ -763,14 +849,27 @@ def run_setup(
         MofNCompleteColumn(),
         TimeElapsedColumn(),
     )
+    run_store = RunStore(store if store is not None else folder / f"{name}-runs.jsonl")
+    if run_store.skipped:
+        con.print(
+            f"run store {run_store.path}: ignored {run_store.skipped} unreadable line(s)",
+            markup=False,
+        )
     with Progress(*columns, console=con) as bar:
         job = bar.add_task(f"{name}: {len(tasks)} runs on {where}", total=len(tasks))
-        results = execute(
+        results, loaded = execute_stored(
             tasks,
+            run_store,
+            resume=resume,
             workers=n_workers,
             dask=dask,
             on_result=lambda r: bar.advance(job),
         )
+        bar.advance(job, loaded)
+    if loaded:
+        con.print(f"{loaded} of {len(tasks)} runs loaded from {run_store.path}", markup=False)
     seconds = time.perf_counter() - t0
-    write_setup(setup, results, out, behaviors=behaviors, workers=where, seconds=seconds)
+    write_setup(
+        setup, results, out, behaviors=behaviors, workers=where, seconds=seconds, loaded=loaded
+    )
     return write_report(out)

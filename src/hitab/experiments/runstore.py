@@ -1,0 +1,120 @@
+"""Run stores: an experiment's finished runs kept on disk as they arrive, so it can resume.
+
+A long experiment (exp1 at 100 runs is two hours on two cores) must not lose its finished runs
+when the process dies. A :class:`RunStore` is a JSON Lines file, one finished run per line::
+
+    {"key": "<sha256>", "result": {...}}
+
+appended and flushed to disk as each run's result comes back (the parent process writes it;
+workers and Dask never touch the file). Readable, diffable, and a crash loses at most the line
+being written: a torn last line is ignored when the file is read, and the next append starts on
+a fresh line. Written by hand: it is a few lines over :mod:`json`, and no library keeps
+"append-only JSON Lines keyed by a digest" more simply.
+
+A run's key is the SHA-256 digest of everything its result depends on: the fields the caller
+gives (setup, treatment, seed, steps, sampling, a digest of the trained behaviors...) and the
+code, as a digest of every source file of the ``hitab`` package. Changing any code therefore
+makes earlier runs stale: they stay in the file but are never reused. That is deliberately
+conservative; a resumed experiment is always what a fresh one would compute.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Mapping
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import hitab
+from hitab.errors import HitabError
+
+
+@lru_cache(maxsize=1)
+def code_digest() -> str:
+    """SHA-256 of the ``hitab`` package's Python sources (relative paths and contents)."""
+    root = Path(hitab.__file__).resolve().parent
+    h = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        h.update(path.relative_to(root).as_posix().encode())
+        h.update(b"\0")
+        h.update(path.read_bytes())
+        h.update(b"\0")
+    return h.hexdigest()
+
+
+def run_key(fields: Mapping[str, Any]) -> str:
+    """The key of a run: a digest of ``fields`` (JSON-able) and of the code."""
+    text = json.dumps({"code": code_digest(), "fields": fields}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def digest(value: Any) -> str:
+    """SHA-256 of a JSON-able value (e.g. trained behaviors), for use in key fields."""
+    return hashlib.sha256(json.dumps(value, sort_keys=True).encode()).hexdigest()
+
+
+class RunStore:
+    """The finished runs in one JSON Lines file (see the module docstring).
+
+    Args:
+        path: the file; created (with its folder) at the first :meth:`put`.
+
+    Attributes:
+        skipped: lines of the file that could not be read (a torn last line after a crash).
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.skipped = 0
+        self._results: dict[str, dict[str, Any]] = {}
+        if path.exists():
+            if not path.is_file():
+                raise HitabError(f"run store {path} is not a file")
+            for line in path.read_bytes().splitlines():
+                if not line.strip():
+                    continue
+                try:
+                    entry = json.loads(line)
+                except ValueError:  # torn or not JSON (UnicodeDecodeError is a ValueError)
+                    self.skipped += 1
+                    continue
+                key, result = (
+                    (entry.get("key"), entry.get("result"))
+                    if isinstance(entry, dict)
+                    else (None, None)
+                )
+                if isinstance(key, str) and isinstance(result, dict):
+                    self._results[key] = result
+                else:
+                    self.skipped += 1
+
+    def __len__(self) -> int:
+        return len(self._results)
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._results
+
+    def get(self, key: str) -> dict[str, Any] | None:
+        """The stored result of the run ``key``, or None."""
+        return self._results.get(key)
+
+    def put(self, key: str, result: Mapping[str, Any]) -> None:
+        """Append one finished run and flush it to disk."""
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        line = json.dumps({"key": key, "result": dict(result)}, sort_keys=True)
+        with self.path.open("a+b") as fh:
+            fh.seek(0, os.SEEK_END)
+            if fh.tell():  # after a torn last line, start on a fresh one
+                fh.seek(-1, os.SEEK_END)
+                if fh.read(1) != b"\n":
+                    fh.write(b"\n")
+            fh.write(line.encode("utf-8") + b"\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+        self._results[key] = dict(result)
+
+
+__all__ = ["RunStore", "code_digest", "digest", "run_key"]
