@@ -19,6 +19,10 @@ about 30 times slower), and its ratio is taken over the same steps, which the ve
 runs identically (200 steps rather than fewer: the vectorised runtime does them in a fraction of
 a second, where a hiccup of the shared machine shows).
 
+Times are the process's CPU time (``time.process_time``), so that other work on a shared machine
+does not count against either side; wall-clock rates and ratios are printed too (``*_wall`` in
+the JSON).
+
 Agent-steps count every agent of the hierarchy, controllers included (781 per step). With
 ``--trained FILE`` (a ``behaviors.json`` written by ``hitab experiment foraging``) the trained
 automata's vectorised rate is reported too.
