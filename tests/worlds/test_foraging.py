@@ -187,6 +187,12 @@ def test_stateless_scripts_share_one_classifier_per_node() -> None:
         distinct = len({id(c) for c in clfs})
         shared = node.automaton.name in ("wander", "goto")
         assert distinct == (1 if shared else len(clfs)), node.automaton.name
+        # The vectorised runtime then decides the node's agents in one call, ungrouped.
+        assert (node.shared_classifier is clfs[0]) if shared else node.shared_classifier is None
+        if shared:
+            node.classifiers = [None] * len(node.classifiers)  # a new list: recomputed
+            assert node.shared_classifier is None
+            assert not node.has_classifiers
 
 
 def _columns(script: Script) -> list[Column]:

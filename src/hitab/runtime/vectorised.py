@@ -62,8 +62,8 @@ def _classify(
         and all(c is first for _, c in todo)
         and sum(g.size for g, _ in todo) == len(new)
     ):
-        # Every agent's state shares one classifier (e.g. a stateless hand-coded rule): one
-        # call; rows are decided independently.
+        # The states the agents are in share one classifier (nodes where every state does
+        # never get here: Node.shared_classifier): one call; rows are decided independently.
         return np.array(first.choose(X, u), dtype=np.intp)
     for g, clf in todo:
         if g.size == len(new):  # the node's agents are all in this state
@@ -232,12 +232,12 @@ class VectorisedRuntime(Runtime):
                         and memo[1].shape == X.shape
                         and np.count_nonzero(memo[1] != X) == 0
                     )
-                    if unchanged:
-                        pass
-                    elif shared is not None:
-                        new = np.array(shared.choose(X, u[:, node.depth][idx]), dtype=np.intp)
-                    elif todo:
-                        new = _classify(todo, X, u[:, node.depth][idx], new)
+                    if not unchanged:
+                        ui = u[:, node.depth][idx]
+                        if shared is not None:
+                            new = np.array(shared.choose(X, ui), dtype=np.intp)
+                        elif todo:
+                            new = _classify(todo, X, ui, new)
                     if node.deterministic and not (forced is not None and ni == 0):
                         memo_x = X
             if forced is not None and ni == 0:
