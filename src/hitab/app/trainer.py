@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -29,10 +30,17 @@ from pydantic import BaseModel
 
 from hitab.app import protocol as p
 from hitab.errors import HitabError
-from hitab.model.automaton import Automaton, ClassifierSpec, State, StateKind
+from hitab.model.automaton import (
+    Automaton,
+    Catalog,
+    ClassifierSpec,
+    State,
+    StateKind,
+    Vocabulary,
+)
 from hitab.model.refs import Ref
 from hitab.render import graph_lines
-from hitab.teams.hierarchy import Hierarchy, parse_structure
+from hitab.teams.hierarchy import Hierarchy, LibraryFn, parse_structure
 from hitab.teams.session import HierarchySession, controller_library
 from hitab.training.library import Library
 from hitab.training.session import Mode, TrainingSession
@@ -58,11 +66,28 @@ def _rounded(obj: Any) -> Any:
     return obj
 
 
-def _foraging_team(n_agents: int, seed: int, branching: tuple[int, ...]) -> Hierarchy:
-    """A foraging team under controllers running the hand-coded foraging (chapter 7), top open.
+SavedFn = Callable[[int, Vocabulary], Sequence[Automaton]]
+"""``saved(level, vocabulary)``: the automata the user saved for ``level`` (0: the agents), read
+against that level's vocabulary."""
 
-    625 agents get the third experiment's field (225 x 225, boxes 25 x 5, 5 x 25, 1 x 125);
-    smaller teams the default 200 x 200 field with ten 5-agent boxes.
+
+def _merge(builtin: Sequence[Automaton], saved: Sequence[Automaton]) -> list[Automaton]:
+    """``builtin`` with ``saved`` added; a saved automaton replaces a built-in of its name."""
+    mine = {a.name for a in saved}
+    return [*(a for a in builtin if a.name not in mine), *saved]
+
+
+def _foraging_team(
+    n_agents: int, seed: int, branching: tuple[int, ...], saved: SavedFn | None = None
+) -> Hierarchy:
+    """A foraging team under controllers, top open, for training the top level.
+
+    The levels below the top run the hand-coded foraging (chapter 7) plus what the user saved
+    in their libraries (``saved``): an automaton trained at level ``k`` can be commanded by a
+    controller trained at level ``k + 1``, as the dissertation trains hierarchies bottom-up. A
+    saved automaton replaces the built-in of the same name (which then runs as trained, not
+    hand-coded). 625 agents get the third experiment's field (225 x 225, boxes 25 x 5, 5 x 25,
+    1 x 125); smaller teams the default 200 x 200 field with ten 5-agent boxes.
     """
     from hitab.experiments.foraging import SETUPS
     from hitab.experiments.foraging_training import hand_coded_behaviors
@@ -77,21 +102,36 @@ def _foraging_team(n_agents: int, seed: int, branching: tuple[int, ...]) -> Hier
         world = Foraging(n_agents, seed, size=big.size, boxes=big.boxes)
     else:
         world = Foraging(n_agents, seed)
+    replaced: set[str] = set()
+
+    def level(k: int, builtin: Sequence[Automaton]) -> LibraryFn:
+        def read(vocab: Vocabulary) -> list[Automaton]:
+            # The top level's library is the training session's own.
+            mine = list(saved(k, vocab)) if saved is not None and k < levels else []
+            replaced.update(a.name for a in mine)
+            return _merge(builtin, mine)
+
+        return read
+
+    agents = level(0, behaviors.agents)(Foraging.vocabulary())
     h = Hierarchy(
         world,
-        behaviors.agent_catalog(),
+        Catalog(Foraging.vocabulary(), agents),
         branching=branching,
-        controller_libraries=behaviors.controller_libraries(levels),
+        controller_libraries=[
+            level(k, lib) for k, lib in enumerate(behaviors.controller_libraries(levels), 1)
+        ],
         specs=[controller_spec()] * levels,
     )
-    scripts = behaviors.scripts(levels)
+    scripts = [s for s in behaviors.scripts(levels) if s.name not in replaced]
     h.on_start.append(lambda runtimes: install_hand_coded(runtimes, scripts))
     return h
 
 
 TEAMS = {"foraging": _foraging_team}
 """Worlds whose teams the trainer can put under controllers, with the behaviors of the levels
-below the one being trained: ``build(n_agents, seed, branching) -> Hierarchy`` (top open)."""
+below the one being trained: ``build(n_agents, seed, branching, saved) -> Hierarchy`` (top
+open; ``saved`` gives the user's library automata of each level below the top)."""
 
 OBJECT_KINDS = {"foraging": "box"}
 """What a dragged "object" is in each world (worlds not listed have none to drag)."""
@@ -250,7 +290,15 @@ class Trainer:
                 f"the trainer can put {', '.join(sorted(TEAMS))} teams under controllers, "
                 f"not {world!r}"
             )
-        return build(agents, self.seed, structure)
+        return build(agents, self.seed, structure, lambda k, v: self._saved(world, k, v))
+
+    def _saved(self, world: str, level: int, vocab: Vocabulary) -> list[Automaton]:
+        """The latest version of every automaton the user saved for ``level`` of ``world``."""
+        if level == 0:
+            library = self.library(world)
+        else:  # read afresh: sessions save controller automata through their own Library
+            library = Library(self.db, f"{world}:L{level}", vocabulary=vocab)
+        return list(library.catalog().automata.values())
 
     def close(self) -> None:
         """Release the database."""

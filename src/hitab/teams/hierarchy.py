@@ -43,6 +43,9 @@ from hitab.runtime.vectorised import VectorisedRuntime
 from hitab.worlds.base import SUPERIOR_TARGET, World
 
 TargetFn = Callable[["ControllerLayer", IntArray], FloatArray]
+LibraryFn = Callable[[Vocabulary], Sequence[Automaton]]
+"""A controller level's library read against that level's vocabulary (which holds the wrappers
+of the level below, so it is known only once the levels below are built)."""
 """``fn(layer, controller_idx) -> positions of shape (len(idx), 2)``."""
 
 
@@ -326,7 +329,9 @@ class Hierarchy:
             levels below it are commanded from above, so their root is never their own choice.
             Without it only the layers are built; :meth:`start` compiles the programs later.
         controller_libraries: each level's library of controller automata, level 1 first: what
-            the level above can command (and what ``top`` may use).
+            the level above can command (and what ``top`` may use). An entry may be a
+            :data:`LibraryFn`, called with the level's vocabulary as the levels are built
+            bottom-up (e.g. to read automata saved against it from a database).
         specs: each level's :class:`ControllerSpec`, level 1 first.
         runtime: the runtime class for every level (vectorised by default; the reference
             interpreter for the equivalence tests).
@@ -340,7 +345,7 @@ class Hierarchy:
         agent_root: Automaton | Ref | str | None = None,
         branching: Sequence[int] = (),
         top: Automaton | Ref | str | None = None,
-        controller_libraries: Sequence[Sequence[Automaton]] = (),
+        controller_libraries: Sequence[Sequence[Automaton] | LibraryFn] = (),
         specs: Sequence[ControllerSpec] = (),
         runtime: type[Runtime] = VectorisedRuntime,
     ) -> None:
@@ -379,7 +384,8 @@ class Hierarchy:
                 leaves=leaves,
             )
             layers.append(layer)
-            catalogs.append(Catalog(layer.vocab, libraries[k]))
+            lib = libraries[k]
+            catalogs.append(Catalog(layer.vocab, lib(layer.vocab) if callable(lib) else lib))
             n_below = n
         self.layers = layers
         self.catalogs = catalogs
