@@ -190,7 +190,7 @@ def test_stateless_scripts_share_one_classifier_per_node() -> None:
         # The vectorised runtime then decides the node's agents in one call, ungrouped.
         assert (node.shared_classifier is clfs[0]) if shared else node.shared_classifier is None
         if shared:
-            node.classifiers = [None] * len(node.classifiers)  # a new list: recomputed
+            node.classifiers = (None,) * len(node.classifiers)  # replaced: recomputed
             assert node.shared_classifier is None
             assert not node.has_classifiers
 

@@ -88,7 +88,7 @@ class Node:
     bindings: Mapping[str, str]
     kinds: IntArray
     start: int
-    classifiers: list[TransitionClassifier | None]
+    classifiers: tuple[TransitionClassifier | None, ...]
     features: list[GroundFeature]
     flags: tuple[str, ...]
     children: dict[int, int] = field(default_factory=dict)
@@ -99,10 +99,10 @@ class Node:
     )
 
     def _summary(self) -> tuple[bool, bool, TransitionClassifier | None]:
-        """(has_classifiers, deterministic, shared_classifier), for the current list.
+        """(has_classifiers, deterministic, shared_classifier), for the current classifiers.
 
-        Remembered for the current :attr:`classifiers` list: training and hand-coding replace
-        the list (never its items), which makes this recompute.
+        Remembered for the current :attr:`classifiers` tuple: training and hand-coding replace
+        the whole tuple (its items cannot be assigned), which makes this recompute.
         """
         if self._memo_list is not self.classifiers:
             cs = self.classifiers
@@ -224,7 +224,7 @@ class Program:
             bindings=bindings,
             kinds=np.array([KIND_CODES[s.kind] for s in a.states], dtype=np.intp),
             start=a.index("start"),
-            classifiers=[learned.get(s.name) for s in a.states],
+            classifiers=tuple(learned.get(s.name) for s in a.states),
             features=feats,
             flags=a.flags,
         )

@@ -297,13 +297,13 @@ def install_hand_coded(runtimes: Iterable[Runtime], scripts: Iterable[Script]) -
             shared = None
             if script.stateless or script.mix is not None:
                 shared = HandCoded.for_state(script, "start", columns)
-            node.classifiers = [
+            node.classifiers = tuple(
                 None
                 if s.kind is StateKind.FLAG
                 else shared
                 if shared is not None
                 else HandCoded.for_state(script, s.name, columns)
                 for s in a.states
-            ]
+            )
             changed += 1
     return changed
