@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -9,6 +11,7 @@ from hypothesis import strategies as st
 
 from hitab.errors import HitabError
 from hitab.model import Automaton, Catalog, Example, Ref, State, StateKind
+from hitab.model.automaton import Vocabulary
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
 from hitab.teams.hierarchy import Hierarchy, controller_vocabulary, parse_structure
 from hitab.testing import controllers_for_testbed, random_library
@@ -222,3 +225,36 @@ def test_unread_transitions_are_not_built() -> None:
         assert len(dropped.step().transitions) == 0
         np.testing.assert_array_equal(kept.stacks(), dropped.stacks())
     assert rows > 0
+
+
+def test_library_functions_get_their_levels_vocabulary() -> None:
+    """A controller library given as a function is read against its level's vocabulary as the
+    levels are built, and runs exactly as the same library given as a list."""
+    plain = random_hierarchy(7, (2, 2), VectorisedRuntime)
+    agents = random_library(Testbed.vocabulary(), 7, depth=2)
+    libraries = [list(c.automata.values()) for c in plain.catalogs[1:]]
+    seen: list[object] = []
+
+    def reader(k: int) -> Callable[[Vocabulary], list[Automaton]]:
+        def read(vocab: Vocabulary) -> list[Automaton]:
+            seen.append(vocab)
+            return libraries[k]
+
+        return read
+
+    top = plain.runtimes[-1].program.root
+    lazy = Hierarchy(
+        Testbed(plain.world.n_agents, 7),
+        agents.catalog,
+        agent_root=agents.root,
+        branching=(2, 2),
+        top=top,
+        controller_libraries=[reader(0), reader(1)],
+        specs=[controllers_for_testbed(1), controllers_for_testbed(2)],
+    )
+    assert seen == [layer.vocab for layer in lazy.layers]
+    for _ in range(60):
+        plain.step()
+        lazy.step()
+        for a, b in zip(plain.stacks(), lazy.stacks(), strict=True):
+            np.testing.assert_array_equal(a, b)
