@@ -387,6 +387,9 @@ def main() -> None:
     except HitabError as e:
         err.print(f"error: {e}", markup=False, soft_wrap=True)  # one line, however long
         sys.exit(1)
+    except OSError as e:  # an unreadable input or unwritable output folder, a full disk ...
+        err.print(f"error: {e}", markup=False, soft_wrap=True)
+        sys.exit(1)
 
 
 if __name__ == "__main__":

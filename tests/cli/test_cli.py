@@ -83,6 +83,23 @@ def test_missing_file() -> None:
     assert "Traceback" not in r.stderr
 
 
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--behaviors", "/nonexistent/behaviors.json"],  # unreadable input
+        ["--out", "/proc/hitab-cannot-write-here"],  # unwritable output
+        ["--store", "/"],  # a folder as the run store
+        ["--store", "/proc/hitab-no/runs.jsonl"],  # a store that cannot be created
+    ],
+)
+def test_experiment_path_errors_are_one_line(args: list[str], tmp_path: Path) -> None:
+    base = ["experiment", "foraging", "--setup", "exp2", "--runs", "1", "--steps", "5"]
+    r = hitab(*base, "--workers", "1", "--out", str(tmp_path), *args)
+    assert r.returncode == 1
+    assert "error:" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
 def test_demo_smoke(tmp_path: Path) -> None:
     out = tmp_path / "demo.json"
     r = hitab("demo", "--agents", "50", "--steps", "100", "--save", str(out))

@@ -829,6 +829,14 @@ def run_setup(
     setup = SETUPS[name]
     folder = out / "foraging"
     folder.mkdir(parents=True, exist_ok=True)
+    # The run store first: a bad path fails before any training or run.
+    run_store = RunStore(store if store is not None else folder / f"{name}-runs.jsonl")
+    run_store.touch()
+    if run_store.skipped:
+        con.print(
+            f"run store {run_store.path}: ignored {run_store.skipped} unreadable line(s)",
+            markup=False,
+        )
     if behaviors_file is not None:
         behaviors = ForagingBehaviors.from_dict(json.loads(behaviors_file.read_text()))
     else:
@@ -849,12 +857,6 @@ def run_setup(
         MofNCompleteColumn(),
         TimeElapsedColumn(),
     )
-    run_store = RunStore(store if store is not None else folder / f"{name}-runs.jsonl")
-    if run_store.skipped:
-        con.print(
-            f"run store {run_store.path}: ignored {run_store.skipped} unreadable line(s)",
-            markup=False,
-        )
     with Progress(*columns, console=con) as bar:
         job = bar.add_task(f"{name}: {len(tasks)} runs on {where}", total=len(tasks))
         results, loaded = execute_stored(

@@ -101,6 +101,13 @@ class RunStore:
         """The stored result of the run ``key``, or None."""
         return self._results.get(key)
 
+    def touch(self) -> None:
+        """Create the file (and its folder) if missing: a path that cannot be written fails now,
+        before hours of runs, not at the first result."""
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        with self.path.open("ab"):
+            pass
+
     def put(self, key: str, result: Mapping[str, Any]) -> None:
         """Append one finished run and flush it to disk."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
