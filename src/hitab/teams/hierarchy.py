@@ -43,10 +43,10 @@ from hitab.runtime.vectorised import VectorisedRuntime
 from hitab.worlds.base import SUPERIOR_TARGET, World
 
 TargetFn = Callable[["ControllerLayer", IntArray], FloatArray]
+"""``fn(layer, controller_idx) -> positions of shape (len(idx), 2)``."""
 LibraryFn = Callable[[Vocabulary], Sequence[Automaton]]
 """A controller level's library read against that level's vocabulary (which holds the wrappers
 of the level below, so it is known only once the levels below are built)."""
-"""``fn(layer, controller_idx) -> positions of shape (len(idx), 2)``."""
 
 
 def parse_structure(spec: str) -> tuple[int, ...]:
