@@ -18,7 +18,7 @@ from hitab.model.automaton import Automaton, Catalog, StateKind
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
 from hitab.runtime.base import Runtime
-from hitab.runtime.program import KIND_CODES, GroundFeature, Node
+from hitab.runtime.program import KIND_CODES, Node
 from hitab.worlds.base import World
 
 _FLAG = KIND_CODES[StateKind.FLAG]
@@ -114,9 +114,7 @@ class VectorisedRuntime(Runtime):
             for key in {f.key for f in node.features if f.spec is not None}:
                 readers[key] = readers.get(key, 0) + 1
         self._shared = {key for key, n in readers.items() if n > 1}
-        self._flag_lut: dict[str, IntArray] = {}
-        self._builtin_luts: dict[tuple[int, str | None, str | None], IntArray] = {}
-        self._flag_stride = self._all * self.flags.shape[2]
+        self._child_luts: dict[tuple[int, str | None], IntArray] = {}
         self._flag_slot = [{f: i for i, f in enumerate(node.flags)} for node in p.nodes]
         self._flag_index = [
             np.cumsum(node.kinds == _FLAG) - 1 for node in p.nodes
@@ -152,39 +150,36 @@ class VectorisedRuntime(Runtime):
             elif f.builtin == "counter":
                 X[:, j] = self.counter[node.index].take(idx)
             else:
-                # A child's flag or counter, read in one gather: per state of this node, the
-                # flat offset of the child's value for agent 0 (-1: no child, or a child
-                # without that flag, which reads 0); agent i's value sits i counters or i flag
-                # rows further on.
-                lut = self._builtin(node, f)
-                at = lut.take(cur)
-                got: NDArray[np.generic]
-                if f.builtin == "child-counter":
-                    got = self.counter.reshape(-1).take(np.maximum(at, 0) + idx)
-                else:
-                    width = self.flags.shape[2]
-                    got = self.flags.reshape(-1).take(np.maximum(at, 0) + idx * width)
+                flag = None if f.builtin == "child-counter" else f.flag or ""
+                got, at = self._child_values(node, flag, cur, idx)
                 X[:, j] = np.where(at >= 0, got, 0)
         return X
 
-    def _builtin(self, node: Node, f: GroundFeature) -> IntArray:
-        """Gather table of a child-counter or flag column (see :meth:`_features`)."""
-        key = (node.index, f.builtin, f.flag)
-        lut = self._builtin_luts.get(key)
-        if lut is not None:
-            return lut
+    def _child_values(
+        self, node: Node, flag: str | None, cur: IntArray, idx: IntArray
+    ) -> tuple[NDArray[np.generic], IntArray]:
+        """Agents ``idx``'s child counter (``flag`` None) or child flag under ``node``, in one
+        gather, and where they come from (-1: the agent's state ``cur`` runs no child, or a
+        child without that flag; its value is then meaningless and reads as 0 or False).
+
+        A table per node and column holds, per state, the flat offset of the child's value for
+        agent 0; agent i's value sits i counters or i flag rows further on.
+        """
+        key = (node.index, flag)
+        lut = self._child_luts.get(key)
         n, width = self.flags.shape[1], self.flags.shape[2]
-        lut = np.full(len(node.kinds), -1, dtype=np.intp)
-        if f.builtin == "child-counter":
+        if lut is None:
+            lut = np.full(len(node.kinds), -1, dtype=np.intp)
             for s, k in node.children.items():
-                lut[s] = k * n
-        else:
-            for s, k in node.children.items():
-                slot = self._flag_slot[k].get(f.flag or "")
-                if slot is not None:
+                if flag is None:
+                    lut[s] = k * n
+                elif (slot := self._flag_slot[k].get(flag)) is not None:
                     lut[s] = k * n * width + slot
-        self._builtin_luts[key] = lut
-        return lut
+            self._child_luts[key] = lut
+        at = lut.take(cur)
+        if flag is None:
+            return self.counter.reshape(-1).take(np.maximum(at, 0) + idx), at
+        return self.flags.reshape(-1).take(np.maximum(at, 0) + idx * width), at
 
     def _decide(self, u: FloatArray, forced: IntArray | None) -> IntArray:
         p = self.program
@@ -329,22 +324,9 @@ class VectorisedRuntime(Runtime):
         cached = self._child_flags.get(flag)
         if cached is not None:
             return cached
-        # One gather: per root state, the flat offset in self.flags of the child node's slot
-        # for the flag at agent 0, -1 where there is none (the root's states never change,
-        # replace_root included); agent i's value sits i * max_flags further on.
-        lut = self._flag_lut.get(flag)
-        if lut is None:
-            root = self.program.nodes[0]
-            n, width = self.flags.shape[1], self.flags.shape[2]
-            lut = np.full(len(root.kinds), -1, dtype=np.intp)
-            for s, k in root.children.items():
-                slot = self._flag_slot[k].get(flag)
-                if slot is not None:
-                    lut[s] = k * n * width + slot
-            self._flag_lut[flag] = lut
-        at = lut[self.state[0]]
-        values = self.flags.ravel().take(np.maximum(at, 0) + self._flag_stride)
-        out: NDArray[np.bool_] = values & (at >= 0)
+        # One gather over the root's states (which never change, replace_root included).
+        got, at = self._child_values(self.program.nodes[0], flag, self.state[0], self._all)
+        out: NDArray[np.bool_] = np.logical_and(got, at >= 0)
         out.flags.writeable = False
         self._child_flags[flag] = out
         return out
