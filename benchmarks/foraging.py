@@ -44,6 +44,7 @@ import math
 import sys
 import time
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -68,12 +69,12 @@ def tiled(k: int) -> tuple[int, tuple[float, float], tuple[int, ...]]:
     return SETUP.agents * k, (SETUP.size[0] * side, SETUP.size[1] * side), SETUP.boxes * k
 
 
+@dataclass
 class Timed:
     """Agent-steps per second per window, by process CPU time and by wall-clock time."""
 
-    def __init__(self) -> None:
-        self.cpu: list[float] = []
-        self.wall: list[float] = []
+    cpu: list[float] = field(default_factory=list)
+    wall: list[float] = field(default_factory=list)
 
 
 def _windows(step: Callable[[int], None], n: int, sizes: list[int]) -> Timed:

@@ -21,6 +21,7 @@ Welch t-tests at the final step beside the dissertation's conclusions.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import math
@@ -426,15 +427,14 @@ def execute_stored(
         the results in task order, and how many of them came from the store.
     """
     keys = [task_key(t) for t in tasks]
-    results: list[RunResult | None] = [None] * len(tasks)
+    loaded: dict[int, RunResult] = {}
     for i, key in enumerate(keys):
         stored = store.get(key) if resume else None
+        # A result written by another version of RunResult does not load: it runs again.
         if stored is not None:
-            try:
-                results[i] = RunResult(**stored)
-            except TypeError:  # written by another version of RunResult: run it again
-                results[i] = None
-    todo = [i for i, r in enumerate(results) if r is None]
+            with contextlib.suppress(TypeError):
+                loaded[i] = RunResult(**stored)
+    todo = [i for i in range(len(tasks)) if i not in loaded]
     key_of = {(tasks[i].setup, tasks[i].treatment, tasks[i].run): keys[i] for i in todo}
 
     def done(r: RunResult) -> None:
@@ -443,12 +443,8 @@ def execute_stored(
             on_result(r)
 
     fresh = execute([tasks[i] for i in todo], workers=workers, dask=dask, on_result=done)
-    for i, r in zip(todo, fresh, strict=True):
-        results[i] = r
-    out = [r for r in results if r is not None]
-    if len(out) != len(tasks):  # every slot was filled above
-        raise HitabError(f"{len(tasks) - len(out)} run(s) returned no result")
-    return out, len(tasks) - len(todo)
+    results = {**loaded, **dict(zip(todo, fresh, strict=True))}
+    return [results[i] for i in range(len(tasks))], len(loaded)
 
 
 # -- statistics -------------------------------------------------------------------------------

@@ -93,7 +93,7 @@ class Node:
     flags: tuple[str, ...]
     children: dict[int, int] = field(default_factory=dict)
     leaves: dict[int, int] = field(default_factory=dict)
-    _memo_list: object = field(default=None, init=False, repr=False, compare=False)
+    _memo_of: object = field(default=None, init=False, repr=False, compare=False)
     _memo: tuple[bool, bool, TransitionClassifier | None] = field(
         default=(False, False, None), init=False, repr=False, compare=False
     )
@@ -104,7 +104,7 @@ class Node:
         Remembered for the current :attr:`classifiers` tuple: training and hand-coding replace
         the whole tuple (its items cannot be assigned), which makes this recompute.
         """
-        if self._memo_list is not self.classifiers:
+        if self._memo_of is not self.classifiers:
             cs = self.classifiers
             held = [c for c, k in zip(cs, self.kinds, strict=True) if k != _FLAG_CODE]
             first = held[0] if held else None
@@ -114,7 +114,7 @@ class Node:
                 all(c is None or c.ignores_u for c in cs),
                 shared,
             )
-            self._memo_list = cs
+            self._memo_of = cs
         return self._memo
 
     @property
