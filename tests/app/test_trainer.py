@@ -16,6 +16,13 @@ def send(t: Trainer, **msg: Any) -> None:
     t.handle(parse_message(json.dumps(msg)))
 
 
+def trained(t: Trainer, name: str, state: str, steps: int, **session: Any) -> None:
+    """Start a foraging session, demonstrate ``state`` for ``steps`` steps (nothing saved)."""
+    send(t, type="new_session", world="foraging", name=name, **session)
+    send(t, type="select_state", state=state)
+    send(t, type="step", n=steps)
+
+
 def names_in(t: Trainer, level: int) -> dict[str, list[object]]:
     """Automaton name -> the classifier lists of its nodes, in the team's level ``level``."""
     s = t.session
@@ -29,27 +36,25 @@ def names_in(t: Trainer, level: int) -> dict[str, list[object]]:
 def test_a_saved_level_is_commanded_from_the_level_above(tmp_path: Path) -> None:
     t = Trainer(tmp_path / "t.sqlite")
     # Level 1: a controller of five agents, trained to send them foraging, saved.
-    send(
+    trained(
         t,
-        type="new_session",
-        world="foraging",
-        name="my-control",
+        "my-control",
+        "go",
+        3,
         structure="5",
         level=1,
         agents=5,
         states=[{"name": "go", "run": "forage"}],
         features=["someone-is-attached-to-a-box"],
     )
-    send(t, type="select_state", state="go")
-    send(t, type="step", n=3)
     send(t, type="save", name="my-control")
     # Level 2 over 5 x 5: its wrappers include the saved level-1 controller, which runs as
     # trained under it (the built-in control-forage-1 stays hand-coded).
-    send(
+    trained(
         t,
-        type="new_session",
-        world="foraging",
-        name="boss",
+        "boss",
+        "delegate",
+        3,
         structure="5x5",
         level=2,
         agents=25,
@@ -59,8 +64,6 @@ def test_a_saved_level_is_commanded_from_the_level_above(tmp_path: Path) -> None
         ],
         features=["someone-needs-help"],
     )
-    send(t, type="select_state", state="delegate")
-    send(t, type="step", n=3)
     level1 = names_in(t, 1)
     assert "my-control" in level1
     assert not any(isinstance(c, HandCoded) for c in level1["my-control"])
@@ -78,30 +81,26 @@ def test_a_saved_level_is_commanded_from_the_level_above(tmp_path: Path) -> None
 def test_a_saved_agent_behavior_replaces_the_built_in(tmp_path: Path) -> None:
     """An agent automaton saved under a built-in's name runs as trained, not hand-coded."""
     t = Trainer(tmp_path / "t.sqlite")
-    send(
+    trained(
         t,
-        type="new_session",
-        world="foraging",
-        name="wander",
+        "wander",
+        "ahead",
+        2,
         agents=1,
         states=[{"name": "ahead", "run": "forward"}, {"name": "turn", "run": "rotate-left"}],
         features=["i-can-see-a-box"],
     )
-    send(t, type="select_state", state="ahead")
-    send(t, type="step", n=2)
     send(t, type="save", name="wander")
-    send(
+    trained(
         t,
-        type="new_session",
-        world="foraging",
-        name="boss",
+        "boss",
+        "go",
+        2,
         structure="5",
         level=1,
         agents=5,
         states=[{"name": "go", "run": "forage"}],
     )
-    send(t, type="select_state", state="go")
-    send(t, type="step", n=2)
     agents = names_in(t, 0)
     s = t.session
     assert isinstance(s, HierarchySession)
