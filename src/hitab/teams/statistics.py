@@ -37,17 +37,9 @@ def controller_layer(world: World) -> ControllerLayer:
 
 def agent_runtime(layer: ControllerLayer) -> Runtime:
     """The runtime of the world agents at the bottom of ``layer``'s hierarchy."""
-    if layer.agents_runtime is not None:  # set by the hierarchy with the attachments
-        return layer.agents_runtime
-    level: World = layer
-    while isinstance(level, ControllerLayer):
-        below = level.below_world
-        if not isinstance(below, ControllerLayer):
-            if level.below_runtime is None:
-                break
-            return level.below_runtime
-        level = below
-    raise HitabError(f"controller level {layer.level} is not attached to a hierarchy")
+    if layer.agents_runtime is None:  # set by Hierarchy.start with the other attachments
+        raise HitabError(f"controller level {layer.level} is not attached to a hierarchy")
+    return layer.agents_runtime
 
 
 def any_leaf_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
