@@ -49,14 +49,14 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from hitab.experiments.foraging import SETUPS
-from hitab.experiments.foraging_training import (
+from hitab.domains.foraging.training import (
     ForagingBehaviors,
     build_hierarchy,
     hand_coded_behaviors,
 )
+from hitab.domains.foraging.world import Foraging
+from hitab.experiments.foraging import SETUPS
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
-from hitab.worlds.foraging import Foraging
 from mesa_foraging import ForagingModel
 
 BRANCHING = (5, 5, 5, 5)

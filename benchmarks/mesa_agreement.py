@@ -23,10 +23,10 @@ from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from hitab.domains.foraging.training import build_hierarchy, hand_coded_behaviors
+from hitab.domains.foraging.world import Foraging
 from hitab.experiments.foraging import SETUPS, _half_width
-from hitab.experiments.foraging_training import build_hierarchy, hand_coded_behaviors
 from hitab.teams.hierarchy import parse_structure
-from hitab.worlds.foraging import Foraging
 from mesa_foraging import ForagingModel
 
 CASES = (("exp2", "5x5"), ("exp2", "5"), ("exp1", "flat"))

@@ -1,12 +1,13 @@
-"""The hand-coded box foraging of ``hitab.worlds.foraging`` written as a Mesa 3 model.
+"""The hand-coded box foraging of ``hitab.domains.foraging.world`` written as a Mesa 3 model.
 
 Written for ``benchmarks/foraging.py`` only, the way a Mesa user would write it: one ``Agent``
 object per forager and per controller, each with its own nested state machines in plain Python,
-and the physics of :mod:`hitab.worlds.foraging` (same constants, same pulling, delivery and edge
-bouncing rules). The state machines follow the scripts of :mod:`hitab.worlds.foraging_teachers`
-rule for rule, with the same timestep order: controllers decide and command top-down, the agents
-decide and act, then the world advances. Random draws come from the model's generator, so the
-trajectories are not those of the hitab run, only the logic and the work per step are.
+and the physics of :mod:`hitab.domains.foraging.world` (same constants, same pulling, delivery
+and edge bouncing rules). The state machines follow the scripts of
+:mod:`hitab.domains.foraging.teachers` rule for rule, with the same timestep order: controllers
+decide and command top-down, the agents decide and act, then the world advances. Random draws
+come from the model's generator, so the trajectories are not those of the hitab run, only the
+logic and the work per step are.
 """
 
 from __future__ import annotations
@@ -17,8 +18,8 @@ from typing import ClassVar
 
 import mesa
 
-from hitab.worlds import foraging as fw
-from hitab.worlds import foraging_teachers as ft
+from hitab.domains import foraging as fw
+from hitab.domains import foraging_teachers as ft
 
 Point = tuple[float, float]
 

@@ -19,9 +19,9 @@ import json
 import statistics
 import time
 
+from hitab.domains.testbed.world import Testbed
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
 from hitab.testing import three_level_library
-from hitab.worlds.testbed import Testbed
 
 
 def rate(runtime: Runtime, steps: int) -> float:

@@ -31,8 +31,8 @@ out = Console(highlight=False, soft_wrap=True)
 
 
 def _load(path: Path) -> tuple[Automaton, Catalog, str]:
+    from hitab.domains import get_world
     from hitab.model.document import loads, parse, world_of
-    from hitab.worlds import get_world
 
     try:
         data = path.read_bytes()
@@ -48,7 +48,7 @@ def _load(path: Path) -> tuple[Automaton, Catalog, str]:
 @app.command()
 def show(file: Annotated[Path, typer.Argument(help="an automaton JSON file")]) -> None:
     """Print an automaton as states, a text state graph and readable transition rules."""
-    from hitab.render import describe
+    from hitab.learn.render import describe
 
     main, catalog, world = _load(file)
     out.print(f"world: {world}", markup=False)
@@ -80,7 +80,7 @@ def demo(
     save: Annotated[Path | None, typer.Option(help="write the learned automaton here")] = None,
 ) -> None:
     """Headless demo: demonstrate a behavior with a scripted teacher, learn it, run a team."""
-    from hitab.demo import run_demo
+    from hitab.domains.testbed.demo import run_demo
 
     run_demo(agents=agents, steps=steps, seed=seed, save=save, console=out)
 

@@ -309,7 +309,7 @@ def controllers_for_testbed(level: int = 1) -> ControllerSpec:
     ``energy``, or of the subordinate controllers' ``mean-energy``). Target: ``group-centre``,
     the mean position of the agents under the controller.
     """
-    from hitab.worlds.testbed import Testbed
+    from hitab.domains.testbed.world import Testbed
 
     def centre(layer: ControllerLayer, idx: IntArray) -> FloatArray:
         base = layer.base

@@ -8,8 +8,8 @@ from typing import Any
 
 from hitab.app.protocol import parse_message
 from hitab.app.trainer import Trainer
+from hitab.runtime.policies import HandCoded
 from hitab.teams.session import HierarchySession
-from hitab.worlds.scripts import HandCoded
 
 
 def send(t: Trainer, **msg: Any) -> None:

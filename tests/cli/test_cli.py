@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
+from hitab.domains.testbed.world import Testbed
 from hitab.model.document import dumps, to_document
 from hitab.testing import random_library
-from hitab.worlds.testbed import Testbed
 
 
 def hitab(*args: str) -> subprocess.CompletedProcess[str]:

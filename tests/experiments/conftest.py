@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from hitab.experiments.foraging_training import ForagingBehaviors, train_behaviors
+from hitab.domains.foraging.training import ForagingBehaviors, train_behaviors
 
 
 @pytest.fixture(scope="session")

@@ -8,6 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hitab.domains.foraging.training import (
+    ForagingBehaviors,
+    build_hierarchy,
+    hand_coded_behaviors,
+)
+from hitab.domains.foraging.world import Foraging
 from hitab.errors import HitabError
 from hitab.experiments.foraging import SETUPS
 from hitab.experiments.foraging_diagnostics import (
@@ -18,14 +24,8 @@ from hitab.experiments.foraging_diagnostics import (
     swap_task,
     swapped,
 )
-from hitab.experiments.foraging_training import (
-    ForagingBehaviors,
-    build_hierarchy,
-    hand_coded_behaviors,
-)
 from hitab.learn.c45 import C45
-from hitab.worlds.foraging import Foraging
-from hitab.worlds.scripts import HandCoded
+from hitab.runtime.policies import HandCoded
 
 
 def _world() -> Foraging:

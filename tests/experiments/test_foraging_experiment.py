@@ -8,6 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hitab.domains.foraging.training import (
+    ForagingBehaviors,
+    build_hierarchy,
+    sample_counts_table,
+)
+from hitab.domains.foraging.world import Foraging
 from hitab.errors import HitabError
 from hitab.experiments.foraging import (
     SETUPS,
@@ -17,12 +23,6 @@ from hitab.experiments.foraging import (
     write_report,
     write_setup,
 )
-from hitab.experiments.foraging_training import (
-    ForagingBehaviors,
-    build_hierarchy,
-    sample_counts_table,
-)
-from hitab.worlds.foraging import Foraging
 
 
 def test_training_records_examples_and_round_trips(trained: ForagingBehaviors) -> None:

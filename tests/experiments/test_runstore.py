@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
+from hitab.domains.foraging.training import ForagingBehaviors
 from hitab.errors import HitabError
 from hitab.experiments import foraging
 from hitab.experiments.foraging import SETUPS, RunTask, execute, execute_stored, make_tasks
-from hitab.experiments.foraging_training import ForagingBehaviors
 from hitab.experiments.runstore import RunStore, code_digest, digest, run_key
 
 

@@ -7,6 +7,7 @@ from collections.abc import Callable
 
 import pytest
 
+from hitab.domains.testbed.world import Testbed
 from hitab.errors import DefinitionError, HitabError
 from hitab.model import (
     Automaton,
@@ -21,7 +22,6 @@ from hitab.model import (
     Vocabulary,
 )
 from hitab.runtime import Program
-from hitab.worlds.testbed import Testbed
 
 S, B, A, F = StateKind.START, StateKind.BEHAVIOR, StateKind.AUTOMATON, StateKind.FLAG
 VOCAB = Testbed.vocabulary()

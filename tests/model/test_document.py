@@ -10,10 +10,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from hitab.domains.testbed.world import Testbed
 from hitab.errors import HitabError
 from hitab.model.document import FORMAT, dumps, loads, parse, to_document
 from hitab.testing import random_library
-from hitab.worlds.testbed import Testbed
 
 VOCAB = Testbed.vocabulary()
 

@@ -6,9 +6,9 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from hitab.domains.testbed.world import Testbed
 from hitab.runtime import ReferenceInterpreter, VectorisedRuntime
 from hitab.testing import random_library
-from hitab.worlds.testbed import Testbed
 
 STEPS = 300
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from hitab.domains.testbed.world import Testbed
 from hitab.model import Automaton, Catalog, Example, Ref, State, StateKind
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
-from hitab.worlds.testbed import Testbed
 
 S, B, A, F = StateKind.START, StateKind.BEHAVIOR, StateKind.AUTOMATON, StateKind.FLAG
 RUNTIMES = [ReferenceInterpreter, VectorisedRuntime]

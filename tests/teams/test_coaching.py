@@ -5,19 +5,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hitab.errors import HitabError
-from hitab.experiments.foraging_training import hand_coded_behaviors
-from hitab.model.automaton import Automaton
-from hitab.teams.coaching import ControllerSession, correct, demonstrate
-from hitab.teams.hierarchy import Hierarchy
-from hitab.worlds.foraging import Foraging
-from hitab.worlds.foraging_teachers import (
+from hitab.domains.foraging.teachers import (
     AGENT_SCRIPTS,
     control_forage_1_draft,
     controller_scripts,
     controller_spec,
 )
-from hitab.worlds.scripts import install_hand_coded
+from hitab.domains.foraging.training import hand_coded_behaviors
+from hitab.domains.foraging.world import Foraging
+from hitab.errors import HitabError
+from hitab.model.automaton import Automaton
+from hitab.runtime.policies import install_hand_coded
+from hitab.teams.coaching import ControllerSession, correct, demonstrate
+from hitab.teams.hierarchy import Hierarchy
 
 
 def build(a: Automaton, episode: int) -> Hierarchy:

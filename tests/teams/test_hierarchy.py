@@ -9,13 +9,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from hitab.domains.testbed.world import Testbed
 from hitab.errors import HitabError
 from hitab.model import Automaton, Catalog, Example, Ref, State, StateKind
 from hitab.model.automaton import Vocabulary
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
 from hitab.teams.hierarchy import Hierarchy, controller_vocabulary, parse_structure
 from hitab.testing import controllers_for_testbed, random_library
-from hitab.worlds.testbed import Testbed
 
 S, B, A, F = StateKind.START, StateKind.BEHAVIOR, StateKind.AUTOMATON, StateKind.FLAG
 

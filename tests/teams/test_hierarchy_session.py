@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from hitab.domains.testbed.world import Testbed
 from hitab.model import Automaton, Catalog, Example, Ref, State, StateKind
 from hitab.teams.hierarchy import Hierarchy
 from hitab.teams.session import HierarchySession, controller_library
 from hitab.testing import controllers_for_testbed
 from hitab.training.session import Mode, TrainingSession
 from hitab.training.storage import Database
-from hitab.worlds.testbed import Testbed
 
 S, B = StateKind.START, StateKind.BEHAVIOR
 

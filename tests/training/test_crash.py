@@ -30,7 +30,7 @@ CHILD = textwrap.dedent(
     from hitab.training.library import Library
     from hitab.training.session import TrainingSession
     from hitab.training.storage import Database
-    from hitab.worlds.testbed import Testbed
+    from hitab.domains.testbed.world import Testbed
 
     B = StateKind.BEHAVIOR
     draft = Automaton(

@@ -14,13 +14,13 @@ from typing import Any
 
 import pytest
 
+from hitab.domains.testbed.world import Testbed
 from hitab.errors import HitabError
 from hitab.model.automaton import Automaton, Example, State, StateKind
 from hitab.model.document import MAX_DOCUMENT_BYTES, dumps
 from hitab.model.refs import Ref
 from hitab.training.library import Library
 from hitab.training.storage import Database
-from hitab.worlds.testbed import Testbed
 
 S, B, A, F = StateKind.START, StateKind.BEHAVIOR, StateKind.AUTOMATON, StateKind.FLAG
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from hitab.domains.testbed.world import Testbed
 from hitab.errors import DefinitionError, HitabError
 from hitab.model.automaton import Automaton, Catalog, Example, State, StateKind
 from hitab.model.refs import Ref
@@ -12,7 +13,6 @@ from hitab.runtime.program import Program
 from hitab.training.library import Library
 from hitab.training.session import Mode, TrainingSession, available_features, trim
 from hitab.training.storage import Database
-from hitab.worlds.testbed import Testbed
 
 S, B, A, F = StateKind.START, StateKind.BEHAVIOR, StateKind.AUTOMATON, StateKind.FLAG
 
@@ -193,7 +193,7 @@ def test_restart_and_reset_world(library: Library) -> None:
     assert s.stack == ["start"]
     s.reset_world(Testbed(1, 5))
     assert s.world.seed == 5
-    from hitab.worlds.servo import Servo
+    from hitab.domains.servo.world import Servo
 
     with pytest.raises(HitabError, match="needs a 'testbed' world"):
         s.reset_world(Servo(1, 0))

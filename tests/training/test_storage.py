@@ -12,13 +12,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from hitab.domains.testbed.world import Testbed
 from hitab.errors import FormatError, HitabError
 from hitab.model.automaton import Automaton, Example
 from hitab.model.document import loads, parse
 from hitab.testing import random_library
 from hitab.training.library import Library, SampleCounts
 from hitab.training.storage import SCHEMA_VERSION, Database
-from hitab.worlds.testbed import Testbed
 
 VOCAB = Testbed.vocabulary()
 

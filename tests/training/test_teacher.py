@@ -7,11 +7,11 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from hitab.domains.testbed.world import Testbed
 from hitab.model.automaton import Automaton, State, StateKind
 from hitab.model.refs import Ref
 from hitab.training.session import Mode, TrainingSession
 from hitab.training.teacher import FunctionTeacher, Teacher, View, coach, run_teacher, teach
-from hitab.worlds.testbed import Testbed
 
 
 def draft() -> Automaton:

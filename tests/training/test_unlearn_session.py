@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from hitab.domains.testbed.world import Testbed
 from hitab.errors import DefinitionError, HitabError
 from hitab.learn.unlearning import Rule
 from hitab.model import Automaton, Catalog, ClassifierSpec, Example, Ref, State, StateKind
 from hitab.training.unlearn import apply_corrections
-from hitab.worlds.testbed import Testbed
 
 DIST, ENERGY = "distance-to(home)", "energy"
 

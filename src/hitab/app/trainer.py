@@ -29,7 +29,9 @@ import numpy as np
 from pydantic import BaseModel
 
 from hitab.app import protocol as p
+from hitab.domains import WORLDS, World, get_world
 from hitab.errors import HitabError
+from hitab.learn.render import graph_lines
 from hitab.model.automaton import (
     Automaton,
     Catalog,
@@ -39,13 +41,11 @@ from hitab.model.automaton import (
     Vocabulary,
 )
 from hitab.model.refs import Ref
-from hitab.render import graph_lines
 from hitab.teams.hierarchy import Hierarchy, LibraryFn, parse_structure
 from hitab.teams.session import HierarchySession, controller_library
 from hitab.training.library import Library
 from hitab.training.session import Mode, TrainingSession
 from hitab.training.storage import Database
-from hitab.worlds import WORLDS, World, get_world
 
 Reply = tuple[str, dict[str, Any]]
 """``("all" | "me", message)``: broadcast to every page, or answer the sender only."""
@@ -89,11 +89,11 @@ def _foraging_team(
     hand-coded). 625 agents get the third experiment's field (225 x 225, boxes 25 x 5, 5 x 25,
     1 x 125); smaller teams the default 200 x 200 field with ten 5-agent boxes.
     """
+    from hitab.domains.foraging.teachers import controller_spec
+    from hitab.domains.foraging.training import hand_coded_behaviors
+    from hitab.domains.foraging.world import Foraging
     from hitab.experiments.foraging import SETUPS
-    from hitab.experiments.foraging_training import hand_coded_behaviors
-    from hitab.worlds.foraging import Foraging
-    from hitab.worlds.foraging_teachers import controller_spec
-    from hitab.worlds.scripts import install_hand_coded
+    from hitab.runtime.policies import install_hand_coded
 
     behaviors = hand_coded_behaviors()
     levels = len(branching)

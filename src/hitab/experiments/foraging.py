@@ -35,16 +35,16 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from hitab.errors import HitabError
-from hitab.experiments.foraging_training import (
+from hitab.domains.foraging.training import (
     ForagingBehaviors,
     build_hierarchy,
     hand_coded_behaviors,
     sample_counts_table,
 )
+from hitab.domains.foraging.world import Foraging
+from hitab.errors import HitabError
 from hitab.experiments.runstore import RunStore, digest, run_key
 from hitab.teams.hierarchy import parse_structure
-from hitab.worlds.foraging import Foraging
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -681,7 +681,7 @@ def write_report(out: Path) -> Path:
         "",
         "*Trained* behaviors are the automata learned from the scripted teachers' examples; "
         "*hand-coded* behaviors are the same automata run by the teachers' own rules "
-        "(`hitab.worlds.scripts`), so the difference between the two is what learning from a "
+        "(`hitab.runtime.policies`), so the difference between the two is what learning from a "
         "few examples costs. Fewer runs and steps than the dissertation's mean wider intervals: "
         "a difference reported as not significant here may still exist.",
         "",
@@ -817,7 +817,7 @@ def run_setup(
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
-    from hitab.experiments.foraging_training import train_behaviors
+    from hitab.domains.foraging.training import train_behaviors
 
     if name not in SETUPS:
         raise HitabError(f"unknown setup {name!r}, expected one of: {', '.join(SETUPS)}")

@@ -10,7 +10,7 @@
   the third setup it tells whether the hierarchy's agents are busy with big boxes while no one
   forages for small ones, and how often the swarm's agents wait.
 - **Swaps** (:func:`swap_task`): the trained team with one automaton at a time replaced by its
-  hand-coded version (its teacher's rule, :func:`~hitab.worlds.scripts.install_hand_coded`),
+  hand-coded version (its teacher's rule, :func:`~hitab.runtime.policies.install_hand_coded`),
   several seeds each, beside the fully trained and fully hand-coded teams. A swap that recovers
   most of the gap names the learned behavior that costs the boxes. Welch t-tests against the
   fully trained team, Bonferroni-corrected over the swaps.
@@ -31,18 +31,18 @@ from typing import Any
 
 import numpy as np
 
-from hitab.errors import HitabError
-from hitab.experiments.foraging import SETUPS, _half_width, map_runs
-from hitab.experiments.foraging_training import (
+from hitab.domains.foraging.teachers import control_forage_name
+from hitab.domains.foraging.training import (
     AGENT_ORDER,
     ForagingBehaviors,
     build_hierarchy,
     hand_coded_behaviors,
 )
+from hitab.domains.foraging.world import Foraging
+from hitab.errors import HitabError
+from hitab.experiments.foraging import SETUPS, _half_width, map_runs
+from hitab.runtime.policies import install_hand_coded
 from hitab.teams.hierarchy import Hierarchy, parse_structure
-from hitab.worlds.foraging import Foraging
-from hitab.worlds.foraging_teachers import control_forage_name
-from hitab.worlds.scripts import install_hand_coded
 
 TRAINED = "trained"
 HAND_CODED = "hand-coded"

@@ -1,7 +1,7 @@
 """Ball servoing (dissertation section 4.2.1): trained by scripted demonstrators, then measured.
 
-Four behaviors are trained on the simulated :mod:`~hitab.worlds.servo` world, each by its
-scripted teacher (:mod:`~hitab.worlds.servo_teachers`) driving a
+Four behaviors are trained on the simulated :mod:`~hitab.domains.servo.world` world, each by its
+scripted teacher (:mod:`~hitab.domains.servo.teachers`) driving a
 :class:`~hitab.training.session.TrainingSession` exactly as a human would: one short
 demonstration in training mode, then episodes in testing mode in which the teacher corrects the
 learned automaton, until it has had nothing to correct for three episodes. Every episode starts
@@ -39,15 +39,13 @@ from typing import Any
 
 import numpy as np
 
-from hitab.errors import HitabError
-from hitab.model.automaton import Automaton, Catalog
-from hitab.model.refs import Ref
-from hitab.runtime.vectorised import VectorisedRuntime
-from hitab.training.library import Library, SampleCounts
-from hitab.training.session import Saved, TrainingSession
-from hitab.training.storage import Database
-from hitab.training.teacher import EpisodeLog, Teacher, View, teach
-from hitab.worlds.servo import (
+from hitab.domains.servo.teachers import (
+    MonolithicTeacher,
+    StatefulTeacher,
+    StatelessTeacher,
+    StopTeacher,
+)
+from hitab.domains.servo.world import (
     REACH,
     START_POSES,
     STEP_SECONDS,
@@ -58,12 +56,14 @@ from hitab.worlds.servo import (
     stateless_draft,
     training_pose,
 )
-from hitab.worlds.servo_teachers import (
-    MonolithicTeacher,
-    StatefulTeacher,
-    StatelessTeacher,
-    StopTeacher,
-)
+from hitab.errors import HitabError
+from hitab.model.automaton import Automaton, Catalog
+from hitab.model.refs import Ref
+from hitab.runtime.vectorised import VectorisedRuntime
+from hitab.training.library import Library, SampleCounts
+from hitab.training.session import Saved, TrainingSession
+from hitab.training.storage import Database
+from hitab.training.teacher import EpisodeLog, Teacher, View, teach
 
 MAX_STEPS = 480
 """Steps per trial and per training episode: 120 simulated seconds."""

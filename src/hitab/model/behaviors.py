@@ -26,7 +26,7 @@ from hitab.model.features import IntArray
 from hitab.model.refs import check_name
 
 if TYPE_CHECKING:
-    from hitab.worlds.base import World
+    from hitab.model.world import World
 
 
 class BasicBehavior(ABC):

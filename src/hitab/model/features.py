@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from hitab.errors import DefinitionError
 
 if TYPE_CHECKING:
-    from hitab.worlds.base import World
+    from hitab.model.world import World
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]

@@ -28,8 +28,8 @@ from hitab.errors import DefinitionError
 from hitab.model.automaton import Automaton, Catalog
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
+from hitab.model.world import World
 from hitab.runtime.program import Program
-from hitab.worlds.base import World
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ from hitab.model.automaton import Automaton, Catalog, StateKind, builtin_flag
 from hitab.model.behaviors import BasicBehavior
 from hitab.model.features import FeatureKind, FeatureSpec, FloatArray, IntArray
 from hitab.model.refs import Ref
-from hitab.worlds.base import World
+from hitab.model.world import World
 
 KIND_CODES = {k: i for i, k in enumerate(StateKind)}
 """Integer code of each state kind, for array lookups."""

@@ -18,9 +18,9 @@ from numpy.typing import NDArray
 from hitab.model.automaton import Automaton, Catalog, StateKind
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
+from hitab.model.world import World
 from hitab.runtime.base import Runtime
 from hitab.runtime.program import Leaf, Node
-from hitab.worlds.base import World
 
 
 @dataclass

@@ -17,9 +17,9 @@ from hitab.learn.base import TransitionClassifier
 from hitab.model.automaton import Automaton, Catalog, StateKind
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
+from hitab.model.world import World
 from hitab.runtime.base import Runtime
 from hitab.runtime.program import KIND_CODES, Node
-from hitab.worlds.base import World
 
 _FLAG = KIND_CODES[StateKind.FLAG]
 _INC = KIND_CODES[StateKind.INCREMENT_COUNTER]

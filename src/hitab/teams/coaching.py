@@ -28,11 +28,11 @@ from hitab.errors import HitabError
 from hitab.learn.base import TransitionClassifier
 from hitab.model.automaton import START, Automaton, Catalog, Example, StateKind
 from hitab.model.refs import Ref
+from hitab.runtime.policies import Script
 from hitab.runtime.vectorised import VectorisedRuntime
 from hitab.teams.hierarchy import Hierarchy
 from hitab.training.library import SampleCounts
 from hitab.training.session import available_features, one_shot
-from hitab.worlds.scripts import Script
 
 Builder = Callable[[Automaton, int], Hierarchy]
 """``build(top_automaton, episode) -> Hierarchy`` whose top level runs ``top_automaton``."""

@@ -6,7 +6,7 @@ a world of its own: its agents are the controllers, its features are statistics 
 controller's subordinates, and its basic behaviors are *wrappers*. A controller performing the
 wrapper ``forage`` makes all its subordinates run their ``forage`` as their top-level behavior;
 ``goto(closest-attached-agent)`` makes them run ``goto(from-controller)`` with the position of
-that controller target written into their :attr:`~hitab.worlds.base.World.superior_target`.
+that controller target written into their :attr:`~hitab.model.world.World.superior_target`.
 
 How a command reaches the level below: the subordinates' root is a *commanded* automaton with a
 ``start`` state and one state per (behavior, binding) the controllers' automata can command. Each
@@ -38,9 +38,9 @@ from hitab.model.automaton import Automaton, Catalog, State, StateKind, Vocabula
 from hitab.model.behaviors import BasicBehavior, TargetSpec
 from hitab.model.features import BOOLEAN, Domain, FeatureSpec, FloatArray, IntArray
 from hitab.model.refs import Ref
+from hitab.model.world import SUPERIOR_TARGET, World
 from hitab.runtime.base import Runtime
 from hitab.runtime.vectorised import VectorisedRuntime
-from hitab.worlds.base import SUPERIOR_TARGET, World
 
 TargetFn = Callable[["ControllerLayer", IntArray], FloatArray]
 """``fn(layer, controller_idx) -> positions of shape (len(idx), 2)``."""

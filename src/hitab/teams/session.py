@@ -20,13 +20,13 @@ from collections.abc import Mapping
 from hitab.errors import HitabError
 from hitab.model.automaton import Automaton
 from hitab.model.features import IntArray
+from hitab.model.world import World
 from hitab.runtime.base import StepRecord
 from hitab.runtime.vectorised import VectorisedRuntime
 from hitab.teams.hierarchy import Hierarchy
 from hitab.training.library import Library
 from hitab.training.session import TrainingSession
 from hitab.training.storage import Database
-from hitab.worlds.base import World
 
 
 def controller_library(db: Database, hierarchy: Hierarchy) -> Library:

@@ -20,9 +20,9 @@ from numpy.typing import NDArray
 
 from hitab.errors import HitabError
 from hitab.model.features import BOOLEAN, FeatureSpec, FloatArray, IntArray
+from hitab.model.world import World
 from hitab.runtime.base import Runtime
 from hitab.teams.hierarchy import ControllerLayer
-from hitab.worlds.base import World
 
 AgentMask = Callable[[World], NDArray[np.bool_]]
 """``fn(world) -> array of shape (n_agents,)``: a boolean property of every agent of the world."""

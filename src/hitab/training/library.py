@@ -23,8 +23,8 @@ from typing import Any
 from hitab.errors import FormatError, HitabError
 from hitab.model.automaton import Automaton, Catalog, Vocabulary
 from hitab.model.document import dumps, loads, parse, to_document, world_of
+from hitab.model.world import World
 from hitab.training.storage import AutomatonRow, Database
-from hitab.worlds.base import World
 
 
 @dataclass(frozen=True)
@@ -91,7 +91,7 @@ class Imported:
 
 def _world_class(world: str | type[World]) -> type[World]:
     if isinstance(world, str):
-        from hitab.worlds import get_world
+        from hitab.domains import get_world
 
         return get_world(world)
     return world

@@ -42,11 +42,11 @@ from hitab.model.automaton import START, Automaton, Catalog, Example, State, Sta
 from hitab.model.document import automaton_from_dict, automaton_to_dict
 from hitab.model.features import IntArray
 from hitab.model.refs import Ref
+from hitab.model.world import World
 from hitab.runtime.base import Hook, StepRecord
 from hitab.runtime.vectorised import VectorisedRuntime
 from hitab.training.library import Library, SampleCounts
 from hitab.training.storage import Database
-from hitab.worlds.base import World
 
 if TYPE_CHECKING:
     from hitab.training.unlearn import UnlearningResult

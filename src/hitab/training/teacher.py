@@ -27,9 +27,12 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
+import numpy as np
+
+from hitab.model.world import World
+from hitab.runtime.policies import Script
 from hitab.training.library import SampleCounts
 from hitab.training.session import Mode, TrainingSession
-from hitab.worlds.base import World
 
 
 @dataclass(frozen=True)
@@ -104,6 +107,26 @@ class FunctionTeacher(Teacher):
 
     def keep_doing(self, view: View) -> bool:
         k = self.keep_every
+        return k is not None and view.steps_in_state > 0 and view.steps_in_state % k == 0
+
+
+class ScriptTeacher(Teacher):
+    """A :class:`~hitab.training.teacher.Teacher` that follows a :class:`Script`.
+
+    Args:
+        script: the script.
+        seed: seed of the teacher's own generator (used by ``mix`` scripts only).
+    """
+
+    def __init__(self, script: Script, *, seed: int = 0) -> None:
+        self.script = script
+        self.rng = np.random.default_rng(seed)
+
+    def choose(self, view: View) -> str:
+        return self.script.choose(view.state, view.features, self.rng)
+
+    def keep_doing(self, view: View) -> bool:
+        k = self.script.keep_every
         return k is not None and view.steps_in_state > 0 and view.steps_in_state % k == 0
 
 

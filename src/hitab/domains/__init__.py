@@ -6,11 +6,12 @@ error for unknown names.
 
 from __future__ import annotations
 
+from hitab.domains.checks import check_world
+from hitab.domains.foraging import Foraging
+from hitab.domains.servo import Servo
+from hitab.domains.testbed import Testbed
 from hitab.errors import HitabError
-from hitab.worlds.base import World, check_world
-from hitab.worlds.foraging import Foraging
-from hitab.worlds.servo import Servo
-from hitab.worlds.testbed import Testbed
+from hitab.model.world import World
 
 WORLDS: dict[str, type[World]] = {"foraging": Foraging, "servo": Servo, "testbed": Testbed}
 """Registry of worlds by name."""

@@ -7,16 +7,16 @@ from typing import Any
 import numpy as np
 import pytest
 
+from hitab.domains import check_world
+from hitab.domains.foraging.teachers import AGENT_SCRIPTS, control_forage_1_draft
+from hitab.domains.foraging.training import build_hierarchy, hand_coded_behaviors
+from hitab.domains.foraging.world import GRAB_RANGE, NO_BOX, SPEED, VISION, Foraging
 from hitab.errors import HitabError
-from hitab.experiments.foraging_training import build_hierarchy, hand_coded_behaviors
 from hitab.learn.base import TransitionClassifier
 from hitab.model.features import Column
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
+from hitab.runtime.policies import HandCoded, Script
 from hitab.teams.hierarchy import Hierarchy
-from hitab.worlds import check_world
-from hitab.worlds.foraging import GRAB_RANGE, NO_BOX, SPEED, VISION, Foraging
-from hitab.worlds.foraging_teachers import AGENT_SCRIPTS, control_forage_1_draft
-from hitab.worlds.scripts import HandCoded, Script
 
 BEHAVIORS = Foraging.vocabulary().behaviors
 ONE = np.array([0])

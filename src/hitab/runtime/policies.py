@@ -30,7 +30,6 @@ from hitab.learn.base import TransitionClassifier
 from hitab.model.automaton import Automaton, StateKind
 from hitab.model.features import Column, FloatArray, IntArray
 from hitab.runtime.base import Runtime
-from hitab.training.teacher import Teacher, View
 
 Features = Mapping[str, FloatArray]
 """Feature columns by reference text, each an array of shape (n,)."""
@@ -158,26 +157,6 @@ class Script:
         p = self.proba(state, row, 1)[0]
         pick = int(np.argmax(p)) if self.mix is None else int(rng.choice(len(p), p=p))
         return self.draft.state_names[pick]
-
-
-class ScriptTeacher(Teacher):
-    """A :class:`~hitab.training.teacher.Teacher` that follows a :class:`Script`.
-
-    Args:
-        script: the script.
-        seed: seed of the teacher's own generator (used by ``mix`` scripts only).
-    """
-
-    def __init__(self, script: Script, *, seed: int = 0) -> None:
-        self.script = script
-        self.rng = np.random.default_rng(seed)
-
-    def choose(self, view: View) -> str:
-        return self.script.choose(view.state, view.features, self.rng)
-
-    def keep_doing(self, view: View) -> bool:
-        k = self.script.keep_every
-        return k is not None and view.steps_in_state > 0 and view.steps_in_state % k == 0
 
 
 class HandCoded(TransitionClassifier):

@@ -1,4 +1,4 @@
-"""Scripted demonstrators of the ball-servoing world (:mod:`hitab.worlds.servo`).
+"""Scripted demonstrators of the ball-servoing world (:mod:`hitab.domains.servo.world`).
 
 Each teacher says what a demonstrator watching the camera features would choose
 (:meth:`~hitab.training.teacher.Teacher.choose`) and which decisions of the learned automaton it
@@ -14,8 +14,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+from hitab.domains.servo.world import FORWARD_STATES, IMAGE_WIDTH
 from hitab.training.teacher import Teacher, View
-from hitab.worlds.servo import FORWARD_STATES, IMAGE_WIDTH
 
 CENTRE = IMAGE_WIDTH / 2
 TURN_UNTIL = 45.0

@@ -7,9 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from hitab.errors import HitabError
-from hitab.worlds import WORLDS, check_world
-from hitab.worlds.servo import (
+from hitab.domains import WORLDS, check_world
+from hitab.domains.servo.world import (
     BALL_DIAMETER,
     BODY_RADIUS,
     DROP_RATE,
@@ -20,6 +19,7 @@ from hitab.worlds.servo import (
     Servo,
     training_pose,
 )
+from hitab.errors import HitabError
 
 
 def world(pose: Pose, n: int = 1, seed: int = 0) -> Servo:

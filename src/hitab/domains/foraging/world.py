@@ -47,7 +47,7 @@ from hitab.errors import HitabError
 from hitab.model.automaton import Vocabulary
 from hitab.model.behaviors import FunctionBehavior, TargetSpec
 from hitab.model.features import Domain, FeatureSpec, FloatArray, IntArray
-from hitab.worlds.base import SUPERIOR_TARGET, World
+from hitab.model.world import SUPERIOR_TARGET, World
 
 SPEED = 0.1
 """Units an agent moves per step of ``forward`` (the dissertation's figure)."""

@@ -25,7 +25,7 @@ so a run is reproducible from the world's seed.
 
 Beside the world: the three starting positions of Figure 4.6 (:data:`START_POSES`) and the drafts
 of the automata the experiment trains; their scripted teachers are in
-:mod:`hitab.worlds.servo_teachers`.
+:mod:`hitab.domains.servo.teachers`.
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ from hitab.model.automaton import Automaton, State, StateKind, Vocabulary
 from hitab.model.behaviors import FunctionBehavior, TargetSpec
 from hitab.model.features import Domain, FeatureSpec, FloatArray, IntArray
 from hitab.model.refs import Ref
-from hitab.worlds.base import World
+from hitab.model.world import World
 
 STEP_SECONDS = 0.25
 """Simulated seconds per step (a 4 Hz control loop)."""

@@ -21,7 +21,7 @@ from hitab.errors import HitabError
 from hitab.model.automaton import Vocabulary
 from hitab.model.behaviors import FunctionBehavior, TargetSpec
 from hitab.model.features import Domain, FeatureSpec, FloatArray, IntArray
-from hitab.worlds.base import SUPERIOR_TARGET, World
+from hitab.model.world import SUPERIOR_TARGET, World
 
 SIZE = 20.0
 TWO_PI = 2.0 * np.pi

@@ -1,8 +1,8 @@
 """Box foraging: the automata's drafts, their scripted teachers, and the controllers' statistics.
 
 Every automaton of the box-foraging experiments (dissertation section 7.4) is drafted here and
-scripted by one rule (:class:`~hitab.worlds.scripts.Script`). The rule is the scripted teacher
-that trains the automaton (:mod:`hitab.experiments.foraging_training`) and, run directly, the
+scripted by one rule (:class:`~hitab.runtime.policies.Script`). The rule is the scripted teacher
+that trains the automaton (:mod:`hitab.domains.foraging.training`) and, run directly, the
 hand-coded equivalent the trained automaton is compared with.
 
 Agents (library in training order):
@@ -38,15 +38,15 @@ import math
 
 import numpy as np
 
+from hitab.domains.foraging.world import BOX, DEPOSIT, Foraging
 from hitab.model.automaton import Automaton, State, StateKind
 from hitab.model.behaviors import TargetSpec
 from hitab.model.features import BOOLEAN, FeatureSpec, FloatArray, IntArray
 from hitab.model.refs import Ref
+from hitab.model.world import SUPERIOR_TARGET, World
+from hitab.runtime.policies import Decision, Features, Script
 from hitab.teams import statistics
 from hitab.teams.hierarchy import ControllerSpec
-from hitab.worlds.base import SUPERIOR_TARGET, World
-from hitab.worlds.foraging import BOX, DEPOSIT, Foraging
-from hitab.worlds.scripts import Decision, Features, Script
 
 S, B, A, F = StateKind.START, StateKind.BEHAVIOR, StateKind.AUTOMATON, StateKind.FLAG
 

@@ -3,7 +3,7 @@
 :func:`train_behaviors` produces every trained automaton of the foraging experiments, bottom-up
 (dissertation section 7.4): the agents' ``wander``, ``goto(X)``, ``return-with-box``, ``join(X)``
 and ``forage`` with :class:`~hitab.training.session.TrainingSession` and the scripts of
-:mod:`hitab.worlds.foraging_teachers` as teachers; then ``control-forage-1`` on one level-1
+:mod:`hitab.domains.foraging.teachers` as teachers; then ``control-forage-1`` on one level-1
 controller over five agents, and ``control-forage-2`` on one level-2 controller over 25, both with
 :class:`~hitab.teams.coaching.ControllerSession`. Each behavior is first demonstrated (training
 mode) and then corrected (testing mode: the teacher overrules the learned automaton where it
@@ -16,7 +16,7 @@ transitions are the scripts' rules, installed when a hierarchy is built.
 
 :func:`build_hierarchy` arranges a world's agents under any number of controller levels
 (``parse_structure("5x5x5x5")``); levels 2 and up all run the one trained ``control-forage-2``,
-renamed per level (:func:`~hitab.worlds.foraging_teachers.for_level`).
+renamed per level (:func:`~hitab.domains.foraging.teachers.for_level`).
 """
 
 from __future__ import annotations
@@ -27,20 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from hitab.errors import HitabError
-from hitab.model.automaton import Automaton, Catalog, State, StateKind
-from hitab.model.document import automaton_from_dict, automaton_to_dict
-from hitab.runtime.base import Runtime
-from hitab.runtime.vectorised import VectorisedRuntime
-from hitab.teams.coaching import ControllerSession, correct, demonstrate
-from hitab.teams.hierarchy import Hierarchy
-from hitab.training.library import Library, SampleCounts
-from hitab.training.session import TrainingSession
-from hitab.training.storage import Database
-from hitab.training.teacher import View, coach, run_teacher
-from hitab.worlds.base import SUPERIOR_TARGET
-from hitab.worlds.foraging import Foraging
-from hitab.worlds.foraging_teachers import (
+from hitab.domains.foraging.teachers import (
     AGENT_SCRIPTS,
     ARRIVE,
     control_forage_name,
@@ -48,7 +35,20 @@ from hitab.worlds.foraging_teachers import (
     controller_spec,
     for_level,
 )
-from hitab.worlds.scripts import Script, ScriptTeacher, install_hand_coded
+from hitab.domains.foraging.world import Foraging
+from hitab.errors import HitabError
+from hitab.model.automaton import Automaton, Catalog, State, StateKind
+from hitab.model.document import automaton_from_dict, automaton_to_dict
+from hitab.model.world import SUPERIOR_TARGET
+from hitab.runtime.base import Runtime
+from hitab.runtime.policies import Script, install_hand_coded
+from hitab.runtime.vectorised import VectorisedRuntime
+from hitab.teams.coaching import ControllerSession, correct, demonstrate
+from hitab.teams.hierarchy import Hierarchy
+from hitab.training.library import Library, SampleCounts
+from hitab.training.session import TrainingSession
+from hitab.training.storage import Database
+from hitab.training.teacher import ScriptTeacher, View, coach, run_teacher
 
 AGENT_ORDER = ("wander", "goto", "return-with-box", "join", "forage")
 """The agents' automata in training (and dependency) order."""
@@ -131,7 +131,7 @@ class ForagingBehaviors:
 
 def hand_coded_behaviors() -> ForagingBehaviors:
     """The hand-coded team: the scripts' drafts, run by the scripts' rules."""
-    from hitab.worlds.foraging_teachers import control_forage_1_draft, control_forage_upper_draft
+    from hitab.domains.foraging.teachers import control_forage_1_draft, control_forage_upper_draft
 
     return ForagingBehaviors(
         tuple(s.draft for s in AGENT_SCRIPTS),

@@ -9,10 +9,10 @@ import pkgutil
 import numpy as np
 import pytest
 
-import hitab.worlds
-from hitab.worlds import WORLDS, World, check_world, get_world
-from hitab.worlds.base import WorldCheckError
-from hitab.worlds.testbed import Testbed
+import hitab.domains
+from hitab.domains import WORLDS, World, check_world, get_world
+from hitab.domains.checks import WorldCheckError
+from hitab.domains.testbed.world import Testbed
 
 
 @pytest.mark.parametrize("name", sorted(WORLDS))
@@ -22,9 +22,9 @@ def test_world_conforms(name: str) -> None:
 
 
 def test_registry_is_complete() -> None:
-    """Every World subclass defined under hitab.worlds is registered under its name."""
+    """Every World subclass defined under hitab.domains is registered under its name."""
     found = {}
-    for mod in pkgutil.walk_packages(hitab.worlds.__path__, "hitab.worlds."):
+    for mod in pkgutil.walk_packages(hitab.domains.__path__, "hitab.domains."):
         module = importlib.import_module(mod.name)
         for _, obj in inspect.getmembers(module, inspect.isclass):
             if issubclass(obj, World) and obj is not World and not inspect.isabstract(obj):

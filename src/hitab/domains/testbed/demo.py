@@ -21,14 +21,14 @@ from pathlib import Path
 import numpy as np
 from rich.console import Console
 
+from hitab.domains.testbed.world import Testbed
+from hitab.learn.render import describe
 from hitab.model.automaton import Automaton, Catalog, Example, State, StateKind
 from hitab.model.document import dumps, to_document
 from hitab.model.refs import Ref
-from hitab.render import describe
 from hitab.runtime import VectorisedRuntime
 from hitab.training.session import TrainingSession
 from hitab.training.teacher import FunctionTeacher, run_teacher
-from hitab.worlds.testbed import Testbed
 
 FEATURES = ("energy", "near(beacon)", "near(home)", "distance-to(home)")
 
