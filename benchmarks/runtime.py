@@ -20,6 +20,7 @@ import statistics
 import time
 
 from hitab.domains.testbed.world import Testbed
+from hitab.learn.fitting import fit_transitions
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
 from hitab.testing import three_level_library
 
@@ -51,7 +52,7 @@ def main() -> None:
     for _ in range(args.refits):
         fresh = main_automaton.replace()  # a new object: nothing cached
         t0 = time.perf_counter()
-        learned = case.catalog.learn(fresh)
+        learned = fit_transitions(case.catalog, fresh)
         times.append(time.perf_counter() - t0)
     refit_ms = 1000 * statistics.median(times)
 

@@ -32,6 +32,7 @@ out = Console(highlight=False, soft_wrap=True)
 
 def _load(path: Path) -> tuple[Automaton, Catalog, str]:
     from hitab.domains import get_world
+    from hitab.learn import check_classifier
     from hitab.model.document import loads, parse, world_of
 
     try:
@@ -41,7 +42,7 @@ def _load(path: Path) -> tuple[Automaton, Catalog, str]:
     doc = loads(data)
     world_name = world_of(doc)
     world = get_world(world_name)
-    main, catalog = parse(doc, world.vocabulary())
+    main, catalog = parse(doc, world.vocabulary(), check_classifier=check_classifier)
     return main, catalog, world_name
 
 
@@ -61,10 +62,12 @@ def show(file: Annotated[Path, typer.Argument(help="an automaton JSON file")]) -
 @app.command()
 def check(file: Annotated[Path, typer.Argument(help="an automaton JSON file")]) -> None:
     """Validate an automaton file: structure, references, bindings, recursion, learnability."""
+    from hitab.learn import fit_transitions
+
     main, catalog, world = _load(file)
     automata = [*catalog.dependencies(main), main]
     for a in automata:
-        catalog.learn(a)
+        fit_transitions(catalog, a)
     n_ex = sum(len(a.examples) for a in automata)
     out.print(
         f"ok: {main.name} for world {world} ({len(automata)} automata, {n_ex} examples)",

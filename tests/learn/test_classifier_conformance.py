@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from hitab.learn import C45, CLASSIFIERS, KNN, SVM, TransitionClassifier
+from hitab.learn import C45, KNN, SVM, TransitionClassifier, classifier_types
 from hitab.learn.checks import (
     CLASSIFIER_CHECKS,
     ClassifierCheckError,
@@ -38,8 +38,8 @@ def test_classifier_passes_check(name: str, check: Callable[[Any], None]) -> Non
 
 def test_every_registered_classifier_is_checked() -> None:
     covered = {type(factory()).kind for factory in FACTORIES.values()}
-    assert covered == set(CLASSIFIERS)
-    for kind, cls in CLASSIFIERS.items():
+    assert covered == set(classifier_types())
+    for kind, cls in classifier_types().items():
         assert cls.kind == kind
         assert kind in FACTORIES, f"add the default {cls.__name__} to FACTORIES"
 

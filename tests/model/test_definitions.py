@@ -9,6 +9,7 @@ import pytest
 
 from hitab.domains.testbed.world import Testbed
 from hitab.errors import DefinitionError, HitabError
+from hitab.learn.fitting import classifier_for, fit_transitions
 from hitab.model import (
     Automaton,
     Catalog,
@@ -205,23 +206,28 @@ BAD: list[tuple[str, Callable[[], object], str]] = [
     ),
     (
         "example lacks a feature",
-        lambda: catalog().learn(
+        lambda: fit_transitions(
+            catalog(),
             Automaton(
                 "a",
                 (start(), State("x", B, Ref("rest"))),
                 (Ref("energy"),),
                 (),
                 (Example("start", "x", {}),),
-            )
+            ),
         ),
         "has no value for feature 'energy'",
     ),
     (
         "unknown classifier",
-        lambda: ClassifierSpec("perceptron").make(),
+        lambda: classifier_for(ClassifierSpec("perceptron")),
         "unknown classifier type 'perceptron'",
     ),
-    ("bad hyperparameter", lambda: ClassifierSpec("knn", {"kk": 3}).make(), "bad hyperparameters"),
+    (
+        "bad hyperparameter",
+        lambda: classifier_for(ClassifierSpec("knn", {"kk": 3})),
+        "bad hyperparameters",
+    ),
     ("NaN bound", lambda: Domain.continuous(math.nan, 1.0), "must be finite"),
     ("inverted bounds", lambda: Domain.continuous(2.0, 1.0), "low < high"),
     ("zero period", lambda: Domain.toroidal(0.0), "finite positive period"),

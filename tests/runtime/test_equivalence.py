@@ -7,6 +7,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hitab.domains.testbed.world import Testbed
+from hitab.learn.fitting import fit_transitions
 from hitab.runtime import ReferenceInterpreter, VectorisedRuntime
 from hitab.testing import random_library
 
@@ -80,7 +81,7 @@ def test_random_cases_exercise_the_model() -> None:
         seen["flag_raised"] += int(vec.flags.any())
         seen["counter_changed"] += int((vec.counter != 0).any())
         for a in [case.root, *case.catalog.dependencies(case.root)]:
-            for clf in case.catalog.learn(a).values():
+            for clf in fit_transitions(case.catalog, a).values():
                 proba = clf.predict_proba(np.zeros((1, clf.n_features_in_)))
                 seen["mixed_leaf"] += int((proba > 0).sum() > 1)
     for key, count in seen.items():

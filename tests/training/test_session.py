@@ -7,6 +7,7 @@ import pytest
 
 from hitab.domains.testbed.world import Testbed
 from hitab.errors import DefinitionError, HitabError
+from hitab.learn.fitting import fit_transitions
 from hitab.model.automaton import Automaton, Catalog, Example, State, StateKind
 from hitab.model.refs import Ref
 from hitab.runtime.program import Program
@@ -219,8 +220,8 @@ def test_trim_removes_unused_states_and_features(library: Library) -> None:
     assert read < {"energy", "near(beacon)", "distance-to(home)", "zone"}
     assert set(result.features) == {"energy", "near(beacon)", "distance-to(home)", "zone"} - read
     names = list(t.state_names)
-    full = s.catalog.learn(s.automaton)
-    for state, clf in s.catalog.learn(t).items():
+    full = fit_transitions(s.catalog, s.automaton)
+    for state, clf in fit_transitions(s.catalog, t).items():
         assert clf.render(names) == full[state].render(list(s.automaton.state_names))
 
 

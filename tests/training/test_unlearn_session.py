@@ -7,6 +7,7 @@ import pytest
 
 from hitab.domains.testbed.world import Testbed
 from hitab.errors import DefinitionError, HitabError
+from hitab.learn.fitting import fit_transitions
 from hitab.learn.unlearning import Rule
 from hitab.model import Automaton, Catalog, ClassifierSpec, Example, Ref, State, StateKind
 from hitab.training.unlearn import apply_corrections
@@ -52,7 +53,7 @@ CORRECTIONS = [ex("start", "go", 8.0)]
 def test_preview_then_apply_removes_the_bad_example() -> None:
     a = automaton("knn", k=1)
     cat = catalog(a)
-    before = cat.learn(a)["start"]
+    before = fit_transitions(cat, a)["start"]
     assert before.predict(np.array([[8.0, 0.5]])).tolist() == [a.index("rest")]
 
     peek = apply_corrections(a, cat, "start", CORRECTIONS, preview=True)
@@ -73,7 +74,7 @@ def test_preview_then_apply_removes_the_bad_example() -> None:
     assert new.examples == (*a.examples[:6], a.examples[7], CORRECTIONS[0])
     assert new.examples[4] == ex("go", "rest", 1.5)
     cat.add(new, replace=True)
-    after = cat.learn(new)["start"]
+    after = fit_transitions(cat, new)["start"]
     assert after.predict(np.array([[8.0, 0.5]])).tolist() == [new.index("go")]
     # The result's classifier is the one the catalog learns for the corrected automaton.
     assert done.classifier is not None

@@ -31,6 +31,7 @@ from pydantic import BaseModel
 from hitab.app import protocol as p
 from hitab.domains import WORLDS, World, get_world
 from hitab.errors import HitabError
+from hitab.learn.fitting import fit_transitions
 from hitab.learn.render import graph_lines
 from hitab.model.automaton import (
     Automaton,
@@ -376,7 +377,7 @@ class Trainer:
         rules = ""
         if s.mode is Mode.TESTING:
             lines = []
-            learned = s.catalog.learn(a)
+            learned = fit_transitions(s.catalog, a)
             names = list(a.state_names)
             for st in a.states:
                 clf = learned.get(st.name)

@@ -195,7 +195,7 @@ class TransitionClassifier(ABC):
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> TransitionClassifier:
         """Rebuild a classifier written by :meth:`to_dict` (dispatching on ``type``)."""
-        from hitab.learn import make_classifier
+        from hitab.learn.fitting import make_classifier  # the registry imports this module
 
         clf = make_classifier(d.get("type", ""), **d.get("params", {}))
         if "state" in d:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from hitab.learn.fitting import fit_transitions
 from hitab.model.automaton import Automaton, Catalog, StateKind
 
 
@@ -51,7 +52,7 @@ def describe(a: Automaton, catalog: Catalog) -> str:
         *(f"    {line}" for line in graph_lines(a)),
         "  rules:",
     ]
-    learned = catalog.learn(a)
+    learned = fit_transitions(catalog, a)
     names = list(a.state_names)
     for s in a.states:
         clf = learned.get(s.name)

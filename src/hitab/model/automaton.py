@@ -4,7 +4,7 @@ An :class:`Automaton` is the tuple ``<S, B, F, T>`` of the dissertation (section
 (``start``, behaviour states, automaton states, flag states and the two counter states), the
 features its transitions may read, optional free parameters, and the examples its transition
 classifiers are learned from. The examples are the source of truth; the classifiers are derived
-from them by :meth:`Catalog.learn`.
+from them by :func:`hitab.learn.fit_transitions`.
 
 An automaton names its behaviors and sub-automata; a :class:`Catalog` (a world's
 :class:`Vocabulary` plus a library of automata) resolves those names. :meth:`Catalog.check`
@@ -19,7 +19,7 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -27,9 +27,6 @@ from hitab.errors import DefinitionError
 from hitab.model.behaviors import BasicBehavior, TargetSpec
 from hitab.model.features import BOOLEAN, Column, Domain, FeatureSpec
 from hitab.model.refs import Ref, check_name
-
-if TYPE_CHECKING:
-    from hitab.learn.base import TransitionClassifier
 
 START = "start"
 """Name of the start state every automaton has."""
@@ -134,12 +131,6 @@ class ClassifierSpec:
 
     type: str = "c45"
     params: Mapping[str, Any] = field(default_factory=dict, hash=False)
-
-    def make(self) -> TransitionClassifier:
-        """An unfitted classifier."""
-        from hitab.learn import make_classifier
-
-        return make_classifier(self.type, **dict(self.params))
 
 
 BUILTIN_FEATURES = ("done", "failed", "counter", "child-counter")
@@ -354,7 +345,10 @@ class Catalog:
     def __init__(self, vocabulary: Vocabulary, automata: Iterable[Automaton] = ()) -> None:
         self.vocabulary = vocabulary
         self._automata: dict[str, Automaton] = {}
-        self._learned: dict[tuple[str, int], dict[str, TransitionClassifier]] = {}
+        self.memo: dict[tuple[Any, ...], Any] = {}
+        """Data derived from automata (e.g. their fitted transitions, :mod:`hitab.learn`), keyed
+        by tuples whose second item is the automaton's name; replacing an automaton drops
+        them."""
         self.add_all(automata)
 
     @property
@@ -383,7 +377,7 @@ class Catalog:
             )
         self.check(automaton)
         self._automata[automaton.name] = automaton
-        self._learned = {k: v for k, v in self._learned.items() if k[0] != automaton.name}
+        self.memo = {k: v for k, v in self.memo.items() if k[1] != automaton.name}
         return automaton
 
     def add_all(self, automata: Iterable[Automaton]) -> None:
@@ -558,32 +552,6 @@ class Catalog:
                 X[r, j] = values[k]
         y = np.array([names.index(a.examples[i].to_state) for i in rows], dtype=np.intp)
         return X, y, rows
-
-    def learn(self, a: Automaton) -> dict[str, TransitionClassifier]:
-        """Fit one classifier per state that has outgoing examples (cached per automaton).
-
-        States without examples get no classifier and stay where they are.
-        """
-        key = (a.name, id(a))
-        cached = self._learned.get(key)
-        if cached is not None:
-            return cached
-        cols = self.columns(a)
-        out: dict[str, TransitionClassifier] = {}
-        for s in a.states:
-            X, y, _ = self.training_set(a, s.name)
-            if len(y):
-                try:
-                    out[s.name] = a.classifier.make().fit(X, y, cols)
-                except DefinitionError:
-                    raise
-                except ValueError as e:
-                    raise DefinitionError(
-                        f"automaton {a.name!r}: cannot learn transitions of state {s.name!r}: {e}"
-                    ) from None
-        if a.name in self._automata and self._automata[a.name] is a:
-            self._learned[key] = out
-        return out
 
     def dependencies(self, a: Automaton) -> Iterator[Automaton]:
         """Every library automaton ``a`` uses, directly or not, dependencies first, once each."""

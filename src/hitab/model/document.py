@@ -40,7 +40,7 @@ from __future__ import annotations
 import json
 import math
 from collections import Counter
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from hitab.errors import DefinitionError, FormatError, HitabError
@@ -207,8 +207,13 @@ def _keys(d: Mapping[str, Any], allowed: set[str], required: set[str], where: st
         raise FormatError(f"{where}: missing key {missing[0]!r}")
 
 
-def automaton_from_dict(d: Any, where: str = "automaton") -> Automaton:
-    """Build one automaton from its data, checking the structure (not the references)."""
+def automaton_from_dict(
+    d: Any, where: str = "automaton", *, check_classifier: SpecCheck | None = None
+) -> Automaton:
+    """Build one automaton from its data, checking the structure (not the references).
+
+    ``check_classifier`` checks the classifier spec too (see :data:`SpecCheck`).
+    """
     _expect(d, dict, where)
     _keys(
         d,
@@ -253,7 +258,7 @@ def automaton_from_dict(d: Any, where: str = "automaton") -> Automaton:
         _expect(clf["type"], str, f"{where}: classifier type"),
         _expect(clf.get("params", {}), dict, f"{where}: classifier params"),
     )
-    _probe(spec, where)
+    _probe(spec, where, check_classifier)
     examples: list[Example] = []
     raw_examples = _expect(d.get("examples", []), list, f"{where}: examples")
     if len(raw_examples) > MAX_ITEMS:
@@ -279,27 +284,20 @@ def automaton_from_dict(d: Any, where: str = "automaton") -> Automaton:
     return Automaton(name, tuple(states), tuple(features), tuple(params), tuple(examples), spec)
 
 
-def _probe(spec: ClassifierSpec, where: str) -> None:
-    """Reject unknown classifier types and bad hyperparameters now, with a clear message.
+SpecCheck = Callable[[ClassifierSpec], None]
+"""Checks a classifier spec (type known, hyperparameters valid), raising ``HitabError`` if not:
+:func:`hitab.learn.check_classifier`. The model cannot check specs itself: the classifiers live
+in the layer above it."""
 
-    Classifiers check their hyperparameters when fitted, so a document whose states have no
-    examples yet would otherwise carry a bad value unnoticed: fit once on two probe rows.
-    """
-    import numpy as np
 
-    from hitab.model.features import Column, Domain
-
-    clf = spec.make()
+def _probe(spec: ClassifierSpec, where: str, check: SpecCheck | None) -> None:
+    """Reject unknown classifier types and bad hyperparameters now, with a clear message."""
+    if check is None:
+        return
     try:
-        clf.fit(
-            np.array([[0.0], [1.0]]), np.array([0, 1]), [Column("probe", Domain.continuous(0, 1))]
-        )
+        check(spec)
     except HitabError as e:
-        raise FormatError(f"{where}: classifier {spec.type!r}: {e}") from None
-    except (TypeError, ValueError) as e:
-        raise FormatError(
-            f"{where}: classifier {spec.type!r} has bad hyperparameters: {e}"
-        ) from None
+        raise FormatError(f"{where}: {e}") from None
 
 
 def world_of(doc: Any) -> str:
@@ -326,6 +324,7 @@ def parse(
     world: str | None = None,
     *,
     replace: bool = False,
+    check_classifier: SpecCheck | None = None,
 ) -> tuple[Automaton, Catalog]:
     """Check a document and return its main automaton and a catalog holding its automata.
 
@@ -337,6 +336,8 @@ def parse(
         replace: a document automaton named like a library automaton replaces it (a new
             version), and every library automaton is checked again against the replacement, so
             recursion through the library is found; without it, that is an error.
+        check_classifier: checks every classifier spec (see :data:`SpecCheck`); the loaders
+            of :mod:`hitab.training` and the CLI pass :func:`hitab.learn.check_classifier`.
 
     Raises:
         FormatError: malformed structure or wrong format version.
@@ -349,7 +350,10 @@ def parse(
     raw = _expect(doc["automata"], list, "document: automata")
     if len(raw) > 10_000:
         raise FormatError(f"document holds {len(raw)} automata, the limit is 10000")
-    automata = [automaton_from_dict(a, f"automata[{i}]") for i, a in enumerate(raw)]
+    automata = [
+        automaton_from_dict(a, f"automata[{i}]", check_classifier=check_classifier)
+        for i, a in enumerate(raw)
+    ]
     names = [a.name for a in automata]
     dup = sorted(n for n, k in Counter(names).items() if k > 1)
     if dup:

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from hitab.errors import DefinitionError
 from hitab.learn.base import TransitionClassifier
+from hitab.learn.fitting import fit_transitions
 from hitab.model.automaton import Automaton, Catalog, StateKind, builtin_flag
 from hitab.model.behaviors import BasicBehavior
 from hitab.model.features import FeatureKind, FeatureSpec, FloatArray, IntArray
@@ -197,7 +198,7 @@ class Program:
     def _classifiers(self, a: Automaton) -> dict[str, TransitionClassifier]:
         key = id(a)
         if key not in self._learned:
-            self._learned[key] = self.catalog.learn(a)
+            self._learned[key] = fit_transitions(self.catalog, a)
         return self._learned[key]
 
     def _add(

@@ -26,6 +26,7 @@ import numpy as np
 
 from hitab.errors import HitabError
 from hitab.learn.base import TransitionClassifier
+from hitab.learn.fitting import fit_transitions
 from hitab.model.automaton import START, Automaton, Catalog, Example, StateKind
 from hitab.model.refs import Ref
 from hitab.runtime.policies import Script
@@ -131,7 +132,7 @@ class ControllerSession:
         """Learn the classifiers from the examples; the top level uses them from now on."""
         a = self.automaton
         self._top().replace_root(a)
-        self._learned = self.catalog.learn(a)
+        self._learned = fit_transitions(self.catalog, a)
 
     def proposal(self) -> str:
         """The state the learned automaton would most likely choose now."""
@@ -159,7 +160,7 @@ class ControllerSession:
         self.hierarchy = self.build(a, episode)
         self._check()
         self.catalog = self._top().catalog
-        self._learned = self.catalog.learn(a) if a.examples else {}
+        self._learned = fit_transitions(self.catalog, a) if a.examples else {}
         self.selected = START
 
 

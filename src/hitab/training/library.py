@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from hitab.errors import FormatError, HitabError
+from hitab.learn.fitting import check_classifier, fit_transitions
 from hitab.model.automaton import Automaton, Catalog, Vocabulary
 from hitab.model.document import dumps, loads, parse, to_document, world_of
 from hitab.model.world import World
@@ -125,7 +126,12 @@ class Library:
 
     def _parse_row(self, row: AutomatonRow) -> tuple[Automaton, Catalog]:
         try:
-            main, catalog = parse(loads(row.document), self.vocabulary, world=self.world)
+            main, catalog = parse(
+                loads(row.document),
+                self.vocabulary,
+                world=self.world,
+                check_classifier=check_classifier,
+            )
         except HitabError as e:
             raise FormatError(
                 f"library row {row.name!r} version {row.version} is not a valid document: {e}"
@@ -191,7 +197,7 @@ class Library:
                 return version
         trial = Catalog(self.vocabulary)
         trial.add_all([*(a for n, a in current.automata.items() if n != automaton.name), automaton])
-        trial.learn(automaton)
+        fit_transitions(trial, automaton)
         return self._store(automaton, trial, session)
 
     def _store(self, automaton: Automaton, catalog: Catalog, session: int | None) -> int:
@@ -267,7 +273,14 @@ class Library:
         if world != self.world:
             raise FormatError(f"document is for world {world!r}, expected {self.world!r}")
         current = self.catalog()
-        main, catalog = parse(doc, self.vocabulary, current, self.world, replace=True)
+        main, catalog = parse(
+            doc,
+            self.vocabulary,
+            current,
+            self.world,
+            replace=True,
+            check_classifier=check_classifier,
+        )
         names = {a["name"] for a in doc["automata"]}
         order = [a for a in catalog.dependencies(main) if a.name in names]
         order.append(main)
@@ -275,7 +288,7 @@ class Library:
             catalog[n] for n in sorted(names) if n != main.name and n not in {a.name for a in order}
         ]
         for a in order:
-            catalog.learn(a)
+            fit_transitions(catalog, a)
         out = []
         for a in order:
             if current.automata.get(a.name) == a:

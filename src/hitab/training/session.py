@@ -38,6 +38,7 @@ import numpy as np
 
 from hitab.errors import DefinitionError, FormatError, HitabError
 from hitab.learn.base import TransitionClassifier
+from hitab.learn.fitting import check_classifier, fit_transitions
 from hitab.model.automaton import START, Automaton, Catalog, Example, State, StateKind
 from hitab.model.document import automaton_from_dict, automaton_to_dict
 from hitab.model.features import IntArray
@@ -167,7 +168,7 @@ def _used_columns(clf: TransitionClassifier, n_features: int) -> set[int]:
 
 
 def _renders(a: Automaton, catalog: Catalog) -> dict[str, str]:
-    learned = catalog.learn(a)
+    learned = fit_transitions(catalog, a)
     names = list(a.state_names)
     return {s: clf.render(names) for s, clf in learned.items()}
 
@@ -199,7 +200,7 @@ def trim(automaton: Automaton, catalog: Catalog) -> TrimResult:
     a = without_unbound(automaton.replace(states=states))
     reference = _renders(a, catalog)
     read: set[int] = set()
-    for clf in catalog.learn(a).values():
+    for clf in fit_transitions(catalog, a).values():
         read |= _used_columns(clf, len(a.features))
     candidate = a.replace(features=tuple(f for j, f in enumerate(a.features) if j in read))
     if _renders(candidate, catalog) != reference:
@@ -391,7 +392,9 @@ class TrainingSession:
                 f"session {session_id} trained in world {row.world!r}, not {library.world!r}"
             )
         try:
-            draft = automaton_from_dict(dict(row.draft), f"session {session_id} draft")
+            draft = automaton_from_dict(
+                dict(row.draft), f"session {session_id} draft", check_classifier=check_classifier
+            )
         except HitabError as e:
             raise FormatError(f"session {session_id}: stored draft is malformed: {e}") from None
         catalog = library.catalog()
@@ -669,7 +672,7 @@ class TrainingSession:
         a = self.automaton
         self.catalog.add(a, replace=True)
         self._rt.replace_root(self._root)
-        self._learned = self.catalog.learn(a)
+        self._learned = fit_transitions(self.catalog, a)
         return dict(self._learned)
 
     def step(self, hold: np.ndarray | None = None) -> StepRecord:

@@ -31,6 +31,7 @@ import numpy as np
 
 from hitab.errors import DefinitionError, HitabError
 from hitab.learn.base import TransitionClassifier
+from hitab.learn.fitting import classifier_for
 from hitab.learn.unlearning import (
     UnlearningOutcome,
     UnlearningStep,
@@ -171,7 +172,11 @@ def apply_corrections(
         E_y[j] = names.index(ex.to_state)
     X, y, rows = catalog.training_set(automaton, state)
     columns = catalog.columns(automaton)
-    factory = automaton.classifier.make
+    spec = automaton.classifier
+
+    def factory() -> TransitionClassifier:
+        return classifier_for(spec)
+
     gather_params = {k: params.pop(k) for k in ("mu", "tau") if k in params}
     gather = gather_for(factory(), **gather_params)
     outcome: UnlearningOutcome
