@@ -41,7 +41,7 @@ def main() -> None:
     ap.add_argument("--refits", type=int, default=200)
     args = ap.parse_args()
 
-    case = three_level_library(Testbed.vocabulary(), seed=0, per_state=10)
+    case = three_level_library(Testbed.VOCABULARY, seed=0, per_state=10)
     vec = VectorisedRuntime(Testbed(args.agents, 1), case.root, case.catalog)
     ref = ReferenceInterpreter(Testbed(args.agents, 1), case.root, case.catalog)
     vec_rate = rate(vec, args.steps)

@@ -42,7 +42,7 @@ def _load(path: Path) -> tuple[Automaton, Catalog, str]:
     doc = loads(data)
     world_name = world_of(doc)
     world = get_world(world_name)
-    main, catalog = parse(doc, world.vocabulary(), check_classifier=check_classifier)
+    main, catalog = parse(doc, world.VOCABULARY, check_classifier=check_classifier)
     return main, catalog, world_name
 
 

@@ -22,7 +22,7 @@ def hitab(*args: str) -> subprocess.CompletedProcess[str]:
 
 @pytest.fixture
 def automaton_file(tmp_path: Path) -> Path:
-    case = random_library(Testbed.vocabulary(), 4, depth=3)
+    case = random_library(Testbed.VOCABULARY, 4, depth=3)
     path = tmp_path / "a.json"
     path.write_text(dumps(to_document(case.root, case.catalog, "testbed")))
     return path

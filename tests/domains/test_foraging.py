@@ -18,7 +18,7 @@ from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
 from hitab.runtime.policies import HandCoded, Script
 from hitab.teams.hierarchy import Hierarchy
 
-BEHAVIORS = Foraging.vocabulary().behaviors
+BEHAVIORS = Foraging.VOCABULARY.behaviors
 ONE = np.array([0])
 
 
@@ -198,7 +198,7 @@ def test_stateless_scripts_share_one_classifier_per_node() -> None:
 def _columns(script: Script) -> list[Column]:
     from hitab.model.automaton import Catalog
 
-    return Catalog(Foraging.vocabulary(), [AGENT_SCRIPTS[0].draft, script.draft]).columns(
+    return Catalog(Foraging.VOCABULARY, [AGENT_SCRIPTS[0].draft, script.draft]).columns(
         script.draft
     )
 

@@ -25,7 +25,7 @@ from hitab.model import (
 from hitab.runtime import Program
 
 S, B, A, F = StateKind.START, StateKind.BEHAVIOR, StateKind.AUTOMATON, StateKind.FLAG
-VOCAB = Testbed.vocabulary()
+VOCAB = Testbed.VOCABULARY
 
 
 def start() -> State:

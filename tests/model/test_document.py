@@ -16,7 +16,7 @@ from hitab.learn import check_classifier
 from hitab.model.document import FORMAT, dumps, loads, parse, to_document
 from hitab.testing import random_library
 
-VOCAB = Testbed.vocabulary()
+VOCAB = Testbed.VOCABULARY
 
 
 @settings(max_examples=60, deadline=None, derandomize=True)

@@ -22,7 +22,7 @@ def assert_same_run(
     With ``force > 0``, each agent's root state is forced (training mode) with that probability
     at each step, to a random state.
     """
-    case = random_library(Testbed.vocabulary(), seed, depth=depth)
+    case = random_library(Testbed.VOCABULARY, seed, depth=depth)
     w_ref, w_vec = Testbed(n_agents, seed), Testbed(n_agents, seed)
     ref = ReferenceInterpreter(w_ref, case.root, case.catalog)
     vec = VectorisedRuntime(w_vec, case.root, case.catalog)
@@ -73,7 +73,7 @@ def test_random_cases_exercise_the_model() -> None:
     """Across a batch of cases, every mechanism shows up: nesting, flags, counters, mixed leaves."""
     seen = {"depth3": 0, "flag_raised": 0, "counter_changed": 0, "mixed_leaf": 0, "child_reset": 0}
     for seed in range(30):
-        case = random_library(Testbed.vocabulary(), seed, depth=3)
+        case = random_library(Testbed.VOCABULARY, seed, depth=3)
         vec = VectorisedRuntime(Testbed(6, seed), case.root, case.catalog)
         for _ in range(100):
             vec.step()

@@ -23,7 +23,7 @@ def always(frm: str, to: str) -> Example:
 
 
 def make(kind: type[Runtime], root: Automaton, *lib: Automaton, n: int = 3) -> Runtime:
-    return kind(Testbed(n, 0), root, Catalog(Testbed.vocabulary(), lib))
+    return kind(Testbed(n, 0), root, Catalog(Testbed.VOCABULARY, lib))
 
 
 @pytest.fixture(params=RUNTIMES, ids=["reference", "vectorised"])
@@ -211,5 +211,5 @@ def test_behaviors_say_whether_they_have_hooks() -> None:
     assert FunctionBehavior("hooked", noop, stop=noop).has_hooks
     assert not Stepper().has_hooks
     assert Starter().has_hooks
-    vocab = Testbed.vocabulary()
+    vocab = Testbed.VOCABULARY
     assert vocab.behaviors["goto"].has_hooks  # the hooks the test above counts

@@ -21,7 +21,7 @@ S, B, A, F = StateKind.START, StateKind.BEHAVIOR, StateKind.AUTOMATON, StateKind
 
 
 def random_hierarchy(seed: int, branching: tuple[int, ...], runtime: type[Runtime]) -> Hierarchy:
-    agents = random_library(Testbed.vocabulary(), seed, depth=2)
+    agents = random_library(Testbed.VOCABULARY, seed, depth=2)
     below = agents.catalog
     specs = [controllers_for_testbed(k + 1) for k in range(len(branching))]
     libraries = []
@@ -90,7 +90,7 @@ def always(frm: str, to: str, **values: float) -> Example:
 
 def test_controller_commands_and_reads_flags() -> None:
     """A controller sends its agents home; when one is done it makes them all rest."""
-    vocab = Testbed.vocabulary()
+    vocab = Testbed.VOCABULARY
     go_home = Automaton(
         "go-home",
         (State("start", S), State("go", B, Ref("goto", ("home",))), State("done", F)),
@@ -134,7 +134,7 @@ def test_controller_commands_and_reads_flags() -> None:
 
 
 def test_wrong_agent_count() -> None:
-    agents = random_library(Testbed.vocabulary(), 1, depth=1)
+    agents = random_library(Testbed.VOCABULARY, 1, depth=1)
     with pytest.raises(HitabError, match="needs a multiple of 6 agents"):
         Hierarchy(
             Testbed(5, 0),
@@ -151,7 +151,7 @@ def test_member_rows_are_the_gathers() -> None:
 
     rng = np.random.default_rng(0)
     world = Testbed(12, 0)
-    below = random_library(Testbed.vocabulary(), 1, depth=1).catalog
+    below = random_library(Testbed.VOCABULARY, 1, depth=1).catalog
     spec = controllers_for_testbed()
     blocks = np.arange(12).reshape(4, 3)
     shuffled = rng.permutation(12).reshape(4, 3)
@@ -215,7 +215,7 @@ def test_unread_transitions_are_not_built() -> None:
         np.testing.assert_array_equal(a.step(), b.step())
         for x, y in zip(a.stacks(), b.stacks(), strict=True):
             np.testing.assert_array_equal(x, y)
-    case = random_library(Testbed.vocabulary(), 2, depth=2)
+    case = random_library(Testbed.VOCABULARY, 2, depth=2)
     kept = VectorisedRuntime(Testbed(6, 1), case.root, case.catalog)
     dropped = VectorisedRuntime(Testbed(6, 1), case.root, case.catalog)
     dropped.keep_transitions = False
@@ -231,7 +231,7 @@ def test_library_functions_get_their_levels_vocabulary() -> None:
     """A controller library given as a function is read against its level's vocabulary as the
     levels are built, and runs exactly as the same library given as a list."""
     plain = random_hierarchy(7, (2, 2), VectorisedRuntime)
-    agents = random_library(Testbed.vocabulary(), 7, depth=2)
+    agents = random_library(Testbed.VOCABULARY, 7, depth=2)
     libraries = [list(c.automata.values()) for c in plain.catalogs[1:]]
     seen: list[object] = []
 

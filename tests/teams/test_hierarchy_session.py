@@ -24,7 +24,7 @@ def agents() -> Catalog:
         (),
         tuple(Example(a, b, {}) for a, b in always.items()),
     )
-    return Catalog(Testbed.vocabulary(), [go_home])
+    return Catalog(Testbed.VOCABULARY, [go_home])
 
 
 def hierarchy(seed: int = 0) -> Hierarchy:

@@ -226,7 +226,7 @@ def test_trim_removes_unused_states_and_features(library: Library) -> None:
 
 
 def test_trim_keeps_what_knn_reads() -> None:
-    vocab = Testbed.vocabulary()
+    vocab = Testbed.VOCABULARY
     a = draft().replace(
         classifier=__import__("hitab.model.automaton", fromlist=["x"]).ClassifierSpec("knn"),
         examples=(
@@ -358,7 +358,7 @@ def test_trim_drops_parameters_nothing_is_bound_to() -> None:
             Example("rest", "rest", {"near(X)": 0.0, "energy": 0.2}, provided=False),
         ),
     )
-    result = trim(a, Catalog(Testbed.vocabulary()))
+    result = trim(a, Catalog(Testbed.VOCABULARY))
     assert result.states == ("go",)
     assert set(result.features) == {"near(X)", "energy"}
     assert result.params == ("X",)

@@ -20,7 +20,7 @@ from hitab.testing import random_library
 from hitab.training.library import Library, SampleCounts
 from hitab.training.storage import SCHEMA_VERSION, Database
 
-VOCAB = Testbed.vocabulary()
+VOCAB = Testbed.VOCABULARY
 
 
 def test_file_database_is_wal_with_full_sync(tmp_path: Path) -> None:

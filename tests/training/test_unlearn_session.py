@@ -44,7 +44,7 @@ def automaton(kind: str = "knn", **params: object) -> Automaton:
 
 
 def catalog(a: Automaton) -> Catalog:
-    return Catalog(Testbed.vocabulary(), [a])
+    return Catalog(Testbed.VOCABULARY, [a])
 
 
 CORRECTIONS = [ex("start", "go", 8.0)]

@@ -114,10 +114,10 @@ def _foraging_team(
 
         return read
 
-    agents = level(0, behaviors.agents)(Foraging.vocabulary())
+    agents = level(0, behaviors.agents)(Foraging.VOCABULARY)
     h = Hierarchy(
         world,
-        Catalog(Foraging.vocabulary(), agents),
+        Catalog(Foraging.VOCABULARY, agents),
         branching=branching,
         controller_libraries=[
             level(k, lib) for k, lib in enumerate(behaviors.controller_libraries(levels), 1)
@@ -192,7 +192,7 @@ def drawable(snap: dict[str, Any]) -> dict[str, Any]:
 
 def world_info(cls: type[World]) -> dict[str, Any]:
     """What the page needs to offer a world's vocabulary."""
-    v = cls.vocabulary()
+    v = cls.VOCABULARY
 
     def ref(name: str, params: tuple[str, ...]) -> str:
         return f"{name}({', '.join(params)})" if params else name
@@ -261,7 +261,7 @@ class Trainer:
 
     def _new_default(self, world: str) -> None:
         cls = get_world(world)
-        v = cls.vocabulary()
+        v = cls.VOCABULARY
         behaviors = [b for b in v.behaviors.values() if not b.params][:4]
         states = [State("start", StateKind.START)] + [
             State(b.name, StateKind.BEHAVIOR, Ref(b.name)) for b in behaviors

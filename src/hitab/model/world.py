@@ -1,9 +1,15 @@
 """The world interface: what a simulation offers automata and how the runtime drives it.
 
 A world is a vectorised simulation: agents are rows of numpy arrays, and one seeded
-``numpy.random.Generator`` (:attr:`World.rng`) drives everything random. A world declares its
-vocabulary (features, basic behaviors, targets) as a class-level :class:`Vocabulary`, so automata
-can be checked without building a world.
+``numpy.random.Generator`` (:attr:`World.rng`) drives everything random. A world class declares
+its vocabulary (features, basic behaviors, targets) as :attr:`World.VOCABULARY`, so automata can
+be checked without building a world; :meth:`World.vocabulary` is what a running world offers
+(the class's, for every world of a domain; a controller level's is built per instance).
+
+How the trainer draws a world is declared too: :attr:`World.drawing` (static: the agents'
+size, a camera's view cone, what can be dragged, what the success marker means) and
+:meth:`World.scene` (the moving parts, in the page's drawing vocabulary). The page knows no
+world: a new domain is drawn without a change to the app.
 
 One timestep, as the runtime drives it:
 
@@ -12,12 +18,14 @@ One timestep, as the runtime drives it:
    every agent's next state, then calls behaviors' ``stop``/``start``/``step`` hooks;
 3. :meth:`World.advance` steps the physics.
 
-Subclasses implement :meth:`advance`, :meth:`snapshot`, :meth:`resolve` and :meth:`vocabulary`.
+Subclasses set :attr:`World.VOCABULARY` and implement :meth:`advance`, :meth:`snapshot`,
+:meth:`scene` and :meth:`resolve`.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
@@ -29,6 +37,48 @@ from hitab.model.refs import Ref
 
 SUPERIOR_TARGET = "from-controller"
 """Name of the target a controller binds for its subordinates (``goto(from-controller)``)."""
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A forward-looking camera, drawn as a view cone in front of each agent.
+
+    Args:
+        fov: horizontal field of view, radians.
+        range: how far the cone is drawn, in world units.
+    """
+
+    fov: float
+    range: float
+
+
+@dataclass(frozen=True)
+class Drawing:
+    """The static part of how the trainer draws a world (the moving part is :meth:`World.scene`).
+
+    Args:
+        agent_size: length of an agent's marker, in world units.
+        camera: the agents' camera, drawn as a view cone; None if they have none.
+        draggable: the kind of object a drag moves (:meth:`World.place`), e.g. ``"box"``; None
+            when only agents can be dragged (or nothing, if :meth:`World.place` refuses).
+        success: what an agent's success marker means (``"reached the ball"``), shown in the
+            legend; None when the scene marks no success.
+    """
+
+    agent_size: float = 1.0
+    camera: Camera | None = None
+    draggable: str | None = None
+    success: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able form, for the page."""
+        cam = self.camera
+        return {
+            "agent_size": self.agent_size,
+            "camera": None if cam is None else {"fov": cam.fov, "range": cam.range},
+            "draggable": self.draggable,
+            "success": self.success,
+        }
 
 
 class World(ABC):
@@ -43,6 +93,10 @@ class World(ABC):
     """Registry name, e.g. ``"testbed"``."""
     n_uniforms: ClassVar[int] = 1
     """Columns of :attr:`step_uniforms` the world's behaviors need."""
+    VOCABULARY: ClassVar[Vocabulary]
+    """The features, basic behaviors and targets every world of this class offers."""
+    drawing: ClassVar[Drawing] = Drawing()
+    """How the trainer draws this world (the static part)."""
 
     def __init__(self, n_agents: int, seed: int | None = 0) -> None:
         if not isinstance(n_agents, (int, np.integer)) or n_agents < 1:
@@ -58,10 +112,10 @@ class World(ABC):
         Written by an agent hierarchy every step; a world that can be commanded declares the
         target :data:`SUPERIOR_TARGET` and resolves it to these rows."""
 
-    @classmethod
-    @abstractmethod
-    def vocabulary(cls) -> Vocabulary:
-        """The features, basic behaviors and targets this world offers."""
+    def vocabulary(self) -> Vocabulary:
+        """The features, basic behaviors and targets this world offers: by default its class's
+        :attr:`VOCABULARY` (a world whose vocabulary depends on the instance overrides this)."""
+        return type(self).VOCABULARY
 
     def begin_step(self) -> None:
         """Draw this step's per-agent uniforms (shape (n_agents, n_uniforms))."""
@@ -74,7 +128,23 @@ class World(ABC):
 
     @abstractmethod
     def snapshot(self) -> dict[str, Any]:
-        """A JSON-able picture of the world for drawing and for comparing runs."""
+        """A JSON-able picture of the world's state, in its own terms (for comparing runs)."""
+
+    @abstractmethod
+    def scene(self) -> dict[str, Any]:
+        """The moving parts of the picture, in the trainer page's drawing vocabulary.
+
+        A JSON-able dict with:
+
+        - ``t``: the world's time;
+        - ``bounds``: ``[x0, y0, x1, y1]``, the region to show (y grows upwards);
+        - ``agents``: ``{"x": [...], "y": [...], "heading": [...]}``, one entry per agent, and
+          optionally ``"success": [...]`` (booleans, see :attr:`Drawing.success`);
+        - ``objects``: circles ``{"x", "y", "r", "label"}`` (optionally ``"color"``), such as
+          boxes or a ball, in the order :meth:`place` numbers them;
+        - ``targets``: named points ``{name: [x, y]}``;
+        - ``caption`` (optional): one line of text, e.g. a score.
+        """
 
     def library_name(self) -> str:
         """The key of this world's automata in the library (the registry name for worlds).

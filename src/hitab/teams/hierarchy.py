@@ -180,23 +180,16 @@ class ControllerLayer(World):
         self.command_pos = np.zeros((n_below, 2))
         self.memory: dict[str, IntArray] = {}
 
-    @classmethod
-    def vocabulary(cls) -> Vocabulary:
-        raise HitabError("a controller layer's vocabulary belongs to the instance: use layer.vocab")
-
-    def feature(self, ref: Ref | str, idx: IntArray | None = None) -> FloatArray:
-        """Evaluate a controller feature by reference text (see :meth:`World.feature`)."""
-        ref = Ref.parse(ref)
-        spec = self.vocab.features.get(ref.name)
-        if spec is None:
-            raise DefinitionError(f"controller level {self.level} has no feature {ref.name!r}")
-        if idx is None:
-            idx = np.arange(self.n_agents)
-        out = np.asarray(spec.fn(self, idx, ref.args), dtype=np.float64)
-        return spec.domain.normalise(out)
+    def vocabulary(self) -> Vocabulary:
+        """This level's wrappers, statistics and targets (:func:`controller_vocabulary`)."""
+        return self.vocab
 
     def snapshot(self) -> dict[str, Any]:
         return {"level": self.level, "t": self.t, "n": self.n_agents}
+
+    def scene(self) -> dict[str, Any]:
+        """The agents' world as it is drawn: controllers have no body of their own."""
+        return self.base.scene()
 
     def library_name(self) -> str:
         """Controller automata of level k are kept in the library as ``"<world>:L<k>"``."""

@@ -121,7 +121,7 @@ class Library:
         else:
             cls = _world_class(world)
             self.world = cls.name
-            self.vocabulary = cls.vocabulary()
+            self.vocabulary = cls.VOCABULARY
         self._catalog: Catalog | None = None
 
     def _parse_row(self, row: AutomatonRow) -> tuple[Automaton, Catalog]:

@@ -79,7 +79,7 @@ class ForagingBehaviors:
 
     def agent_catalog(self) -> Catalog:
         """The agents' vocabulary and library."""
-        return Catalog(Foraging.vocabulary(), self.agents)
+        return Catalog(Foraging.VOCABULARY, self.agents)
 
     def controller_libraries(self, levels: int) -> list[list[Automaton]]:
         """Each controller level's library, level 1 first."""
@@ -265,7 +265,7 @@ def _train_return(lib: Library, script: Script, seed: int, effort: float = 1.0) 
 def _train_join(lib: Library, script: Script, seed: int, effort: float = 1.0) -> None:
     world = Foraging(1, seed, size=(60.0, 60.0), boxes=(1,))
     rng = np.random.default_rng(seed)
-    grab = Foraging.vocabulary().behaviors["grab-box"]
+    grab = Foraging.VOCABULARY.behaviors["grab-box"]
     session = TrainingSession(world, script.draft, library=lib, bindings={"X": SUPERIOR_TARGET})
     teacher = ScriptTeacher(script, seed=seed)
     t0 = [0]
@@ -384,7 +384,7 @@ def train_controllers(
     Returns:
         the level-1 and the level-2 automaton.
     """
-    catalog = Catalog(Foraging.vocabulary(), agents)
+    catalog = Catalog(Foraging.VOCABULARY, agents)
     spec = controller_spec()
     l1_script, l2_script = controller_scripts(2)
 

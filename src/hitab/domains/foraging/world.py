@@ -47,7 +47,7 @@ from hitab.errors import HitabError
 from hitab.model.automaton import Vocabulary
 from hitab.model.behaviors import FunctionBehavior, TargetSpec
 from hitab.model.features import Domain, FeatureSpec, FloatArray, IntArray
-from hitab.model.world import SUPERIOR_TARGET, World
+from hitab.model.world import SUPERIOR_TARGET, Drawing, World
 
 SPEED = 0.1
 """Units an agent moves per step of ``forward`` (the dissertation's figure)."""
@@ -99,6 +99,7 @@ class Foraging(World):
     """
 
     name: ClassVar[str] = "foraging"
+    drawing: ClassVar[Drawing] = Drawing(agent_size=1.5, draggable="box")
     n_uniforms: ClassVar[int] = 0  # no behavior of this world is random
 
     def __init__(
@@ -138,10 +139,6 @@ class Foraging(World):
         self._recheck = np.zeros(self.n_agents, dtype=np.int64)  # step to recompute each agent
         self._vis_box = np.full(self.n_agents, -1, dtype=np.intp)
         self._vis_dist = np.full(self.n_agents, NO_BOX)
-
-    @classmethod
-    def vocabulary(cls) -> Vocabulary:
-        return _VOCABULARY
 
     # -- geometry ----------------------------------------------------------------------------
 
@@ -327,6 +324,26 @@ class Foraging(World):
             },
         }
 
+    def scene(self) -> dict[str, Any]:
+        w, h = self.size.tolist()
+        return {
+            "t": self.t,
+            "bounds": [0.0, 0.0, w, h],
+            "agents": {
+                "x": self.pos[:, 0].tolist(),
+                "y": self.pos[:, 1].tolist(),
+                "heading": self.heading.tolist(),
+            },
+            "objects": [
+                {"x": x, "y": y, "r": r, "label": str(n)}
+                for (x, y), r, n in zip(
+                    self.box_pos.tolist(), self.box_r.tolist(), self.box_need.tolist(), strict=True
+                )
+            ],
+            "targets": {DEPOSIT: self.deposit.tolist()},
+            "caption": f"boxes collected: {self.collected}",
+        }
+
 
 def _fw(w: World) -> Foraging:
     if not isinstance(w, Foraging):
@@ -402,7 +419,7 @@ def _release(world: World, idx: IntArray, args: tuple[str, ...]) -> None:
     w._invalidate(idx)
 
 
-_VOCABULARY = Vocabulary.build(
+Foraging.VOCABULARY = Vocabulary.build(
     features=[
         FeatureSpec(
             "distance-to",

@@ -41,7 +41,7 @@ from hitab.model.automaton import Automaton, State, StateKind, Vocabulary
 from hitab.model.behaviors import FunctionBehavior, TargetSpec
 from hitab.model.features import Domain, FeatureSpec, FloatArray, IntArray
 from hitab.model.refs import Ref
-from hitab.model.world import World
+from hitab.model.world import Camera, Drawing, World
 
 STEP_SECONDS = 0.25
 """Simulated seconds per step (a 4 Hz control loop)."""
@@ -120,6 +120,11 @@ class Servo(World):
     """
 
     name: ClassVar[str] = "servo"
+    drawing: ClassVar[Drawing] = Drawing(
+        agent_size=20.0,
+        camera=Camera(FOV, 200.0),
+        success=f"within {REACH:g} cm of the ball",
+    )
     n_uniforms: ClassVar[int] = 1
 
     def __init__(self, n_agents: int, seed: int | None = 0) -> None:
@@ -134,10 +139,6 @@ class Servo(World):
         for i in range(self.n_agents):
             self.pos[i], self.heading[i] = _pose_arrays(START_POSES[i % len(START_POSES)])
         self._observe(np.arange(self.n_agents))
-
-    @classmethod
-    def vocabulary(cls) -> Vocabulary:
-        return _VOCABULARY
 
     def place(self, kind: str, index: int, x: float, y: float) -> None:
         if kind != "agent":
@@ -233,6 +234,23 @@ class Servo(World):
             },
         }
 
+    def scene(self) -> dict[str, Any]:
+        fx, fy = FIELD
+        return {
+            "t": self.t,
+            "bounds": [-fx, -fy, fx, fy],
+            "agents": {
+                "x": self.pos[:, 0].tolist(),
+                "y": self.pos[:, 1].tolist(),
+                "heading": self.heading.tolist(),
+                "success": (self.distance() <= REACH).tolist(),
+            },
+            "objects": [
+                {"x": 0.0, "y": 0.0, "r": 6.0, "label": "ball", "color": "rgba(255,140,0,0.8)"}
+            ],
+            "targets": {},
+        }
+
 
 def _pose_arrays(pose: Pose | tuple[float, float, float]) -> tuple[FloatArray, float]:
     x, y, h = pose.place() if isinstance(pose, Pose) else pose
@@ -264,7 +282,7 @@ def _ball_visible(w: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
     return _servo(w).obs_visible[idx].astype(np.float64)
 
 
-_VOCABULARY = Vocabulary.build(
+Servo.VOCABULARY = Vocabulary.build(
     features=[
         FeatureSpec(
             "ball-x",

@@ -84,7 +84,7 @@ def run_demo(
     """Demonstrate, learn, run a team of ``agents`` for ``steps`` and report what happened."""
     examples = demonstrate(600, seed)
     automaton = draft().replace(examples=tuple(examples))
-    vocab = Testbed.vocabulary()
+    vocab = Testbed.VOCABULARY
     catalog = Catalog(vocab, [automaton])
     console.print(
         f"demonstration: {len(examples)} examples recorded on state changes", markup=False

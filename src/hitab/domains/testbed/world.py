@@ -21,7 +21,7 @@ from hitab.errors import HitabError
 from hitab.model.automaton import Vocabulary
 from hitab.model.behaviors import FunctionBehavior, TargetSpec
 from hitab.model.features import Domain, FeatureSpec, FloatArray, IntArray
-from hitab.model.world import SUPERIOR_TARGET, World
+from hitab.model.world import SUPERIOR_TARGET, Drawing, World
 
 SIZE = 20.0
 TWO_PI = 2.0 * np.pi
@@ -50,6 +50,7 @@ class Testbed(World):
 
     __test__ = False  # not a pytest test class, despite the name
     name: ClassVar[str] = "testbed"
+    drawing: ClassVar[Drawing] = Drawing(agent_size=0.6)
     n_uniforms: ClassVar[int] = 1
 
     def __init__(self, n_agents: int, seed: int | None = 0) -> None:
@@ -63,10 +64,6 @@ class Testbed(World):
         self.jumps = np.zeros(self.n_agents, dtype=np.int64)
         self.beacon_angle = 0.0
         self.beacon = HOME + np.array([6.0, 0.0])
-
-    @classmethod
-    def vocabulary(cls) -> Vocabulary:
-        return _VOCABULARY
 
     def resolve(self, target: str, idx: IntArray) -> FloatArray:
         if target == "home":
@@ -107,6 +104,19 @@ class Testbed(World):
                 "stops": self.stops.tolist(),
                 "jumps": self.jumps.tolist(),
             },
+            "targets": {"home": HOME.tolist(), "beacon": self.beacon.tolist()},
+        }
+
+    def scene(self) -> dict[str, Any]:
+        return {
+            "t": self.t,
+            "bounds": [0.0, 0.0, SIZE, SIZE],
+            "agents": {
+                "x": self.pos[:, 0].tolist(),
+                "y": self.pos[:, 1].tolist(),
+                "heading": self.heading.tolist(),
+            },
+            "objects": [],
             "targets": {"home": HOME.tolist(), "beacon": self.beacon.tolist()},
         }
 
@@ -217,7 +227,7 @@ def _jump(w: World, idx: IntArray, args: tuple[str, ...]) -> None:
     tb.jumps[idx] += 1
 
 
-_VOCABULARY = Vocabulary.build(
+Testbed.VOCABULARY = Vocabulary.build(
     features=[
         FeatureSpec(
             "distance-to",
