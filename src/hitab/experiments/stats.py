@@ -1,0 +1,116 @@
+"""The statistics every experiment reports: Student-t intervals, Welch's and paired t-tests,
+Bonferroni's correction.
+
+One place for them, so that every report computes an interval or a test the same way. They
+wrap :mod:`scipy.stats`; what they add is the handling of the degenerate cases the experiments
+meet (fewer than two values, samples without spread), with the result each report needs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+CONFIDENCE = 0.95
+"""The confidence level of every interval and test of the reports (the dissertation's 95 %)."""
+
+
+def half_width(x: ArrayLike, level: float = CONFIDENCE) -> NDArray[np.float64]:
+    """Half-width of the two-sided Student-t confidence interval of the mean, along axis 0.
+
+    Args:
+        x: array of shape (n, ...): ``n`` observations of each quantity.
+        level: the confidence level.
+
+    Returns:
+        array of shape ``x.shape[1:]``; zeros for fewer than two observations.
+    """
+    from scipy import stats
+
+    a = np.asarray(x, dtype=np.float64)
+    n = a.shape[0]
+    if n < 2:
+        return np.zeros(a.shape[1:])
+    sem = a.std(axis=0, ddof=1) / math.sqrt(n)
+    return np.asarray(sem * stats.t.ppf(0.5 + level / 2, n - 1), dtype=np.float64)
+
+
+def mean_ci(x: ArrayLike, level: float = CONFIDENCE) -> tuple[float, float]:
+    """Mean and half-width of its two-sided Student-t confidence interval.
+
+    Returns:
+        ``(mean, half_width)``: NaN for both when ``x`` is empty; the half-width is NaN for one
+        value (no spread can be estimated).
+    """
+    a = np.asarray(x, dtype=np.float64).ravel()
+    if a.size == 0:
+        return math.nan, math.nan
+    if a.size == 1:
+        return float(a[0]), math.nan
+    return float(a.mean()), float(half_width(a, level))
+
+
+def welch(a: ArrayLike, b: ArrayLike) -> tuple[float, float]:
+    """Welch's two-sided t-test that two independent samples have the same mean.
+
+    Returns:
+        ``(t, p)``. When neither sample has any spread (or one has fewer than two values) the
+        test is decided by the means alone: ``(inf, 0)`` if they differ, ``(0, 1)`` if not.
+    """
+    from scipy import stats
+
+    xa = np.asarray(a, dtype=np.float64).ravel()
+    xb = np.asarray(b, dtype=np.float64).ravel()
+    if xa.size < 2 or xb.size < 2 or (xa.std() == 0 and xb.std() == 0):
+        if xa.size == 0 or xb.size == 0:
+            return math.nan, math.nan
+        differ = bool(xa.mean() != xb.mean())
+        return (math.inf, 0.0) if differ else (0.0, 1.0)
+    res = stats.ttest_ind(xa, xb, equal_var=False)
+    return float(res.statistic), float(res.pvalue)
+
+
+def welch_p(a: ArrayLike, b: ArrayLike) -> float:
+    """The p-value of :func:`welch`; NaN when a sample has fewer than two values."""
+    xa = np.asarray(a, dtype=np.float64).ravel()
+    xb = np.asarray(b, dtype=np.float64).ravel()
+    if xa.size < 2 or xb.size < 2:
+        return math.nan
+    return welch(xa, xb)[1]
+
+
+def paired(a: ArrayLike, b: ArrayLike) -> tuple[float, float]:
+    """The two-sided paired t-test that two matched samples have the same mean.
+
+    Returns:
+        ``(t, p)``; ``(0, 1)`` when every difference is zero, ``(inf, 0)`` when every
+        difference is the same non-zero number.
+
+    Raises:
+        ValueError: the samples have different lengths.
+    """
+    from scipy import stats
+
+    xa = np.asarray(a, dtype=np.float64).ravel()
+    xb = np.asarray(b, dtype=np.float64).ravel()
+    if xa.shape != xb.shape:
+        raise ValueError(f"paired samples need equal lengths, got {xa.size} and {xb.size}")
+    d = xa - xb
+    if d.size < 2 or d.std() == 0:
+        if d.size == 0:
+            return math.nan, math.nan
+        return (math.inf, 0.0) if d.mean() != 0 else (0.0, 1.0)
+    res = stats.ttest_rel(xa, xb)
+    return float(res.statistic), float(res.pvalue)
+
+
+def bonferroni(p: float, m: int) -> float:
+    """The Bonferroni-corrected p-value of one of ``m`` comparisons: ``min(1, p * m)``."""
+    if m < 1:
+        raise ValueError(f"the number of comparisons must be at least 1, got {m}")
+    return min(1.0, float(p) * m)
+
+
+__all__ = ["CONFIDENCE", "bonferroni", "half_width", "mean_ci", "paired", "welch", "welch_p"]
