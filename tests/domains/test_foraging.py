@@ -12,8 +12,6 @@ from hitab.domains.foraging.teachers import AGENT_SCRIPTS, control_forage_1_draf
 from hitab.domains.foraging.training import build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import GRAB_RANGE, NO_BOX, SPEED, VISION, Foraging
 from hitab.errors import HitabError
-from hitab.learn.base import TransitionClassifier
-from hitab.model.features import Column
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
 from hitab.runtime.policies import HandCoded, Script
 from hitab.teams.hierarchy import Hierarchy
@@ -135,45 +133,46 @@ def test_lazy_vision_equals_brute_force() -> None:
     assert held > 0
 
 
-def test_script_as_hand_coded_classifier() -> None:
+def test_script_as_hand_coded_policy() -> None:
     goto = AGENT_SCRIPTS[1]
-    clf = HandCoded.for_state(goto, "forward", [])
-    X = np.array([[1.0, 0.0], [9.0, 0.05], [9.0, 1.0], [9.0, 5.0]])
-    clf.columns_ = [c for c in _columns(goto)]
     names = goto.draft.state_names
-    assert [names[i] for i in clf.predict(X)] == ["done", "forward", "left", "right"]
-    # The column names follow a replaced columns_ list (choose remembers them per list).
-    late = HandCoded.for_state(goto, "forward", [])
+    X = np.array([[1.0, 0.0], [9.0, 0.05], [9.0, 1.0], [9.0, 5.0]])
+    policy = HandCoded(goto, "forward", _names(goto))
+    assert [names[i] for i in policy.choose(X, np.zeros(4))] == ["done", "forward", "left", "right"]
+    # A rule that reads a feature its columns do not have is an error that names it.
+    blind = HandCoded(goto, "forward", ["distance-to(X)"])
     with pytest.raises(HitabError, match="reads feature"):
-        late.choose(X[:, :0], np.zeros(4))
-    late.columns_ = list(_columns(goto))
-    assert [names[i] for i in late.choose(X, np.zeros(4))] == ["done", "forward", "left", "right"]
-    with pytest.raises(HitabError, match="does not learn"):
-        HandCoded(script=goto, state="forward").fit(X, np.zeros(4, dtype=np.intp))
+        blind.choose(X[:, :1], np.zeros(4))
+    with pytest.raises(HitabError, match="X must have shape"):
+        policy.choose(X[:, :1], np.zeros(4))
 
 
 @pytest.mark.parametrize(("which", "state"), [(0, "forward"), (0, "start"), (1, "forward")])
-def test_hand_coded_choose_draws_as_the_base_class(which: int, state: str) -> None:
-    """The fast ``choose`` of a mix (wander) and of a rule (goto) equals drawing from the proba."""
+def test_hand_coded_choose_draws_from_the_scripts_probabilities(which: int, state: str) -> None:
+    """The fast ``choose`` of a mix (wander) and of a rule (goto) equals drawing from
+    ``Script.proba`` with the uniforms, as a learned classifier draws from its probabilities."""
     script = AGENT_SCRIPTS[which]
-    clf = HandCoded.for_state(script, state, _columns(script))
+    policy = HandCoded(script, state, _names(script))
     rng = np.random.default_rng(4)
     n = 500
     X = np.column_stack([rng.uniform(0, 10, n), rng.uniform(0, 2 * np.pi, n)])[
-        :, : len(clf.columns_)
+        :, : len(policy.columns)
     ]
     u = rng.random(n)
     u[:3] = [0.0, 0.94, np.nextafter(1.0, 0.0)]  # the edges of the mix's intervals
-    fast = clf.choose(X, u)
-    slow = TransitionClassifier.choose(clf, X, u)
+    fast = policy.choose(X, u)
+    proba = script.proba(state, {c: X[:, j] for j, c in enumerate(policy.columns)}, n)
+    cum = np.cumsum(proba, axis=1)
+    cum[:, -1] = np.inf
+    slow = np.argmax(cum > u[:, None], axis=1)
     np.testing.assert_array_equal(fast, slow)
     assert len(np.unique(fast)) > 1
     # A rule ignores the uniforms (the runtime may skip it on repeated inputs); a mix does not.
-    assert clf.ignores_u == (script.mix is None)
-    if clf.ignores_u:
-        np.testing.assert_array_equal(clf.choose(X, rng.random(n)), fast)
+    assert policy.ignores_u == (script.mix is None)
+    if policy.ignores_u:
+        np.testing.assert_array_equal(policy.choose(X, rng.random(n)), fast)
     with pytest.raises(HitabError, match="u must have shape"):
-        clf.choose(X, u[:-1])
+        policy.choose(X, u[:-1])
 
 
 def test_stateless_scripts_share_one_classifier_per_node() -> None:
@@ -195,12 +194,8 @@ def test_stateless_scripts_share_one_classifier_per_node() -> None:
             assert not node.has_classifiers
 
 
-def _columns(script: Script) -> list[Column]:
-    from hitab.model.automaton import Catalog
-
-    return Catalog(Foraging.VOCABULARY, [AGENT_SCRIPTS[0].draft, script.draft]).columns(
-        script.draft
-    )
+def _names(script: Script) -> list[str]:
+    return [str(f) for f in script.draft.features]
 
 
 def test_scripts_read_only_selected_features() -> None:

@@ -15,12 +15,18 @@ STEPS = 300
 
 
 def assert_same_run(
-    seed: int, n_agents: int, depth: int, steps: int = STEPS, force: float = 0.0
+    seed: int,
+    n_agents: int,
+    depth: int,
+    steps: int = STEPS,
+    force: float = 0.0,
+    restart: float = 0.0,
 ) -> None:
     """Run one random case through both runtimes and compare every step.
 
     With ``force > 0``, each agent's root state is forced (training mode) with that probability
-    at each step, to a random state.
+    at each step, to a random state. With ``restart > 0``, each agent is restarted
+    (:meth:`Runtime.restart_agents`, a new episode) with that probability after each step.
     """
     case = random_library(Testbed.VOCABULARY, seed, depth=depth)
     w_ref, w_vec = Testbed(n_agents, seed), Testbed(n_agents, seed)
@@ -43,6 +49,17 @@ def assert_same_run(
             np.testing.assert_array_equal(
                 getattr(w_ref, attr), getattr(w_vec, attr), err_msg=f"{attr} differs at {where}"
             )
+        for ref_name in ("counter", "child-counter", "done", "failed"):
+            np.testing.assert_array_equal(
+                ref.builtin_feature(ref_name),
+                vec.builtin_feature(ref_name),
+                err_msg=f"{ref_name} differs at {where}",
+            )
+        if restart > 0:
+            again = np.flatnonzero(demonstrator.random(n_agents) < restart)
+            ref.restart_agents(again)
+            vec.restart_agents(again)
+            np.testing.assert_array_equal(ref.stacks(), vec.stacks(), err_msg=f"after {where}")
     # The run must exercise the automaton: transitions happened below the root.
     assert ref.program.depth == depth
 
@@ -67,6 +84,13 @@ def test_vectorised_matches_reference(seed: int, n_agents: int, depth: int) -> N
 def test_training_mode_matches_reference(seed: int, n_agents: int) -> None:
     """Forcing root states (the demonstrator driving) keeps both runtimes in step."""
     assert_same_run(seed, n_agents, 3, steps=150, force=0.2)
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**31 - 1), n_agents=st.integers(1, 5))
+def test_restarting_agents_matches_reference(seed: int, n_agents: int) -> None:
+    """Agents restarted between steps (new episodes) stay in step, hooks included."""
+    assert_same_run(seed, n_agents, 3, steps=150, restart=0.05)
 
 
 def test_random_cases_exercise_the_model() -> None:

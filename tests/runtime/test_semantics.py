@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from hitab.domains.testbed.world import Testbed
+from hitab.errors import HitabError
 from hitab.model import Automaton, Catalog, Example, Ref, State, StateKind
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
 
@@ -129,6 +130,67 @@ def test_start_and_stop_hooks(runtime: type[Runtime]) -> None:
     assert isinstance(rt.world, Testbed)
     assert rt.world.starts.tolist() == [3, 3, 3]
     assert rt.world.stops.tolist() == [2, 2, 2]
+
+
+def test_restart_stops_the_behavior_and_starts_afresh(runtime: type[Runtime]) -> None:
+    """A restarted agent's behavior is stopped at once; what it enters next is started anew,
+    even the same behavior; the others are untouched."""
+    a = Automaton(
+        "stay",
+        (
+            State("start", S),
+            State("go", B, Ref("goto", ("home",))),
+            State("c", StateKind.INCREMENT_COUNTER),
+        ),
+        (),
+        (),
+        (always("start", "c"), always("c", "go"), always("go", "go")),
+    )
+    rt = make(runtime, a)
+    rt.run(3)  # c, go, go
+    assert isinstance(rt.world, Testbed)
+    assert rt.world.starts.tolist() == [1, 1, 1]
+    assert rt.builtin_feature("counter").tolist() == [1.0, 1.0, 1.0]
+    rt.restart_agents(np.array([1, 1]))
+    assert rt.world.stops.tolist() == [0, 1, 0]
+    assert rt.stack_names(1) == ["start"]
+    assert rt.builtin_feature("counter").tolist() == [1.0, 0.0, 1.0]
+    rt.run(2)  # agent 1: c, go (started again)
+    assert rt.world.starts.tolist() == [1, 2, 1]
+    assert rt.builtin_feature("counter").tolist() == [1.0, 1.0, 1.0]
+    assert [rt.stack_names(i) for i in range(3)] == [["go"]] * 3
+    with pytest.raises(HitabError, match="agents must be in"):
+        rt.restart_agents(np.array([3]))
+
+
+def test_builtin_features_of_the_root(runtime: type[Runtime]) -> None:
+    child = Automaton(
+        "tick",
+        (
+            State("start", S),
+            State("inc", StateKind.INCREMENT_COUNTER),
+            State("done", StateKind.FLAG),
+        ),
+        (),
+        (),
+        (always("start", "inc"), always("inc", "done")),
+    )
+    parent = Automaton(
+        "outer",
+        (State("start", S), State("c", A, Ref("tick"))),
+        (),
+        (),
+        (always("start", "c"),),
+    )
+    rt = make(runtime, parent, child)
+    rt.step()  # outer: c; tick: inc (its counter 1)
+    assert rt.builtin_feature("child-counter").tolist() == [1.0, 1.0, 1.0]
+    assert rt.builtin_feature("done").tolist() == [0.0, 0.0, 0.0]
+    rt.step()  # tick: done (flag raised, back to start)
+    assert rt.builtin_feature("done").tolist() == [1.0, 1.0, 1.0]
+    assert rt.builtin_feature("flag(done)").tolist() == [1.0, 1.0, 1.0]
+    with pytest.raises(HitabError, match="not a built-in feature"):
+        rt.builtin_feature("energy")
 
 
 def test_child_gets_a_fresh_instance_on_each_entry(runtime: type[Runtime]) -> None:

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hitab.errors import DefinitionError
-from hitab.model.automaton import Automaton, Catalog
+from hitab.model.automaton import Automaton, Catalog, builtin_flag
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
 from hitab.model.world import World
@@ -180,6 +180,47 @@ class Runtime(ABC):
 
         Array of shape (n_agents,); false where the root's current state is not an automaton or
         that automaton has no such flag. Controllers aggregate it over their subordinates.
+        """
+
+    @abstractmethod
+    def root_counters(self) -> IntArray:
+        """Array of shape (n_agents,): the counter of each agent's root automaton instance."""
+
+    @abstractmethod
+    def child_counters(self) -> IntArray:
+        """Array of shape (n_agents,): the counter of each root's current child automaton, 0
+        where the root's current state runs none."""
+
+    def builtin_feature(self, ref: Ref | str) -> FloatArray:
+        """A built-in feature as each agent's root automaton reads it: array of shape (n_agents,).
+
+        ``counter``, ``child-counter``, ``done``, ``failed`` and ``flag(name)`` (design
+        section 2); sessions and controllers read them through this method.
+
+        Raises:
+            DefinitionError: ``ref`` is not a built-in feature.
+        """
+        ref = Ref.parse(ref)
+        flag = builtin_flag(ref)
+        if flag is not None:
+            return self.child_flag(flag).astype(np.float64)
+        if ref == Ref("counter"):
+            return self.root_counters().astype(np.float64)
+        if ref == Ref("child-counter"):
+            return self.child_counters().astype(np.float64)
+        raise DefinitionError(f"{str(ref)!r} is not a built-in feature")
+
+    @abstractmethod
+    def restart_agents(self, agents: IntArray) -> None:
+        """Put ``agents`` back in a fresh root instance at once (start state, counters zero,
+        flags lowered, no child), as when a world starts a new episode for them.
+
+        The basic behaviors they were performing are stopped now (their ``stop`` hooks run);
+        at their next step they decide from ``start``, and whatever they enter is started
+        afresh, even the behavior they ran before.
+
+        Args:
+            agents: array of agent indices (duplicates are ignored).
         """
 
     @abstractmethod

@@ -20,15 +20,13 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from hitab.errors import DefinitionError, HitabError
-from hitab.learn.base import TransitionClassifier
 from hitab.model.automaton import Automaton, StateKind
-from hitab.model.features import Column, FloatArray, IntArray
+from hitab.model.features import FloatArray, IntArray
 from hitab.runtime.base import Runtime
 
 Features = Mapping[str, FloatArray]
@@ -109,7 +107,7 @@ class Script:
         for name, q in self.mix.items():
             p[self._index[name]] = q
         cum = np.cumsum(p)
-        cum[-1] = np.inf  # as TransitionClassifier.choose: guards against rounding
+        cum[-1] = np.inf  # as a classifier's choose: guards against rounding
         return cum
 
     def decide(self, state: str, features: Features, n: int) -> IntArray:
@@ -159,85 +157,55 @@ class Script:
         return self.draft.state_names[pick]
 
 
-class HandCoded(TransitionClassifier):
+class HandCoded:
     """The transition function of one state, written by hand as a :class:`Script` rule.
 
-    It is built fitted (:meth:`for_state`) and never learns: ``fit`` refuses. It cannot be saved
-    in a document either (a rule is code).
+    A :class:`~hitab.runtime.program.Policy`, not a classifier: it never learns from examples
+    and is never saved in a document (a rule is code); the runtimes only ask it to choose.
 
     Args:
         script: the script whose rule decides.
         state: the state whose transitions this is.
+        columns: the names of the feature columns it is given, in order (the draft's features,
+            as reference text).
     """
 
-    kind = "hand-coded"
-
-    def __init__(self, *, script: Script | None = None, state: str = "start") -> None:
+    def __init__(self, script: Script, state: str, columns: Sequence[str]) -> None:
         self.script = script
         self.state = state
-
-    @classmethod
-    def for_state(cls, script: Script, state: str, columns: Sequence[Column]) -> HandCoded:
-        """A ready classifier for ``state`` reading ``columns`` (the draft's features)."""
-        clf = cls(script=script, state=state)
-        clf.columns_ = list(columns)
-        clf.n_features_in_ = len(clf.columns_)
-        clf.classes_ = np.arange(len(script.draft.states), dtype=np.intp)
-        return clf
+        self.columns = tuple(columns)
 
     @property
     def ignores_u(self) -> bool:
         """A rule is deterministic; a mix draws with ``u``."""
-        return self.script is not None and self.script.mix is None
-
-    @property
-    def _names(self) -> list[str]:
-        """The column names, remembered for the current :attr:`columns_` list."""
-        memo: tuple[object, list[str]] | None = self.__dict__.get("_names_memo")
-        if memo is None or memo[0] is not self.columns_:
-            memo = self.__dict__["_names_memo"] = (self.columns_, [c.name for c in self.columns_])
-        return memo[1]
-
-    def _fit(self, X: FloatArray, y: IntArray) -> None:
-        raise HitabError("a hand-coded transition function does not learn from examples")
-
-    def predict_proba(self, X: FloatArray) -> FloatArray:
-        if self.script is None:
-            raise HitabError("a hand-coded classifier needs its script")
-        X = np.asarray(X, dtype=np.float64)
-        features = {c.name: X[:, j] for j, c in enumerate(self.columns_)}
-        return self.script.proba(self.state, features, X.shape[0])
+        return self.script.mix is None
 
     def choose(self, X: FloatArray, u: FloatArray) -> IntArray:
-        """As :meth:`TransitionClassifier.choose`, without building the probability rows.
+        """The rule's decision per row; for a mix, the first state whose cumulative probability
+        exceeds ``u`` (as a learned classifier draws from its class probabilities).
 
-        A rule's choice is its decision; a mix's is the first state whose cumulative
-        probability exceeds ``u``, exactly as the base class draws from :meth:`predict_proba`.
+        Raises:
+            HitabError: ``X`` or ``u`` has the wrong shape.
         """
         script = self.script
-        if script is None:
-            raise HitabError("a hand-coded classifier needs its script")
         X = np.asarray(X, dtype=np.float64)
         u = np.asarray(u, dtype=np.float64)
         n = X.shape[0]
+        if X.ndim != 2 or X.shape[1] != len(self.columns):
+            raise HitabError(f"X must have shape (n, {len(self.columns)}), got {X.shape}")
         if u.shape != (n,):
             raise HitabError(f"u must have shape ({n},), got {u.shape}")
         if script.mix is None:
             XT = X.T  # column views; cheaper than iterating X.T
-            return script.decide(self.state, {c: XT[j] for j, c in enumerate(self._names)}, n)
+            return script.decide(self.state, {c: XT[j] for j, c in enumerate(self.columns)}, n)
         return np.searchsorted(script.cumulative, u, side="right").astype(np.intp)
 
     def render(self, class_names: Sequence[str] | None = None) -> str:
-        return f"hand-coded rule of {self.script.name if self.script else '?'} in {self.state}"
+        """One line saying what decides (a rule is code: there are no rules to print)."""
+        return f"hand-coded rule of {self.script.name} in {self.state}"
 
-    def responsible_examples(self, x: FloatArray) -> IntArray:
-        return np.zeros(0, dtype=np.intp)
-
-    def _state_dict(self) -> dict[str, Any]:
-        raise HitabError("a hand-coded rule is code and cannot be saved in a document")
-
-    def _load_state(self, state: dict[str, Any]) -> None:
-        raise HitabError("a hand-coded rule is code and cannot be loaded from a document")
+    def __repr__(self) -> str:
+        return f"HandCoded({self.script.name!r}, state={self.state!r})"
 
 
 def install_hand_coded(runtimes: Iterable[Runtime], scripts: Iterable[Script]) -> int:
@@ -272,16 +240,16 @@ def install_hand_coded(runtimes: Iterable[Runtime], scripts: Iterable[Script]) -
                     f"{list(script.draft.state_names)} with "
                     f"{[str(f) for f in script.draft.features]}"
                 )
-            columns = rt.catalog.columns(a)
+            columns = [str(f) for f in a.features]
             shared = None
             if script.stateless or script.mix is not None:
-                shared = HandCoded.for_state(script, "start", columns)
+                shared = HandCoded(script, "start", columns)
             node.classifiers = tuple(
                 None
                 if s.kind is StateKind.FLAG
                 else shared
                 if shared is not None
-                else HandCoded.for_state(script, s.name, columns)
+                else HandCoded(script, s.name, columns)
                 for s in a.states
             )
             changed += 1

@@ -12,12 +12,12 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from hitab.errors import DefinitionError
-from hitab.learn.base import TransitionClassifier
 from hitab.learn.fitting import fit_transitions
 from hitab.model.automaton import Automaton, Catalog, StateKind, builtin_flag
 from hitab.model.behaviors import BasicBehavior
@@ -32,6 +32,31 @@ _TOROIDAL = FeatureKind.TOROIDAL
 _SPECIAL_CODES = [
     KIND_CODES[k] for k in (StateKind.FLAG, StateKind.INCREMENT_COUNTER, StateKind.RESET_COUNTER)
 ]
+
+
+class Policy(Protocol):
+    """What the runtimes need of a state's transition function: a choice per row.
+
+    Learned classifiers (:class:`hitab.learn.TransitionClassifier`) and hand-coded rules
+    (:class:`hitab.runtime.policies.HandCoded`) both are policies; nothing else about them is
+    used while running.
+    """
+
+    @property
+    def ignores_u(self) -> bool:
+        """Whether :meth:`choose` is a function of ``X`` alone (the runtime may then skip a node
+        whose agents, states and features did not change)."""
+        ...
+
+    def choose(self, X: FloatArray, u: FloatArray) -> IntArray:
+        """The next state of each row, array of shape (n,).
+
+        Args:
+            X: array of shape (n, n_features), the state's feature rows.
+            u: array of shape (n,), uniforms in [0, 1): the source of every random choice, so
+                that a row decided alone or in a batch gets the same answer.
+        """
+        ...
 
 
 @dataclass(frozen=True)
@@ -89,17 +114,17 @@ class Node:
     bindings: Mapping[str, str]
     kinds: IntArray
     start: int
-    classifiers: tuple[TransitionClassifier | None, ...]
+    classifiers: tuple[Policy | None, ...]
     features: list[GroundFeature]
     flags: tuple[str, ...]
     children: dict[int, int] = field(default_factory=dict)
     leaves: dict[int, int] = field(default_factory=dict)
     _memo_of: object = field(default=None, init=False, repr=False, compare=False)
-    _memo: tuple[bool, bool, TransitionClassifier | None] = field(
+    _memo: tuple[bool, bool, Policy | None] = field(
         default=(False, False, None), init=False, repr=False, compare=False
     )
 
-    def _summary(self) -> tuple[bool, bool, TransitionClassifier | None]:
+    def _summary(self) -> tuple[bool, bool, Policy | None]:
         """(has_classifiers, deterministic, shared_classifier), for the current classifiers.
 
         Remembered for the current :attr:`classifiers` tuple: training and hand-coding replace
@@ -129,7 +154,7 @@ class Node:
         return self._summary()[1]
 
     @property
-    def shared_classifier(self) -> TransitionClassifier | None:
+    def shared_classifier(self) -> Policy | None:
         """The one classifier of every state an agent can be in (all but flag states), if any.
 
         An agent never stays in a flag state, so such a node decides all its agents with one
@@ -190,15 +215,15 @@ class Program:
         self.root = automaton
         self.nodes: list[Node] = []
         self.leaves: list[Leaf] = []
-        self._learned: dict[int, dict[str, TransitionClassifier]] = {}
+        self._learned: dict[int, dict[str, Policy]] = {}
         self._add(automaton, dict(zip(automaton.params, args, strict=True)), 0, -1, -1)
         self.depth = 1 + max(n.depth for n in self.nodes)
         self.max_flags = max((len(n.flags) for n in self.nodes), default=0)
 
-    def _classifiers(self, a: Automaton) -> dict[str, TransitionClassifier]:
+    def _classifiers(self, a: Automaton) -> dict[str, Policy]:
         key = id(a)
         if key not in self._learned:
-            self._learned[key] = fit_transitions(self.catalog, a)
+            self._learned[key] = dict(fit_transitions(self.catalog, a))
         return self._learned[key]
 
     def _add(

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from hitab.errors import HitabError
 from hitab.model.automaton import Automaton, Catalog, StateKind
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
@@ -137,6 +138,25 @@ class ReferenceInterpreter(Runtime):
         return np.array(
             [r.child is not None and flag in r.child.flags for r in self.roots], dtype=bool
         )
+
+    def root_counters(self) -> IntArray:
+        return np.array([r.counter for r in self.roots], dtype=np.int64)
+
+    def child_counters(self) -> IntArray:
+        return np.array(
+            [r.child.counter if r.child is not None else 0 for r in self.roots], dtype=np.int64
+        )
+
+    def restart_agents(self, agents: IntArray) -> None:
+        root = self.program.nodes[0]
+        for agent in sorted({int(a) for a in np.asarray(agents).ravel()}):
+            if not 0 <= agent < self.n_agents:
+                raise HitabError(f"agents must be in [0, {self.n_agents}), got {agent}")
+            leaf = self.roots[agent].leaf(self.program.leaves)
+            if leaf is not None:
+                leaf.behavior.stop(self.world, np.array([agent]), leaf.args)
+            self.roots[agent] = Instance(root, root.start)
+            self._queue[agent] = []
 
     def stacks(self) -> IntArray:
         out = np.full((self.n_agents, self.program.depth), -1, dtype=np.intp)

@@ -13,13 +13,13 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from hitab.learn.base import TransitionClassifier
+from hitab.errors import HitabError
 from hitab.model.automaton import Automaton, Catalog, StateKind
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
 from hitab.model.world import World
 from hitab.runtime.base import Runtime
-from hitab.runtime.program import KIND_CODES, Node
+from hitab.runtime.program import KIND_CODES, Node, Policy
 
 _FLAG = KIND_CODES[StateKind.FLAG]
 _INC = KIND_CODES[StateKind.INCREMENT_COUNTER]
@@ -49,7 +49,7 @@ def _groups(values: IntArray, n: int) -> list[tuple[int, IntArray]]:
 
 
 def _classify(
-    todo: list[tuple[IntArray, TransitionClassifier]], X: FloatArray, u: FloatArray, new: IntArray
+    todo: list[tuple[IntArray, Policy]], X: FloatArray, u: FloatArray, new: IntArray
 ) -> IntArray:
     """Next states of a node's agents: ``todo`` pairs each state's rows with its classifier.
 
@@ -330,6 +330,41 @@ class VectorisedRuntime(Runtime):
         out.flags.writeable = False
         self._child_flags[flag] = out
         return out
+
+    def root_counters(self) -> IntArray:
+        out: IntArray = self.counter[0].copy()
+        return out
+
+    def child_counters(self) -> IntArray:
+        got, at = self._child_values(self.program.nodes[0], None, self.state[0], self._all)
+        return np.asarray(np.where(at >= 0, got, 0), dtype=np.int64)
+
+    def restart_agents(self, agents: IntArray) -> None:
+        idx = np.unique(np.asarray(agents, dtype=np.intp))
+        if idx.size == 0:
+            return
+        if idx[0] < 0 or idx[-1] >= self.n_agents:
+            raise HitabError(f"agents must be in [0, {self.n_agents}), got {idx.tolist()[:5]}")
+        leaves = self.program.leaves
+        for lid, g in _groups(self.prev_leaf[idx] + 1, len(leaves) + 1):
+            if lid:
+                lf = leaves[lid - 1]
+                lf.behavior.stop(self.world, idx[g], lf.args)
+        self.prev_leaf[idx] = -1
+        for node in self.program.nodes:
+            k = node.index
+            self.state[k][idx] = node.start
+            self.counter[k][idx] = 0
+            self.flags[k][idx] = False
+            if k:  # the root keeps every agent; children lose the restarted ones
+                self._active[k] = np.setdiff1d(self._active[k], idx, assume_unique=True)
+        n_nodes = len(self.program.nodes)
+        # States changed outside _decide: nothing remembered about last step still holds.
+        self._seen_idx = [_NEVER] * n_nodes
+        self._seen_groups = [None] * n_nodes
+        self._settled = [None] * n_nodes
+        self._leaf_groups = None
+        self._child_flags.clear()
 
     def stacks(self) -> IntArray:
         p = self.program

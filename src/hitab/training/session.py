@@ -39,7 +39,15 @@ import numpy as np
 from hitab.errors import DefinitionError, FormatError, HitabError
 from hitab.learn.base import TransitionClassifier
 from hitab.learn.fitting import check_classifier, fit_transitions
-from hitab.model.automaton import START, Automaton, Catalog, Example, State, StateKind
+from hitab.model.automaton import (
+    START,
+    Automaton,
+    Catalog,
+    Example,
+    State,
+    StateKind,
+    builtin_domain,
+)
 from hitab.model.document import automaton_from_dict, automaton_to_dict
 from hitab.model.features import IntArray
 from hitab.model.refs import Ref
@@ -455,23 +463,14 @@ class TrainingSession:
         """The value of every available feature for the trainee now, keyed by reference text."""
         rt, agent = self._rt, self.trainee
         idx = np.array([agent])
-        root = rt.program.nodes[0]
-        cur = int(rt.stacks()[agent, 0])
-        child = root.children.get(cur)
         out: dict[str, float] = {}
         for ref in self._features:
-            text = str(ref)
-            if ref.name == "counter":
-                out[text] = float(rt.counter[0, agent])
-            elif ref.name == "child-counter":
-                out[text] = float(rt.counter[child, agent]) if child is not None else 0.0
-            elif ref.name in ("done", "failed") and not ref.args:
-                out[text] = float(rt.child_flag(ref.name)[agent])
-            elif ref.name == "flag":
-                out[text] = float(rt.child_flag(ref.args[0])[agent])
+            if builtin_domain(ref) is not None:
+                value = rt.builtin_feature(ref)[agent]
             else:
                 args = tuple(self.bindings.get(a, a) for a in ref.args)
-                out[text] = float(self.world.feature(Ref(ref.name, args), idx)[0])
+                value = self.world.feature(Ref(ref.name, args), idx)[0]
+            out[str(ref)] = float(value)
         return out
 
     @property
