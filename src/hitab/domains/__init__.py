@@ -8,12 +8,18 @@ from __future__ import annotations
 
 from hitab.domains.checks import check_world
 from hitab.domains.foraging import Foraging
+from hitab.domains.keepaway import Keepaway
 from hitab.domains.servo import Servo
 from hitab.domains.testbed import Testbed
 from hitab.errors import HitabError
 from hitab.model.world import World
 
-WORLDS: dict[str, type[World]] = {"foraging": Foraging, "servo": Servo, "testbed": Testbed}
+WORLDS: dict[str, type[World]] = {
+    "foraging": Foraging,
+    "keepaway": Keepaway,
+    "servo": Servo,
+    "testbed": Testbed,
+}
 """Registry of worlds by name."""
 
 

@@ -1,0 +1,537 @@
+"""Keepaway 3 v 2 (dissertation chapter 6): the RoboCup soccer server's keepaway mode, in 2-D,
+vectorised over many independent fields.
+
+Each field is a 20 x 20 m region (centred on the origin) with three keepers, two takers and a
+ball. The keepers are the world's agents: agent ``i`` is keeper ``i % 3`` of field ``i // 3``;
+``ceil(n_agents / 3)`` fields are simulated, and keepers past ``n_agents`` in the last field
+stand still (the "do-nothing teammates" of the first round of behavior bootstrapping, and what
+lets any number of agents be asked for). The takers are the world's own, hand-coded
+(:mod:`hitab.domains.keepaway.takers`).
+
+One cycle (:meth:`Keepaway.advance`) is one step of the soccer server (100 ms): the takers
+decide, every player's body command (dash, turn or kick: one per cycle, as the server allows)
+takes effect, the ball and players move with the server's noise, overlapping players are pushed
+apart (:mod:`hitab.domains.keepaway.physics`), and each field's keepaway referee
+(``KeepawayRef::analyse`` in rcssserver ``src/referee.cpp``) ends the episode when the ball
+leaves the region or the takers have had it for 4 cycles, and resets the field.
+
+Behaviors only write commands (and yells) into their own agents' rows; the physics happens in
+:meth:`advance`, so every feature of a step reads the world as it stood when the step began.
+
+Episodes: every ended episode is recorded (:meth:`Keepaway.episodes`: its field, length in
+seconds, completed passes, how it ended). :attr:`Keepaway.restarted` marks the agents whose
+field was reset in the last step; a runner restarts their automata
+(``runtime.restart_agents(world.restarted_agents())``) so that each episode starts from
+``start``, as :func:`hitab.domains.keepaway.evaluation.run_episodes` does.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hitab.domains.keepaway import physics
+from hitab.domains.keepaway.physics import DASH, KICK, TURN, ServerParams, norm
+from hitab.domains.keepaway.skills import Body, ball_path, reach_cycles
+from hitab.domains.keepaway.takers import taker_commands
+from hitab.errors import HitabError
+from hitab.model.features import FloatArray, IntArray
+from hitab.model.world import Drawing, World
+
+KEEPERS, TAKERS, PLAYERS = 3, 2, 5
+"""Players per field: slots 0-2 are the keepers, 3-4 the takers."""
+BALL_START = (-6.0, -6.0)
+"""``KeepawayRef::resetField``: the ball starts 4 m in from the corner (-10, -10)."""
+START_OFFSET = 3.0
+"""``resetField``: each player's coordinates are moved inward from its corner by U(0, 3)."""
+FIELD_GAP = 25.0
+"""How far apart :meth:`Keepaway.scene` draws the fields."""
+BALL, CENTRE = "ball", "centre"
+CLOSEST_KEEPER, SECOND_KEEPER = "closest-keeper", "second-keeper"
+CLOSEST_TAKER, SECOND_TAKER = "closest-taker", "second-taker"
+TARGETS = (BALL, CLOSEST_KEEPER, SECOND_KEEPER, CLOSEST_TAKER, SECOND_TAKER, CENTRE)
+"""The targets behaviors and features can be bound to (see :meth:`Keepaway.resolve`)."""
+_NOISE_COLUMNS = 5 + 10 + 2 + 10 + 10  # turns, kicks, ball, players, collision pairs
+BoolArray = NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class Derived:
+    """What players and features compute from one cycle's state, once (all arrays per field).
+
+    Attributes:
+        dist_ball: array of shape (F, 5), each player's distance to the ball.
+        kickable: array of shape (F, 5), the ball within the player's kickable distance
+            (``WorldModel::isBallKickable``: strictly closer than 1.085 m).
+        path: array of shape (F, K + 1, 2), the ball's predicted positions.
+        reach: array of shape (F, 5), cycles each player needs to reach the ball.
+        fastest: array of shape (F,), the keeper slot fastest to the ball (first on ties).
+        mates: array of shape (F, 3, 2), for each keeper the other keepers' slots, nearest first.
+        takers: array of shape (F, 3, 2), for each keeper the takers' slots (3, 4), nearest first.
+    """
+
+    dist_ball: FloatArray
+    kickable: BoolArray
+    path: FloatArray
+    reach: IntArray
+    fastest: IntArray
+    mates: IntArray
+    takers: IntArray
+
+
+@dataclass(frozen=True)
+class Episodes:
+    """The episodes a world has completed, in the order they ended.
+
+    Attributes:
+        field: array of shape (m,), the field each was played in.
+        seconds: array of shape (m,), its length (cycles x 0.1 s, as the referee's log).
+        passes: array of shape (m,), passes completed (the ball, last kicked by a keeper,
+            came within another keeper's kickable distance).
+        taken: array of shape (m,), True if the takers took the ball, False if it went out.
+        ended_at: array of shape (m,), the world's time when it ended.
+    """
+
+    field: IntArray
+    seconds: FloatArray
+    passes: IntArray
+    taken: BoolArray
+    ended_at: IntArray
+
+    def __len__(self) -> int:
+        return len(self.field)
+
+
+class Keepaway(World):
+    """Keepaway fields (see the module docstring).
+
+    Args:
+        n_agents: the number of keepers the automata run (3 per field).
+        seed: seed of the world's generator (placements and all noise).
+        taker_speed: the takers' speed factor (1 for the framework's takers, 0.25 for the
+            dissertation's first experiment).
+        params: the soccer server's parameters (:meth:`ServerParams.quiet` removes the noise).
+
+    Attributes:
+        pos: array of shape (F, 5, 2), players' positions (keepers 0-2, takers 3-4).
+        vel: array of shape (F, 5, 2), their velocities.
+        body: array of shape (F, 5), their body angles (radians in [-pi, pi)).
+        ball_pos: array of shape (F, 2).
+        ball_vel: array of shape (F, 2).
+        cmd: array of shape (F, 5): this cycle's command kind per player (physics.NONE, ...).
+        cmd_a: array of shape (F, 5): a dash's power, a turn's moment or a kick's power.
+        cmd_b: array of shape (F, 5): a kick's direction relative to the body, degrees.
+        yell_to: array of shape (F, 3): the keeper slot each keeper yells to this cycle, -1 none.
+        yelled_at: array of shape (F, 3): keepers that a passer yelled at (see
+            :meth:`advance` for when it clears).
+        take_time: array of shape (F,), the referee's counter of cycles with a taker on the ball.
+        cycles: array of shape (F,), cycles of the current episode so far.
+        passes: array of shape (F,), passes completed in the current episode.
+        last_kicker: array of shape (F,), the slot of the player who last kicked the ball (or
+            last received a keeper's pass), -1 after a reset.
+        restarted: array of shape (n_agents,), agents whose field was reset by the last step.
+    """
+
+    name: ClassVar[str] = "keepaway"
+    n_uniforms: ClassVar[int] = 1  # the random-draw feature (the Random baseline's die)
+    drawing: ClassVar[Drawing] = Drawing(agent_size=0.6, draggable="ball")
+
+    def __init__(
+        self,
+        n_agents: int,
+        seed: int | None = 0,
+        *,
+        taker_speed: float = 1.0,
+        params: ServerParams | None = None,
+    ) -> None:
+        super().__init__(n_agents, seed)
+        if not (isinstance(taker_speed, (int, float)) and 0 < taker_speed <= 1):
+            raise HitabError(f"taker_speed must be in (0, 1], got {taker_speed!r}")
+        self.params = params if params is not None else ServerParams()
+        self.taker_speed = float(taker_speed)
+        f = self.n_fields = math.ceil(self.n_agents / KEEPERS)
+        self.pos: FloatArray = np.zeros((f, PLAYERS, 2))
+        self.vel: FloatArray = np.zeros((f, PLAYERS, 2))
+        self.body: FloatArray = self.rng.uniform(-math.pi, math.pi, (f, PLAYERS))
+        self.ball_pos: FloatArray = np.zeros((f, 2))
+        self.ball_vel: FloatArray = np.zeros((f, 2))
+        self.cmd: IntArray = np.zeros((f, PLAYERS), dtype=np.intp)
+        self.cmd_a: FloatArray = np.zeros((f, PLAYERS))
+        self.cmd_b: FloatArray = np.zeros((f, PLAYERS))
+        self.yell_to: IntArray = np.full((f, KEEPERS), -1, dtype=np.intp)
+        self.yelled_at: BoolArray = np.zeros((f, KEEPERS), dtype=bool)
+        self.take_time: IntArray = np.zeros(f, dtype=np.intp)
+        self.cycles: IntArray = np.zeros(f, dtype=np.intp)
+        self.passes: IntArray = np.zeros(f, dtype=np.intp)
+        self.last_kicker: IntArray = np.full(f, -1, dtype=np.intp)
+        self.restarted: BoolArray = np.zeros(self.n_agents, dtype=bool)
+        rate = np.full(PLAYERS, self.params.dash_power_rate)
+        rate[KEEPERS:] *= self.taker_speed
+        self._rate = np.tile(rate, f)  # per flat player row
+        self._mirror = np.tile(np.array([0.0] * KEEPERS + [math.pi] * TAKERS), f)
+        self._log: list[tuple[IntArray, IntArray, IntArray, BoolArray, int]] = []
+        self._derived: tuple[int, Derived] | None = None
+        self._version = 0  # bumped whenever the physical state changes
+        self._reset(np.ones(f, dtype=bool))
+
+    # -- reading the state ------------------------------------------------------------------
+
+    def field_and_slot(self, idx: IntArray) -> tuple[IntArray, IntArray]:
+        """The field and keeper slot of agents ``idx``: two arrays of shape (len(idx),)."""
+        idx = np.asarray(idx, dtype=np.intp)
+        return idx // KEEPERS, idx % KEEPERS
+
+    def bodies(self, rows: IntArray) -> Body:
+        """The skills' view of players by flat row ``5 field + slot``: shape (len(rows),)."""
+        f = rows // PLAYERS
+        return Body(
+            pos=self.pos.reshape(-1, 2)[rows],
+            vel=self.vel.reshape(-1, 2)[rows],
+            body=self.body.reshape(-1)[rows],
+            rate=self._rate[rows],
+            ball=self.ball_pos[f],
+            ball_vel=self.ball_vel[f],
+            mirror=self._mirror[rows],
+        )
+
+    def keepers(self, idx: IntArray) -> Body:
+        """The skills' view of agents ``idx`` (keepers)."""
+        f, s = self.field_and_slot(idx)
+        return self.bodies(f * PLAYERS + s)
+
+    def derived(self) -> Derived:
+        """This cycle's derived quantities (computed once per state; see :class:`Derived`)."""
+        if self._derived is not None and self._derived[0] == self._version:
+            return self._derived[1]
+        p = self.params
+        f = self.n_fields
+        dist_ball = norm(self.pos - self.ball_pos[:, None, :])
+        path = ball_path(self.ball_pos, self.ball_vel, p)
+        rows = np.arange(f * PLAYERS)
+        reach = reach_cycles(self.bodies(rows), np.repeat(path, PLAYERS, axis=0), p)
+        reach = reach.reshape(f, PLAYERS)
+        kp = self.pos[:, :KEEPERS]
+        gap = norm(kp[:, :, None, :] - self.pos[:, None, :, :])  # (F, 3, 5)
+        others = np.array([[1, 2], [0, 2], [0, 1]])
+        mate_gap = np.take_along_axis(gap[:, :, :KEEPERS], others[None], axis=2)
+        order = np.argsort(mate_gap, axis=2, kind="stable")
+        mates = np.take_along_axis(np.broadcast_to(others, (f, 3, 2)), order, axis=2)
+        takers = np.argsort(gap[:, :, KEEPERS:], axis=2, kind="stable") + KEEPERS
+        d = Derived(
+            dist_ball=dist_ball,
+            kickable=dist_ball < p.kickable_area,
+            path=path,
+            reach=reach,
+            fastest=np.argmin(reach[:, :KEEPERS], axis=1).astype(np.intp),
+            mates=mates.astype(np.intp),
+            takers=takers.astype(np.intp),
+        )
+        self._derived = (self._version, d)
+        return d
+
+    def teammates(self, idx: IntArray) -> IntArray:
+        """The agent indices of each agent's two teammates, nearest first: shape (len(idx), 2).
+
+        A teammate past ``n_agents`` (a do-nothing keeper of the last field) shows as -1. Part
+        of the world's interface for features over teammates (e.g. what their top-level
+        behaviors are, read from a runtime's ``stacks()``).
+        """
+        f, s = self.field_and_slot(idx)
+        out = f[:, None] * KEEPERS + self.derived().mates[f, s]
+        return np.where(out < self.n_agents, out, -1)
+
+    def restarted_agents(self) -> IntArray:
+        """Agents whose field was reset by the last step (their automata should restart)."""
+        return np.flatnonzero(self.restarted)
+
+    def episodes(self) -> Episodes:
+        """Every episode completed so far, in the order they ended."""
+        if not self._log:
+            empty_i = np.zeros(0, dtype=np.intp)
+            return Episodes(empty_i, np.zeros(0), empty_i, np.zeros(0, dtype=bool), empty_i)
+        field = np.concatenate([e[0] for e in self._log])
+        cycles = np.concatenate([e[1] for e in self._log])
+        return Episodes(
+            field=field,
+            seconds=cycles * self.params.cycle_seconds,
+            passes=np.concatenate([e[2] for e in self._log]),
+            taken=np.concatenate([e[3] for e in self._log]),
+            ended_at=np.concatenate([np.full(len(e[0]), e[4], dtype=np.intp) for e in self._log]),
+        )
+
+    # -- the cycle ---------------------------------------------------------------------------
+
+    def advance(self) -> None:
+        """One server cycle: takers decide; commands act; movement; collisions; referee.
+
+        Yells: a keeper's successful kick with a yell raises ``yelled_at`` for its receiver
+        (after lowering every yell of the field); any other successful kick lowers the field's
+        yells; a keeper with the ball within kickable distance, and a reset, lower his.
+        """
+        p = self.params
+        takers = taker_commands(self)
+        for q, cmd in enumerate((self.cmd, self.cmd_a, self.cmd_b)):
+            cmd[:, KEEPERS:] = (takers.kind, takers.a, takers.b)[q].reshape(self.n_fields, 2)
+        u = self.rng.random((self.n_fields, _NOISE_COLUMNS))
+        self._act(u)
+        flat_pos, flat_vel = self.pos.reshape(-1, 2), self.vel.reshape(-1, 2)
+        accel = np.zeros_like(flat_pos)
+        dash = (self.cmd == DASH).ravel()
+        if dash.any():
+            rows = np.flatnonzero(dash)
+            accel[rows] = physics.dash_accel(
+                self.body.ravel()[rows], self.cmd_a.ravel()[rows], self._rate[rows], p
+            )
+        new_pos, new_vel = physics.move(
+            flat_pos,
+            flat_vel,
+            accel,
+            decay=p.player_decay,
+            rand=p.player_rand,
+            speed_max=p.player_speed_max,
+            accel_max=p.player_accel_max,
+            u_r=u[:, 17:22].ravel(),
+            u_th=u[:, 22:27].ravel(),
+        )
+        self.pos, self.vel, _ = physics.collide_players(
+            new_pos.reshape(self.pos.shape),
+            new_vel.reshape(self.vel.shape),
+            p.player_size,
+            u[:, 27:37],
+        )
+        self._referee()
+        self.cmd[:] = physics.NONE
+        self.cmd_a[:] = 0.0
+        self.cmd_b[:] = 0.0
+        self.yell_to[:] = -1
+        self.t += 1
+        self._version += 1
+
+    def _act(self, u: FloatArray) -> None:
+        """Turns and kicks take effect (turns change bodies, kicks push the ball), then the
+        ball moves."""
+        p = self.params
+        turning = self.cmd == TURN
+        if turning.any():
+            fi, si = np.nonzero(turning)
+            self.body[fi, si] = physics.turn(
+                self.body[fi, si], norm(self.vel[fi, si]), self.cmd_a[fi, si], u[fi, si], p
+            )
+        accel = np.zeros_like(self.ball_pos)
+        kicking = self.cmd == KICK
+        if kicking.any():
+            fi, si = np.nonzero(kicking)
+            push, ok = physics.kick_accel(
+                self.pos[fi, si],
+                self.body[fi, si],
+                self.ball_pos[fi],
+                self.ball_vel[fi],
+                self.cmd_a[fi, si],
+                self.cmd_b[fi, si],
+                u[fi, 5 + si],
+                u[fi, 10 + si],
+                p,
+            )
+            np.add.at(accel, fi, push)
+            fi, si = fi[ok], si[ok]
+            self.last_kicker[fi] = si
+            self.yelled_at[fi] = False
+            keeper = si < KEEPERS
+            to = self.yell_to[fi[keeper], si[keeper]]
+            yells = to >= 0
+            self.yelled_at[fi[keeper][yells], to[yells]] = True
+        self.ball_pos, self.ball_vel = physics.move(
+            self.ball_pos,
+            self.ball_vel,
+            accel,
+            decay=p.ball_decay,
+            rand=p.ball_rand,
+            speed_max=p.ball_speed_max,
+            accel_max=p.ball_accel_max,
+            u_r=u[:, 15],
+            u_th=u[:, 16],
+        )
+
+    def _referee(self) -> None:
+        """``KeepawayRef::analyse`` per field, after the cycle's movement, and pass counting."""
+        p = self.params
+        self.cycles += 1
+        near = norm(self.pos - self.ball_pos[:, None, :]) < p.kickable_area
+        half = np.array([p.region_length, p.region_width]) / 2.0
+        out: BoolArray = np.asarray((np.abs(self.ball_pos) >= half).any(axis=1))
+        taken = self.take_time >= p.turnover_time  # the counter of earlier cycles, as the server
+        end = out | taken
+        taker_near = near[:, KEEPERS:].any(axis=1)
+        keeper_near = near[:, :KEEPERS].any(axis=1)
+        self.take_time = np.where(
+            end, self.take_time, np.where(taker_near, self.take_time + 1, self.take_time)
+        )
+        self.take_time = np.where(~end & ~taker_near & keeper_near, 0, self.take_time)
+        dist = np.where(
+            near[:, :KEEPERS], norm(self.pos[:, :KEEPERS] - self.ball_pos[:, None]), np.inf
+        )
+        receiver = np.argmin(dist, axis=1)
+        last = self.last_kicker
+        received = keeper_near & ~end & (last >= 0) & (last < KEEPERS) & (receiver != last)
+        self.passes += received
+        self.last_kicker = np.where(received, receiver, last)
+        self.yelled_at &= ~near[:, :KEEPERS]
+        self.restarted[:] = False
+        if end.any():
+            ended = np.flatnonzero(end)
+            self._log.append(
+                (
+                    ended,
+                    self.cycles[ended].copy(),
+                    self.passes[ended].copy(),
+                    ~out[ended],
+                    self.t + 1,
+                )
+            )
+            self._reset(end)
+            agents = (ended[:, None] * KEEPERS + np.arange(KEEPERS)[None, :]).ravel()
+            self.restarted[agents[agents < self.n_agents]] = True
+
+    def _reset(self, fields: BoolArray) -> None:
+        """``KeepawayRef::resetField`` for the fields in the mask: keepers in three corners
+        (inward by U(0, 3) per coordinate, the corners' assignment rotated at random), both
+        takers in the fourth, the ball at (-6, -6), everything at rest (bodies keep their
+        directions, as ``Player::place`` leaves them)."""
+        idx = np.flatnonzero(fields)
+        if idx.size == 0:
+            return
+        p = self.params
+        half = np.array([p.region_length, p.region_width]) / 2.0
+        first = self.rng.integers(0, KEEPERS, idx.size)
+        offset = self.rng.uniform(0.0, START_OFFSET, (idx.size, PLAYERS, 2))
+        corners = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0]])
+        which = (first[:, None] + np.arange(KEEPERS)[None, :]) % KEEPERS
+        sign = corners[which]  # (m, 3, 2)
+        self.pos[idx, :KEEPERS] = sign * (half - offset[:, :KEEPERS])
+        taker_sign = np.array([-1.0, 1.0])
+        self.pos[idx, KEEPERS:] = taker_sign * (half - offset[:, KEEPERS:])
+        self.vel[idx] = 0.0
+        self.ball_pos[idx] = BALL_START
+        self.ball_vel[idx] = 0.0
+        self.take_time[idx] = 0
+        self.cycles[idx] = 0
+        self.passes[idx] = 0
+        self.last_kicker[idx] = -1
+        self.yelled_at[idx] = False
+        self._version += 1
+
+    # -- the World interface -----------------------------------------------------------------
+
+    def resolve(self, target: str, idx: IntArray) -> FloatArray:
+        """Where ``target`` is for agents ``idx``: array of shape (len(idx), 2).
+
+        Targets: ``ball``; ``closest-keeper`` and ``second-keeper`` (the agent's teammates by
+        distance, the framework's K2 and K3); ``closest-taker`` and ``second-taker``;
+        ``centre`` (the region's centre, the origin).
+        """
+        idx = np.asarray(idx, dtype=np.intp)
+        f, s = self.field_and_slot(idx)
+        if target == BALL:
+            return self.ball_pos[f]
+        if target == CENTRE:
+            return np.zeros((len(idx), 2))
+        d = self.derived()
+        for name, table, k in (
+            (CLOSEST_KEEPER, d.mates, 0),
+            (SECOND_KEEPER, d.mates, 1),
+            (CLOSEST_TAKER, d.takers, 0),
+            (SECOND_TAKER, d.takers, 1),
+        ):
+            if target == name:
+                out: FloatArray = self.pos[f, table[f, s, k]]
+                return out
+        raise HitabError(f"world 'keepaway' has no target {target!r}, expected one of {TARGETS}")
+
+    def _shift(self, field: int) -> FloatArray:
+        """Where :meth:`scene` draws a field's origin."""
+        cols = min(self.n_fields, 4)
+        return np.array([(field % cols) * FIELD_GAP, -(field // cols) * FIELD_GAP])
+
+    def place(self, kind: str, index: int, x: float, y: float) -> None:
+        """Move a keeper (``kind="agent"``) or a field's ball (``kind="ball"``) to ``(x, y)`` in
+        :meth:`scene` coordinates, at rest."""
+        if kind == "agent":
+            if not 0 <= index < self.n_agents:
+                raise HitabError(f"agent index must be in [0, {self.n_agents}), got {index}")
+            f, s = divmod(index, KEEPERS)
+            self.pos[f, s] = np.array([x, y]) - self._shift(f)
+            self.vel[f, s] = 0.0
+        elif kind == "ball":
+            if not 0 <= index < self.n_fields:
+                raise HitabError(
+                    f"ball index must be in [0, {self.n_fields}), got {index} (takers cannot "
+                    "be moved)"
+                )
+            self.ball_pos[index] = np.array([x, y]) - self._shift(index)
+            self.ball_vel[index] = 0.0
+        else:
+            raise HitabError(f"world 'keepaway' can move agents and balls, not {kind}s")
+        self._version += 1
+
+    def snapshot(self) -> dict[str, Any]:
+        return {
+            "t": self.t,
+            "players": {
+                "x": self.pos[..., 0].tolist(),
+                "y": self.pos[..., 1].tolist(),
+                "body": self.body.tolist(),
+            },
+            "ball": {"x": self.ball_pos[:, 0].tolist(), "y": self.ball_pos[:, 1].tolist()},
+            "take_time": self.take_time.tolist(),
+            "cycles": self.cycles.tolist(),
+            "passes": self.passes.tolist(),
+            "yelled_at": self.yelled_at.tolist(),
+            "episodes": len(self.episodes()),
+        }
+
+    def scene(self) -> dict[str, Any]:
+        """Fields side by side (25 m apart, up to four a row): keepers as agents, the takers and
+        the balls as objects."""
+        cols = min(self.n_fields, 4)
+        shift = np.stack([self._shift(f) for f in range(self.n_fields)])  # (F, 2)
+        keepers = (self.pos[:, :KEEPERS] + shift[:, None]).reshape(-1, 2)[: self.n_agents]
+        rows = math.ceil(self.n_fields / cols)
+        objects = [
+            {"x": float(x), "y": float(y), "r": self.params.ball_size * 3, "label": "ball"}
+            for x, y in (self.ball_pos + shift).tolist()
+        ]
+        objects += [
+            {
+                "x": float(x),
+                "y": float(y),
+                "r": self.params.player_size,
+                "label": "T",
+                "color": "#c0392b",
+            }
+            for x, y in (self.pos[:, KEEPERS:] + shift[:, None]).reshape(-1, 2).tolist()
+        ]
+        held = self.episodes()
+        return {
+            "t": self.t,
+            "bounds": [
+                -10.0,
+                -10.0 - FIELD_GAP * (rows - 1),
+                10.0 + FIELD_GAP * (cols - 1),
+                10.0,
+            ],
+            "agents": {
+                "x": keepers[:, 0].tolist(),
+                "y": keepers[:, 1].tolist(),
+                "heading": self.body[:, :KEEPERS].reshape(-1)[: self.n_agents].tolist(),
+            },
+            "objects": objects,
+            "targets": {},
+            "caption": (
+                f"field 0: {self.cycles[0] * self.params.cycle_seconds:.1f} s, "
+                f"{int(self.passes[0])} passes; {len(held)} episodes done"
+            ),
+        }
