@@ -1,11 +1,11 @@
 """Running keepaway policies for a number of episodes and summarising them.
 
-:func:`run_episodes` steps a runtime until every field has completed its share of episodes,
-restarting the automata of the keepers whose field was reset (so every episode starts from
-``start``), and keeps each field's first episodes only: taking the first ``n`` episodes to end
-across many parallel fields would favour short ones. :func:`measure` does this for a baseline
-by name, optionally split over worker processes (one world each, seeds spawned from the given
-one), and :func:`summarise` gives means with Student-t 95 % intervals.
+:func:`run_episodes` steps a runtime until the first ``n`` episodes to start (across all
+fields) have ended, restarting the automata of the keepers whose field was reset (so every
+episode starts from ``start``); taking the first ``n`` episodes to *end* across many parallel
+fields would favour short ones. :func:`measure` does this for a baseline by name, optionally
+split over worker processes (one world each, seeds spawned from the given one), and
+:func:`summarise` gives means with Student-t 95 % intervals.
 """
 
 from __future__ import annotations
@@ -13,13 +13,13 @@ from __future__ import annotations
 import math
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from multiprocessing import get_context
+from multiprocessing import get_all_start_methods, get_context
 
 import numpy as np
 from scipy import stats
 
 from hitab.domains.keepaway.baselines import BASELINES
-from hitab.domains.keepaway.world import KEEPERS, Episodes, Keepaway
+from hitab.domains.keepaway.world import KEEPERS, BoolArray, Episodes, Keepaway
 from hitab.errors import HitabError
 from hitab.model.features import FloatArray, IntArray
 from hitab.runtime.base import Runtime
@@ -27,45 +27,55 @@ from hitab.runtime.policies import install_hand_coded
 from hitab.runtime.vectorised import VectorisedRuntime
 
 
-def run_episodes(world: Keepaway, runtime: Runtime, per_field: int) -> Episodes:
-    """Step ``runtime`` until each of ``world``'s fields has ended ``per_field`` episodes.
+def run_episodes(world: Keepaway, runtime: Runtime, n: int) -> Episodes:
+    """Step ``runtime`` until the first ``n`` episodes to start have all ended; return them.
+
+    Episodes are ordered by when they started (then by field); whether an episode is among the
+    first ``n`` depends only on the lengths of the episodes before it in its field, never on
+    its own, so the sample is not biased toward short episodes (as the first ``n`` to *end*
+    would be). After every step the automata of the keepers whose field was reset are
+    restarted.
 
     Args:
-        world: the world the runtime runs (fresh or not: episodes already logged count).
+        world: the world the runtime runs, fresh (no episode ended yet).
         runtime: the keepers' runtime over ``world``.
-        per_field: episodes each field must complete.
+        n: the number of episodes.
 
     Returns:
-        the first ``per_field`` episodes of every field (``n_fields * per_field`` of them), in
-        the order they ended.
+        the ``n`` episodes, in the order they ended.
     """
-    if per_field < 1:
-        raise HitabError(f"per_field must be at least 1, got {per_field}")
-    done = np.bincount(world.episodes().field, minlength=world.n_fields)
-    while done.min() < per_field:
+    if n < 1:
+        raise HitabError(f"n must be at least 1, got {n}")
+    if len(world.episodes()):
+        raise HitabError(
+            f"run_episodes needs a fresh world, got one with {len(world.episodes())} episodes"
+        )
+    fields = np.arange(world.n_fields)
+    while True:
         runtime.step()
         ended = world.restarted_agents()
-        if ended.size:
-            runtime.restart_agents(ended)
-            done += np.bincount(np.unique(ended // KEEPERS), minlength=world.n_fields)
-    return first_per_field(world.episodes(), per_field)
+        if not ended.size:
+            continue
+        runtime.restart_agents(ended)
+        done = world.episodes()
+        if len(done) + world.n_fields < n:
+            continue  # fewer than n episodes have started
+        running = (world.t - world.cycles) * world.n_fields + fields  # start time, then field
+        keys = _start_keys(done, world)
+        kth = np.partition(np.concatenate([keys, running]), n - 1)[n - 1]
+        if running.min() > kth:
+            return _select(done, keys <= kth)
 
 
-def first_per_field(episodes: Episodes, per_field: int) -> Episodes:
-    """The first ``per_field`` episodes each field ended, keeping their order."""
-    order = np.argsort(episodes.field, kind="stable")
-    f = episodes.field[order]
-    starts = np.searchsorted(f, f, side="left")
-    rank = np.empty(len(f), dtype=np.intp)
-    rank[order] = np.arange(len(f)) - starts
-    keep = rank < per_field
-    return Episodes(
-        field=episodes.field[keep],
-        seconds=episodes.seconds[keep],
-        passes=episodes.passes[keep],
-        taken=episodes.taken[keep],
-        ended_at=episodes.ended_at[keep],
-    )
+def _start_keys(done: Episodes, world: Keepaway) -> IntArray:
+    """Episodes' order of starting: start time x fields + field."""
+    cycles = np.rint(done.seconds / world.params.cycle_seconds).astype(np.intp)
+    out: IntArray = (done.ended_at - cycles) * world.n_fields + done.field
+    return out
+
+
+def _select(e: Episodes, keep: BoolArray) -> Episodes:
+    return Episodes(e.field[keep], e.seconds[keep], e.passes[keep], e.taken[keep], e.ended_at[keep])
 
 
 def baseline_runtime(world: Keepaway, policy: str) -> VectorisedRuntime:
@@ -123,47 +133,57 @@ def summarise(episodes: Episodes) -> Summary:
     )
 
 
-def _measure_one(policy: str, fields: int, per_field: int, speed: float, seed: int) -> Episodes:
+def _measure_one(policy: str, fields: int, n: int, speed: float, seed: int) -> Episodes:
     world = Keepaway(fields * KEEPERS, seed, taker_speed=speed)
-    return run_episodes(world, baseline_runtime(world, policy), per_field)
+    return run_episodes(world, baseline_runtime(world, policy), n)
 
 
 def measure(
     policy: str,
     *,
+    episodes: int = 200,
     fields: int = 100,
-    per_field: int = 2,
     taker_speed: float = 1.0,
     seed: int = 0,
     workers: int = 1,
 ) -> Episodes:
-    """Run a baseline for ``fields * per_field`` episodes.
+    """Run a baseline for ``episodes`` episodes (:func:`run_episodes`).
 
     Args:
         policy: ``"random"``, ``"hold"`` or ``"hand-coded"``.
+        episodes: how many (split evenly over the workers).
         fields: fields played side by side (split evenly over the workers).
-        per_field: episodes each field plays.
         taker_speed: the takers' speed factor.
         seed: seeds the worlds (worker ``i`` gets the ``i``-th seed spawned from it; one worker
             uses ``seed`` itself).
         workers: processes to run in.
 
     Returns:
-        the episodes, worker by worker, each worker's in the order they ended.
+        the episodes, worker by worker, each worker's in the order they ended (fields are
+        numbered across workers).
     """
-    if workers < 1 or fields < workers:
-        raise HitabError(f"need 1 <= workers <= fields, got workers={workers}, fields={fields}")
+    if workers < 1 or fields < workers or episodes < workers:
+        raise HitabError(
+            f"need 1 <= workers <= fields and workers <= episodes, got workers={workers}, "
+            f"fields={fields}, episodes={episodes}"
+        )
     if workers == 1:
-        return _measure_one(policy, fields, per_field, taker_speed, seed)
+        return _measure_one(policy, fields, episodes, taker_speed, seed)
     seeds = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(seed).spawn(workers)]
-    shares = [fields // workers + (i < fields % workers) for i in range(workers)]
-    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
+
+    def split(total: int) -> list[int]:
+        return [total // workers + (i < total % workers) for i in range(workers)]
+
+    shares = split(fields)
+    # Fork where there is one: spawning would re-run the caller's main module in each worker.
+    method = "fork" if "fork" in get_all_start_methods() else "spawn"
+    with ProcessPoolExecutor(workers, mp_context=get_context(method)) as pool:
         parts = list(
             pool.map(
                 _measure_one,
                 [policy] * workers,
                 shares,
-                [per_field] * workers,
+                split(episodes),
                 [taker_speed] * workers,
                 seeds,
             )
