@@ -64,31 +64,24 @@ def test_taken_after_four_cycles_of_a_taker_on_the_ball() -> None:
     assert w.take_time[0] == 0
 
 
-def test_a_keeper_alone_on_the_ball_resets_the_counter() -> None:
-    w = Keepaway(3, 0, params=QUIET)
-    _spread(w)
-    w.take_time[0] = 3
-    w.pos[0, 0] = (0.5, 0.0)
-    w.advance()
-    assert w.take_time[0] == 0
-
-
-def test_a_keeper_beside_a_taker_does_not_reset_the_counter() -> None:
-    w = Keepaway(3, 0, params=QUIET)
-    _spread(w)
-    w.take_time[0] = 2
-    w.pos[0, 0] = (0.5, 0.0)
-    w.pos[0, 3] = (-0.5, 0.0)
-    w.advance()
-    assert w.take_time[0] == 3
-
-
-def test_nobody_near_keeps_the_counter() -> None:
+@pytest.mark.parametrize(
+    ("keeper_near", "taker_near", "after"),
+    [
+        (True, False, 0),  # a keeper alone on the ball resets the counter
+        (True, True, 3),  # a keeper beside a taker does not
+        (False, False, 2),  # nobody near keeps it
+    ],
+)
+def test_the_counter(keeper_near: bool, taker_near: bool, after: int) -> None:
     w = Keepaway(3, 0, params=QUIET)
     _spread(w)
     w.take_time[0] = 2
+    if keeper_near:
+        w.pos[0, 0] = (0.5, 0.0)
+    if taker_near:
+        w.pos[0, 3] = (-0.5, 0.0)
     w.advance()
-    assert w.take_time[0] == 2
+    assert w.take_time[0] == after
 
 
 def test_reset_places_as_the_referee_does() -> None:

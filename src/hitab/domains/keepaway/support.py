@@ -161,3 +161,33 @@ def pick_receiver(world: Keepaway, idx: IntArray, score: FloatArray) -> IntArray
     mates = world.derived().mates[f, s]
     out: IntArray = np.where(score[:, 1] > score[:, 0], mates[:, 1], mates[:, 0])
     return out
+
+
+def state_variables(world: Keepaway, idx: IntArray) -> FloatArray:
+    """The framework's 13 state variables of 3 v 2 keepaway from each agent's viewpoint.
+
+    ``WorldModel::keeperStateVars`` (``player/WorldModelKeepaway.cc``) with K1 the agent
+    itself (the framework's K1 is the keeper closest to the ball, who is the agent whenever
+    it decides), K2 and K3 its teammates by distance, T1 and T2 the takers by distance to it,
+    C the region's centre: dist(K1, C); dist(K1, K2), dist(K1, K3); dist(K1, T1),
+    dist(K1, T2); dist(K2, C), dist(K3, C); dist(T1, C), dist(T2, C); for K2 and K3 the distance
+    to the nearer taker; for K2 and K3 the smallest angle at K1 to a taker, degrees.
+
+    Returns:
+        array of shape (len(idx), 13).
+    """
+    f, s = world.field_and_slot(idx)
+    d = world.derived()
+    me = world.pos[f, s]
+    mates = world.pos[f[:, None], d.mates[f, s]]  # (n, 2, 2)
+    takers = world.pos[f[:, None], d.takers[f, s]]
+    cols = [
+        norm(me)[:, None],
+        norm(mates - me[:, None]),
+        norm(takers - me[:, None]),
+        norm(mates),
+        norm(takers),
+        np.stack([min_taker_distance(world, idx, mates[:, k]) for k in range(2)], axis=1),
+        np.stack([min_taker_angle(world, idx, mates[:, k]) for k in range(2)], axis=1),
+    ]
+    return np.concatenate(cols, axis=1)
