@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hitab.domains.keepaway.physics import direction, norm, wrap
+from hitab.domains.keepaway.physics import BoolArray, direction, norm, wrap
 from hitab.domains.keepaway.skills import (
     INTERCEPT_HORIZON,
     Commands,
@@ -52,7 +52,7 @@ def grid_points(length: float, width: float) -> FloatArray:
     return np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
 
 
-def _in_cone(start: FloatArray, end: FloatArray, obj: FloatArray) -> np.ndarray:
+def _in_cone(start: FloatArray, end: FloatArray, obj: FloatArray) -> BoolArray:
     """``getNrInSetInCone`` per (row, point, object): ``obj`` in the cone from start to end.
 
     Shapes: start (n, 1, 1, 2), end (1, P, 1, 2), obj (n, 1, k, 2); result (n, P, k).
@@ -64,7 +64,8 @@ def _in_cone(start: FloatArray, end: FloatArray, obj: FloatArray) -> np.ndarray:
     on_line = start + t[..., None] * seg
     perp = norm(obj - on_line)
     along = norm(on_line - start)
-    return (perp < CONE * along) & (t >= 0) & (t <= 1) & (norm(rel) < np.sqrt(length2))
+    out: BoolArray = (perp < CONE * along) & (t >= 0) & (t <= 1) & (norm(rel) < np.sqrt(length2))
+    return out
 
 
 def get_open(world: Keepaway, idx: IntArray) -> Commands:
@@ -77,16 +78,20 @@ def get_open(world: Keepaway, idx: IntArray) -> Commands:
     d = world.derived()
     me = world.keepers(idx)
     p = world.params
-    when = np.minimum(d.reach[f, d.fastest[f]], INTERCEPT_HORIZON)
-    start = d.path[f, when]
+    # Congestion and blocked pass lines are the same for every keeper of a field but for his
+    # own share of the congestion: computed once per field.
+    fields, row = np.unique(f, return_inverse=True)
+    when = np.minimum(d.reach[fields, d.fastest[fields]], INTERCEPT_HORIZON)
+    start = d.path[fields, when]
     grid = grid_points(p.region_length, p.region_width)
-    players = world.pos[f]  # (n, 5, 2)
-    gap = norm(players[:, None, :, :] - grid[None, :, None, :])  # (n, 25, 5)
-    others = np.arange(players.shape[1])[None, None, :] != s[:, None, None]
-    congestion = np.where(others & (gap > 0), 1.0 / np.maximum(gap, 1e-12), 0.0).sum(axis=2)
+    players = world.pos[fields]  # (m, 5, 2)
+    gap = norm(players[:, None, :, :] - grid[None, :, None, :])  # (m, 25, 5)
+    share = np.where(gap > 0, 1.0 / np.maximum(gap, 1e-12), 0.0)
+    congestion = share.sum(axis=2)[row] - share[row, :, s]
     takers = players[:, None, 3:, :]
-    blocked = _in_cone(start[:, None, None, :], grid[None, :, None, :], takers).any(axis=2)
-    congestion = np.where(blocked, np.inf, congestion)
+    cone = _in_cone(start[:, None, None, :], grid[None, :, None, :], takers)
+    blocked: BoolArray = np.any(cone, axis=2)
+    congestion = np.where(blocked[row], np.inf, congestion)
     best = np.argmin(congestion, axis=1)
     valid = np.isfinite(congestion[np.arange(len(idx)), best])
     target = np.where(valid[:, None], grid[best], 0.0)  # no valid point: the centre

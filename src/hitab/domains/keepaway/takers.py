@@ -9,7 +9,18 @@ perfect 360-degree vision:
    fellow's kickable distance, turns his body to the ball;
 3. otherwise he intercepts the ball.
 
-(The framework's third case, marking the most open keeper, applies only to a third taker.) The
+(The framework's third case, marking the most open keeper, applies only to a third taker.)
+
+One departure: while a keeper has the ball within kickable distance, a taker intercepts the
+ball where it is rather than where its free path would take it. The framework predicts the
+free path even then; with its ``holdBall`` swinging the ball from one side of the keeper to the
+other, that prediction jumps from side to side each cycle, and our takers then turned back and
+forth without closing in (Always Hold episodes lasted minutes instead of seconds). On the real
+server the takers' noisy, delayed view of the ball's velocity presumably damps this; we did not
+model vision, so we made the takers go for the ball, as the dissertation describes them
+(line 1391: "go towards the ball as fast as possible").
+
+The
 speed factor of the dissertation's first experiment (takers at 1/4 speed, line 1420) scales the
 takers' dash power rate, so their top speed scales by the same factor; the dissertation does not
 say how the takers were slowed.
@@ -25,7 +36,6 @@ from hitab.domains.keepaway.skills import (
     Commands,
     hold_ball,
     intercept,
-    reach_cycles,
     turn_body_to_point,
 )
 
@@ -63,12 +73,5 @@ def taker_commands(world: Keepaway) -> Commands:
     opp_dist = d.dist_ball[f, keeper[f]]
     hold = hold_ball(me, TAKER_HOLD, opp, opp_body, opp_dist, p)
     face = turn_body_to_point(me, me.ball + me.ball_vel, p)
-    # While a keeper controls the ball, go for where it is (see the module docstring).
-    controlled = np.repeat(d.kickable[:, :3].any(axis=1), 2)
-    path = np.where(controlled[:, None, None], me.ball[:, None, :], d.path[f])
-    reach = d.reach[:, 3:].reshape(-1).copy()
-    held = np.flatnonzero(controlled)
-    if held.size:
-        reach[held] = reach_cycles(me.take(held), path[held], p)
-    chase = intercept(me, path, reach, p)
+    chase = intercept(me, d.chase.reshape(2 * n_fields, -1, 2), d.reach[:, 3:].ravel(), p)
     return hold.where(holds, face.where(defer, chase))

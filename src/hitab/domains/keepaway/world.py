@@ -68,7 +68,10 @@ class Derived:
         kickable: array of shape (F, 5), the ball within the player's kickable distance
             (``WorldModel::isBallKickable``: strictly closer than 1.085 m).
         path: array of shape (F, K + 1, 2), the ball's predicted positions.
-        reach: array of shape (F, 5), cycles each player needs to reach the ball.
+        chase: array of shape (F, 2, K + 1, 2), where each taker expects the ball: its path,
+            or where it is while a keeper has it within kickable distance.
+        reach: array of shape (F, 5), cycles each player needs to reach the ball (for takers,
+            along ``chase``).
         fastest: array of shape (F,), the keeper slot fastest to the ball (first on ties).
         mates: array of shape (F, 3, 2), for each keeper the other keepers' slots, nearest first.
         takers: array of shape (F, 3, 2), for each keeper the takers' slots (3, 4), nearest first.
@@ -77,6 +80,7 @@ class Derived:
     dist_ball: FloatArray
     kickable: BoolArray
     path: FloatArray
+    chase: FloatArray
     reach: IntArray
     fastest: IntArray
     mates: IntArray
@@ -212,7 +216,11 @@ class Keepaway(World):
         dist_ball = norm(self.pos - self.ball_pos[:, None, :])
         path = ball_path(self.ball_pos, self.ball_vel, p)
         rows = np.arange(f * PLAYERS)
-        reach = reach_cycles(self.bodies(rows), np.repeat(path, PLAYERS, axis=0), p)
+        paths = np.repeat(path, PLAYERS, axis=0).reshape(f, PLAYERS, -1, 2)
+        # While a keeper controls the ball the takers go for where it is (see takers.py).
+        controlled = (dist_ball[:, :KEEPERS] < p.kickable_area).any(axis=1)
+        paths[controlled, KEEPERS:] = self.ball_pos[controlled, None, None, :]
+        reach = reach_cycles(self.bodies(rows), paths.reshape(f * PLAYERS, -1, 2), p)
         reach = reach.reshape(f, PLAYERS)
         kp = self.pos[:, :KEEPERS]
         gap = norm(kp[:, :, None, :] - self.pos[:, None, :, :])  # (F, 3, 5)
@@ -225,6 +233,7 @@ class Keepaway(World):
             dist_ball=dist_ball,
             kickable=dist_ball < p.kickable_area,
             path=path,
+            chase=paths[:, KEEPERS:],
             reach=reach,
             fastest=np.argmin(reach[:, :KEEPERS], axis=1).astype(np.intp),
             mates=mates.astype(np.intp),
