@@ -21,5 +21,6 @@ def test_benchmark_prints_its_figures() -> None:
     figures = json.loads(out.strip().splitlines()[-1])
     assert figures["episodes"] == 12
     assert figures["workers"] == 2
-    assert figures["episodes_per_s"] > 0 and figures["agent_steps_per_s"] > 0
+    assert figures["episodes_per_s"] > 0
+    assert figures["agent_steps_per_s"] > 0
     assert figures["mean_possession_s"] > 0
