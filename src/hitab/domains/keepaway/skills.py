@@ -41,6 +41,8 @@ PASS_END_SPEED = 1.2
 """``PlayerSettings::dPassEndSpeed``: the speed a pass has when it reaches the receiver."""
 CLOSE_KICK_RATIO = 0.16
 """``kickBallCloseToBody``'s default: the ball goes this fraction of the margin from the body."""
+CHUNKS = ((0, 6), (6, 14), (14, 1 << 30))
+"""Horizons searched together by :func:`reach_cycles` (players found early stop there)."""
 DIST_BACK = 2.5
 """``predictCommandToMoveToPos``' default: a point behind and farther than this needs a turn."""
 HOLD_OPPONENT = 5.0
@@ -430,7 +432,8 @@ def reach_cycles(me: Body, path: FloatArray, p: ServerParams) -> IntArray:
     moment the speed allows, at most four), then full-power dashes, whose distance after m
     cycles from body speed v0 is a (m - d (1 - d^m) / (1 - d)) / (1 - d) + v0 (1 - d^m) /
     (1 - d) (exact: a full dash's top speed a / (1 - d) = 1.0 m is below player_speed_max).
-    Positions farther than any run could cover in time are skipped.
+    Positions farther than any run could cover in time are skipped, and the horizon is
+    searched in chunks, so that players who can reach the ball soon are not examined further.
 
     Args:
         me: the players (n rows).
@@ -441,22 +444,50 @@ def reach_cycles(me: Body, path: FloatArray, p: ServerParams) -> IntArray:
         array of shape (n,), the first k at which the ball is reachable (K + 1 if none).
     """
     n, k1 = path.shape[:2]
+    first = np.full(n, k1, dtype=np.intp)
+    todo = np.arange(n)
+    for lo, hi in CHUNKS:
+        hi = min(hi, k1)
+        if not todo.size or lo >= hi:
+            break
+        ok = _reachable(me.take(todo), path[todo, lo:hi], lo, p)
+        found = ok.any(axis=1)
+        first[todo[found]] = lo + ok[found].argmax(axis=1)
+        todo = todo[~found]
+    return first
+
+
+def _reachable(me: Body, path: FloatArray, k0: int, p: ServerParams) -> BoolArray:
+    """Whether each player can have the ball within kicking distance after k cycles, for k from
+    ``k0`` on (see :func:`reach_cycles`).
+
+    Args:
+        me: the players (n rows).
+        path: array of shape (n, w, 2), the ball after k0, ..., k0 + w - 1 cycles.
+        k0: the first horizon.
+        p: the server's parameters.
+
+    Returns:
+        array of shape (n, w).
+    """
+    n, k1 = path.shape[:2]
     d = p.player_decay
-    power = d ** np.arange(k1 + 1)  # d^j by table: cheaper than ** on every element
+    power = d ** np.arange(k0 + k1 + 1)  # d^j by table: cheaper than ** on every element
     rolled_by = (1.0 - power) / (1.0 - d)  # distance factor of j cycles of drift or dashing
-    horizon = np.arange(k1)
+    horizon = k0 + np.arange(k1)
     a = p.max_power * me.rate
     u = me.unit()
     v_along = me.vel[:, 0] * u[:, 0] + me.vel[:, 1] * u[:, 1]
     from_here = path - me.pos[:, None, :]
-    dist = norm(from_here)  # (n, k1)
+    dist = norm(from_here)  # (n, w)
     # No run covers more than a k / (1 - d), nor drifts more than |v| / (1 - d) (counted twice:
     # the drift moves both the dashes' start and the point they are measured from).
     bound = a[:, None] * horizon[None, :] / (1.0 - d) + 2.0 * norm(me.vel)[:, None] / (1.0 - d)
-    rows, ks = np.nonzero(dist - p.kickable_area <= bound)
+    rows, cols = np.nonzero(dist - p.kickable_area <= bound)
+    ks = horizon[cols]
     drift = me.vel[rows] * rolled_by[np.minimum(ks, 4)][:, None]
-    rel = from_here[rows, ks] - drift
-    here = dist[rows, ks]
+    rel = from_here[rows, cols] - drift
+    here = dist[rows, cols]
     body = me.body[rows].copy()
     speed = norm(me.vel)[rows]
     turns = np.zeros(len(rows), dtype=np.intp)
@@ -484,15 +515,15 @@ def reach_cycles(me: Body, path: FloatArray, p: ServerParams) -> IntArray:
         b = body[turned]
         v0 = v0.copy()
         v0[turned] = power[j] * (vel[:, 0] * np.cos(b) + vel[:, 1] * np.sin(b))
-        gap[turned] = norm(from_here[rows[turned], ks[turned]] - vel * rolled_by[j][:, None])
+        gap[turned] = norm(from_here[rows[turned], cols[turned]] - vel * rolled_by[j][:, None])
     m = np.maximum(ks - turns, 0)
     covered = a[rows] * (m - d * rolled_by[m]) / (1.0 - d) + v0 * rolled_by[m]
     good = (covered >= gap - p.kickable_area) & (ks >= turns) & (ks > 0)
     ok = np.zeros((n, k1), dtype=bool)
-    ok[rows[good], ks[good]] = True
-    ok[:, 0] = dist[:, 0] < p.kickable_area
-    first: IntArray = np.where(ok.any(axis=1), ok.argmax(axis=1), k1).astype(np.intp)
-    return first
+    ok[rows[good], cols[good]] = True
+    if k0 == 0:  # now: the ball within the kickable area already
+        ok[:, 0] = dist[:, 0] < p.kickable_area
+    return ok
 
 
 def intercept(me: Body, path: FloatArray, reach: IntArray, p: ServerParams) -> Commands:
