@@ -105,6 +105,7 @@ def main() -> None:
         "possession_hw95_s": round(summary.seconds_hw, 3),
         "mean_passes": round(summary.passes, 3),
         "passes_hw95": round(summary.passes_hw, 3),
+        "taken_fraction": round(summary.taken, 3),
     }
     print(
         f"{len(episodes):,} episodes of {args.policy} in {max(cpu):.1f} s of CPU per worker "
