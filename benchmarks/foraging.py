@@ -49,11 +49,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from hitab.domains.foraging.training import (
-    ForagingBehaviors,
-    build_hierarchy,
-    hand_coded_behaviors,
-)
+from hitab.domains.foraging.teams import ForagingBehaviors, build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import Foraging
 from hitab.experiments.foraging import SETUPS
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime

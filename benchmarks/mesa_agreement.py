@@ -23,7 +23,7 @@ from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from hitab.domains.foraging.training import build_hierarchy, hand_coded_behaviors
+from hitab.domains.foraging.teams import build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import Foraging
 from hitab.experiments.foraging import SETUPS, _half_width
 from hitab.teams.hierarchy import parse_structure

@@ -9,7 +9,7 @@ from typing import Any
 from hitab.app.protocol import parse_message
 from hitab.app.trainer import Trainer
 from hitab.runtime.policies import HandCoded
-from hitab.teams.session import HierarchySession
+from hitab.teams.session import TeamSession
 
 
 def send(t: Trainer, **msg: Any) -> None:
@@ -26,9 +26,9 @@ def trained(t: Trainer, name: str, state: str, steps: int, **session: Any) -> No
 def names_in(t: Trainer, level: int) -> dict[str, list[object]]:
     """Automaton name -> the classifier lists of its nodes, in the team's level ``level``."""
     s = t.session
-    assert isinstance(s, HierarchySession)
+    assert isinstance(s, TeamSession)
     out: dict[str, list[object]] = {}
-    for node in s.hierarchy.runtimes[level].program.nodes:
+    for node in s.team.runtimes[level].program.nodes:
         out.setdefault(node.automaton.name, []).extend(node.classifiers)
     return out
 
@@ -69,10 +69,10 @@ def test_a_saved_level_is_commanded_from_the_level_above(tmp_path: Path) -> None
     assert not any(isinstance(c, HandCoded) for c in level1["my-control"])
     assert any(isinstance(c, HandCoded) for c in level1["control-forage-1"])
     s = t.session
-    assert isinstance(s, HierarchySession)
-    rt = s.hierarchy.runtimes[1]
+    assert isinstance(s, TeamSession)
+    rt = s.team.runtimes[1]
     root = rt.program.nodes[0].automaton
-    under = s.hierarchy.layers[-1].subordinates[s.trainee]
+    under = s.team.layers[-1].subordinates[s.trainee]
     running = {root.states[i].name for i in rt.stacks()[under, 0]}
     assert running == {"my-control"}
     t.close()
@@ -103,9 +103,9 @@ def test_a_saved_agent_behavior_replaces_the_built_in(tmp_path: Path) -> None:
     )
     agents = names_in(t, 0)
     s = t.session
-    assert isinstance(s, HierarchySession)
+    assert isinstance(s, TeamSession)
     # The saved version (trimmed to the states visited), not the built-in four-state walk.
-    assert s.hierarchy.catalogs[0]["wander"].state_names == ("start", "ahead")
+    assert s.team.catalogs[0]["wander"].state_names == ("start", "ahead")
     assert not any(isinstance(c, HandCoded) for c in agents["wander"])
     assert any(isinstance(c, HandCoded) for c in agents["forage"])
     t.close()

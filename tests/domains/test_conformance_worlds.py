@@ -10,15 +10,17 @@ import numpy as np
 import pytest
 
 import hitab.domains
-from hitab.domains import WORLDS, World, check_world, get_world
-from hitab.domains.checks import WorldCheckError
+from hitab.domains import WorldCheckError, check_world, domains, get_world
 from hitab.domains.testbed.world import Testbed
+from hitab.model.world import World
 
 
-@pytest.mark.parametrize("name", sorted(WORLDS))
+@pytest.mark.parametrize("name", sorted(domains()))
 def test_world_conforms(name: str) -> None:
-    cls = WORLDS[name]
-    check_world(lambda n, seed: cls(n, seed))
+    spec = domains()[name]
+    check_world(lambda n, seed: spec.world(n, seed))
+    # The world the trainer builds for a team (e.g. another field for large teams) too.
+    check_world(lambda n, seed: spec.new_world(n, seed))
 
 
 def test_registry_is_complete() -> None:
@@ -29,7 +31,7 @@ def test_registry_is_complete() -> None:
         for _, obj in inspect.getmembers(module, inspect.isclass):
             if issubclass(obj, World) and obj is not World and not inspect.isabstract(obj):
                 found[obj.name] = obj
-    assert found == WORLDS
+    assert found == {name: spec.world for name, spec in domains().items()}
 
 
 def test_unknown_world_is_a_clear_error() -> None:
@@ -48,6 +50,20 @@ class _Nondeterministic(Testbed):
 def test_check_world_catches_nondeterminism() -> None:
     with pytest.raises(WorldCheckError, match="same seed"):
         check_world(lambda n, s: _Nondeterministic(n, s))
+
+
+class _BadScene(Testbed):
+    """Draws one agent too few."""
+
+    def scene(self) -> dict[str, object]:
+        out = super().scene()
+        out["agents"] = {k: v[1:] for k, v in out["agents"].items()}  # type: ignore[attr-defined]
+        return out
+
+
+def test_check_world_catches_a_scene_the_page_cannot_draw() -> None:
+    with pytest.raises(WorldCheckError, match="one value per agent"):
+        check_world(lambda n, s: _BadScene(n, s))
 
 
 def test_testbed_features_kinds() -> None:

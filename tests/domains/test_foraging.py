@@ -9,7 +9,7 @@ import pytest
 
 from hitab.domains import check_world
 from hitab.domains.foraging.teachers import AGENT_SCRIPTS, control_forage_1_draft
-from hitab.domains.foraging.training import build_hierarchy, hand_coded_behaviors
+from hitab.domains.foraging.teams import build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import GRAB_RANGE, NO_BOX, SPEED, VISION, Foraging
 from hitab.errors import HitabError
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime

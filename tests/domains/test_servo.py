@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from hitab.domains import WORLDS, check_world
+from hitab.domains import check_world, get_world
 from hitab.domains.servo.world import (
     BALL_DIAMETER,
     BODY_RADIUS,
@@ -30,7 +30,7 @@ def world(pose: Pose, n: int = 1, seed: int = 0) -> Servo:
 
 
 def test_registered_and_conforming() -> None:
-    assert WORLDS["servo"] is Servo
+    assert get_world("servo") is Servo
     check_world(lambda n, s: Servo(n, s))
 
 

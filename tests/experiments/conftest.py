@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from hitab.domains.foraging.training import ForagingBehaviors, train_behaviors
+from hitab.domains.foraging.teams import ForagingBehaviors
+from hitab.domains.foraging.training import train_behaviors
 
 
 @pytest.fixture(scope="session")

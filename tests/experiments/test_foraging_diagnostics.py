@@ -8,11 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hitab.domains.foraging.training import (
-    ForagingBehaviors,
-    build_hierarchy,
-    hand_coded_behaviors,
-)
+from hitab.domains.foraging.teams import ForagingBehaviors, build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import Foraging
 from hitab.errors import HitabError
 from hitab.experiments.foraging import SETUPS

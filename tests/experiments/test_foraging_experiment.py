@@ -8,11 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hitab.domains.foraging.training import (
-    ForagingBehaviors,
-    build_hierarchy,
-    sample_counts_table,
-)
+from hitab.domains.foraging.teams import ForagingBehaviors, build_hierarchy
+from hitab.domains.foraging.training import sample_counts_table
 from hitab.domains.foraging.world import Foraging
 from hitab.errors import HitabError
 from hitab.experiments.foraging import (

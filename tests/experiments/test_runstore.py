@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from hitab.domains.foraging.training import ForagingBehaviors
+from hitab.domains.foraging.teams import ForagingBehaviors
 from hitab.errors import HitabError
 from hitab.experiments import foraging
 from hitab.experiments.foraging import SETUPS, RunTask, execute, execute_stored, make_tasks

@@ -14,6 +14,9 @@ resumes the last session with its examples.
   every switch to testing updates what they run (behavior bootstrapping, chapter 6).
 - A trainee in a hierarchy (``structure`` such as ``5`` or ``5x5`` and ``level`` >= 1) is a
   controller; its states are wrappers over the level below's library automata.
+- Every session trains the top level of a team (:class:`~hitab.teams.session.TeamSession`):
+  the agents themselves when the structure is flat. What a world offers, how it is drawn and
+  which teams it has come from its domain (:mod:`hitab.domains`): nothing here is per world.
 """
 
 from __future__ import annotations
@@ -21,7 +24,6 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -29,23 +31,23 @@ import numpy as np
 from pydantic import BaseModel
 
 from hitab.app import protocol as p
-from hitab.domains import WORLDS, World, get_world
+from hitab.domains import DomainSpec, domains, get_domain
 from hitab.errors import HitabError
 from hitab.learn.fitting import fit_transitions
 from hitab.learn.render import graph_lines
 from hitab.model.automaton import (
     Automaton,
-    Catalog,
     ClassifierSpec,
     State,
     StateKind,
     Vocabulary,
 )
 from hitab.model.refs import Ref
-from hitab.teams.hierarchy import Hierarchy, LibraryFn, parse_structure
-from hitab.teams.session import HierarchySession, controller_library
+from hitab.model.world import World
+from hitab.teams.hierarchy import Hierarchy, parse_structure
+from hitab.teams.session import TeamSession, team_library
 from hitab.training.library import Library
-from hitab.training.session import Mode, TrainingSession
+from hitab.training.session import Mode
 from hitab.training.storage import Database
 
 Reply = tuple[str, dict[str, Any]]
@@ -67,141 +69,30 @@ def _rounded(obj: Any) -> Any:
     return obj
 
 
-SavedFn = Callable[[int, Vocabulary], Sequence[Automaton]]
-"""``saved(level, vocabulary)``: the automata the user saved for ``level`` (0: the agents), read
-against that level's vocabulary."""
-
-
-def _merge(builtin: Sequence[Automaton], saved: Sequence[Automaton]) -> list[Automaton]:
-    """``builtin`` with ``saved`` added; a saved automaton replaces a built-in of its name."""
-    mine = {a.name for a in saved}
-    return [*(a for a in builtin if a.name not in mine), *saved]
-
-
-def _foraging_team(
-    n_agents: int, seed: int, branching: tuple[int, ...], saved: SavedFn | None = None
-) -> Hierarchy:
-    """A foraging team under controllers, top open, for training the top level.
-
-    The levels below the top run the hand-coded foraging (chapter 7) plus what the user saved
-    in their libraries (``saved``): an automaton trained at level ``k`` can be commanded by a
-    controller trained at level ``k + 1``, as the dissertation trains hierarchies bottom-up. A
-    saved automaton replaces the built-in of the same name (which then runs as trained, not
-    hand-coded). 625 agents get the third experiment's field (225 x 225, boxes 25 x 5, 5 x 25,
-    1 x 125); smaller teams the default 200 x 200 field with ten 5-agent boxes.
-    """
-    from hitab.domains.foraging.teachers import controller_spec
-    from hitab.domains.foraging.training import hand_coded_behaviors
-    from hitab.domains.foraging.world import Foraging
-    from hitab.experiments.foraging import SETUPS
-    from hitab.runtime.policies import install_hand_coded
-
-    behaviors = hand_coded_behaviors()
-    levels = len(branching)
-    big = SETUPS["exp3"]
-    if n_agents >= big.agents:
-        world = Foraging(n_agents, seed, size=big.size, boxes=big.boxes)
-    else:
-        world = Foraging(n_agents, seed)
-    replaced: set[str] = set()
-
-    def level(k: int, builtin: Sequence[Automaton]) -> LibraryFn:
-        def read(vocab: Vocabulary) -> list[Automaton]:
-            # The top level's library is the training session's own.
-            mine = list(saved(k, vocab)) if saved is not None and k < levels else []
-            replaced.update(a.name for a in mine)
-            return _merge(builtin, mine)
-
-        return read
-
-    agents = level(0, behaviors.agents)(Foraging.VOCABULARY)
-    h = Hierarchy(
-        world,
-        Catalog(Foraging.VOCABULARY, agents),
-        branching=branching,
-        controller_libraries=[
-            level(k, lib) for k, lib in enumerate(behaviors.controller_libraries(levels), 1)
-        ],
-        specs=[controller_spec()] * levels,
-    )
-    scripts = [s for s in behaviors.scripts(levels) if s.name not in replaced]
-    h.on_start.append(lambda runtimes: install_hand_coded(runtimes, scripts))
-    return h
-
-
-TEAMS = {"foraging": _foraging_team}
-"""Worlds whose teams the trainer can put under controllers, with the behaviors of the levels
-below the one being trained: ``build(n_agents, seed, branching, saved) -> Hierarchy`` (top
-open; ``saved`` gives the user's library automata of each level below the top)."""
-
-OBJECT_KINDS = {"foraging": "box"}
-"""What a dragged "object" is in each world (worlds not listed have none to drag)."""
-
-
-def drawable(snap: dict[str, Any]) -> dict[str, Any]:
-    """A world snapshot in the page's drawing vocabulary.
-
-    ``bounds`` ``[x0, y0, x1, y1]``; ``agents`` with ``x``, ``y``, ``heading``; ``objects`` as
-    circles ``{x, y, r, label}``; ``targets`` as named points. Worlds describe themselves in
-    their own terms (a field's half-extents, a square size, boxes, a ball); this is the one place
-    that knows how to draw each.
-    """
-    if "bounds" in snap:
-        bounds = list(snap["bounds"])
-    elif "field" in snap:
-        fx, fy = snap["field"]
-        bounds = [-fx, -fy, fx, fy]
-    else:
-        size = snap.get("size", 1.0)
-        w, h = (size, size) if isinstance(size, (int, float)) else size
-        bounds = [0.0, 0.0, w, h]
-    agents = snap.get("agents", {})
-    objects: list[dict[str, Any]] = []
-    boxes = snap.get("boxes")
-    if boxes:
-        objects += [
-            {"x": x, "y": y, "r": r, "label": n}
-            for x, y, r, n in zip(
-                boxes["x"], boxes["y"], boxes["radius"], boxes["need"], strict=True
-            )
-        ]
-    if "ball" in snap:
-        objects.append(
-            {
-                "x": snap["ball"][0],
-                "y": snap["ball"][1],
-                "r": 6.0,
-                "label": "ball",
-                "color": "rgba(255,140,0,0.8)",
-            }
-        )
-    targets = dict(snap.get("targets", {}))
-    if "deposit" in snap:
-        targets["deposit"] = snap["deposit"]
-    out = {
-        "t": snap.get("t", 0),
-        "bounds": bounds,
-        "agents": {k: agents[k] for k in ("x", "y", "heading") if k in agents},
-        "objects": objects,
-        "targets": targets,
-    }
-    if "collected" in snap:
-        out["caption"] = f"boxes collected: {snap['collected']}"
-    return _rounded(out)  # type: ignore[no-any-return]
-
-
-def world_info(cls: type[World]) -> dict[str, Any]:
-    """What the page needs to offer a world's vocabulary."""
-    v = cls.VOCABULARY
+def world_info(spec: DomainSpec) -> dict[str, Any]:
+    """What the page needs to offer a domain: its vocabulary, its drawing, its draft."""
+    v = spec.vocabulary
 
     def ref(name: str, params: tuple[str, ...]) -> str:
         return f"{name}({', '.join(params)})" if params else name
 
+    draft = spec.default_draft()
     return {
-        "name": cls.name,
+        "name": spec.name,
+        "summary": spec.summary,
         "behaviors": [ref(b.name, b.params) for b in v.behaviors.values()],
         "features": [ref(f.name, f.params) for f in v.features.values()],
         "targets": sorted(v.targets),
+        "drawing": spec.world.drawing.to_dict(),
+        "controllers": spec.team is not None,
+        "draft": {
+            "states": [
+                {"name": st.name, "run": str(st.run) if st.run else None, "kind": st.kind.value}
+                for st in draft.states
+                if st.name != "start"
+            ],
+            "features": [str(f) for f in draft.features],
+        },
     }
 
 
@@ -227,23 +118,17 @@ class Trainer:
         self.bootstrap = False
         self.distributed = False
         self.seed = 0
-        self.session: TrainingSession | None = None
+        self.session: TeamSession | None = None
         self.structure: tuple[int, ...] = ()
-        self._libraries: dict[str, Library] = {}
         self._resume_or_start(default_world)
 
     # -- set-up ---------------------------------------------------------------------------------
 
-    def library(self, world: str) -> Library:
-        """The library of ``world`` in the trainer's database."""
-        if world not in self._libraries:
-            self._libraries[world] = Library(self.db, world)
-        return self._libraries[world]
-
     def _resume_or_start(self, world: str) -> None:
         settings = self._load_settings()
         rows = [r for r in self.db.sessions() if r.id == settings.get("session")]
-        rows = rows or [r for r in self.db.sessions() if r.world in WORLDS]
+        known = domains()
+        rows = rows or [r for r in self.db.sessions() if r.world in known]
         if rows:
             row = rows[-1]
             mine = settings.get("session") == row.id
@@ -251,7 +136,7 @@ class Trainer:
             structure = tuple(settings.get("structure", ())) if mine else ()
             self.seed = int(settings.get("seed", 0)) if mine else 0
             try:
-                session: TrainingSession | None = self._reopen(row.id, row.world, agents, structure)
+                session: TeamSession | None = self._reopen(row.id, row.world, agents, structure)
             except (HitabError, ValueError, TypeError):
                 session = None  # an unreadable old session must not stop the trainer
             if session is not None:
@@ -260,44 +145,34 @@ class Trainer:
         self._new_default(world)
 
     def _new_default(self, world: str) -> None:
-        cls = get_world(world)
-        v = cls.VOCABULARY
-        behaviors = [b for b in v.behaviors.values() if not b.params][:4]
-        states = [State("start", StateKind.START)] + [
-            State(b.name, StateKind.BEHAVIOR, Ref(b.name)) for b in behaviors
-        ]
-        features = [Ref(f.name) for f in v.features.values() if not f.params][:3]
-        draft = Automaton(f"{world}-behavior", tuple(states), tuple(features))
-        self.session = TrainingSession(cls(1, self.seed), draft, library=self.library(world))
+        spec = get_domain(world)
+        self.structure = ()
+        team = self._team(world, 1, ())
+        self.session = TeamSession(team, spec.default_draft(), library=team_library(self.db, team))
         self._save_settings()
 
     def _reopen(
         self, session_id: int, key: str, agents: int, structure: tuple[int, ...]
-    ) -> TrainingSession:
+    ) -> TeamSession:
         agents = max(1, min(agents, MAX_AGENTS))
-        if structure:
-            world = key.split(":")[0]
-            h = self._team(world, agents, structure)
-            self.structure = structure
-            return HierarchySession.reopen_on(h, controller_library(self.db, h), session_id)
-        cls = get_world(key)
-        self.structure = ()
-        return TrainingSession.reopen(cls(agents, self.seed), self.library(key), session_id)
+        team = self._team(key.split(":")[0], agents, structure)
+        self.structure = structure
+        return TeamSession.reopen_on(team, team_library(self.db, team), session_id)
 
     def _team(self, world: str, agents: int, structure: tuple[int, ...]) -> Hierarchy:
-        build = TEAMS.get(world)
-        if build is None:
-            raise HitabError(
-                f"the trainer can put {', '.join(sorted(TEAMS))} teams under controllers, "
-                f"not {world!r}"
-            )
-        return build(agents, self.seed, structure, lambda k, v: self._saved(world, k, v))
+        """The team a session of ``world`` trains in; the top level is the trainee's."""
+        return get_domain(world).new_team(
+            agents, self.seed, structure, lambda k, v: self._saved(world, k, v)
+        )
 
     def _saved(self, world: str, level: int, vocab: Vocabulary) -> list[Automaton]:
-        """The latest version of every automaton the user saved for ``level`` of ``world``."""
+        """The latest version of every automaton the user saved for ``level`` of ``world``.
+
+        Read afresh: sessions save through their own :class:`Library` objects.
+        """
         if level == 0:
-            library = self.library(world)
-        else:  # read afresh: sessions save controller automata through their own Library
+            library = Library(self.db, world)
+        else:
             library = Library(self.db, f"{world}:L{level}", vocabulary=vocab)
         return list(library.catalog().automata.values())
 
@@ -329,15 +204,14 @@ class Trainer:
 
     # -- views ----------------------------------------------------------------------------------
 
-    def _require(self) -> TrainingSession:
+    def _require(self) -> TeamSession:
         if self.session is None:
             raise HitabError("no training session: create one first")
         return self.session
 
     def base_world(self) -> World:
         """The world the agents live in (for a controller session, under the hierarchy)."""
-        s = self._require()
-        return s.hierarchy.world if isinstance(s, HierarchySession) else s.world
+        return self._require().base_world
 
     @property
     def level(self) -> int:
@@ -348,7 +222,7 @@ class Trainer:
         """The first message a page gets."""
         return {
             "type": "hello",
-            "worlds": [world_info(WORLDS[n]) for n in sorted(WORLDS)],
+            "worlds": [world_info(spec) for _, spec in sorted(domains().items())],
             "session": self.session_view(),
             "library": self.library_items(),
         }
@@ -425,16 +299,13 @@ class Trainer:
         if s is None:
             return {"type": "frame", "t": 0, "world": None}
         world = self.base_world()
-        if isinstance(s, HierarchySession):
-            top = s.hierarchy.runtimes[0].stacks()[:, 0]
-            leaves = s.hierarchy.layers[-1].leaves[s.trainee]
-            group = leaves.tolist() if len(leaves) <= 125 else []
-        else:
-            top, group = s.runtime.stacks()[:, 0], []
+        top = s.agents_runtime.stacks()[:, 0]
+        leaves = s.trainee_agents()
+        group = leaves.tolist() if s.level and len(leaves) <= 125 else []
         return {
             "type": "frame",
             "t": world.t,
-            "world": drawable(world.snapshot()),
+            "world": _rounded(world.scene()),
             "group": group,
             "state": s.state,
             "stack": s.stack,
@@ -520,23 +391,16 @@ class Trainer:
     def _on_reset(self, msg: p.Reset) -> list[Reply]:
         s = self._require()
         self.seed = msg.seed
-        if isinstance(s, HierarchySession):
-            world = s.hierarchy.world
-            s.reset_hierarchy(self._team(world.name, world.n_agents, self.structure))
-        else:
-            s.reset_world(type(s.world)(s.world.n_agents, msg.seed))
+        world = s.base_world
+        s.reset_world(get_domain(world.name).new_world(world.n_agents, msg.seed))
         self._save_settings()
         return self._session_reply()
 
     def _on_select_agent(self, msg: p.SelectAgent) -> list[Reply]:
         s = self._require()
         index = msg.index
-        if isinstance(s, HierarchySession) and msg.level == 0:
-            # A click on an agent selects the controller it belongs to.
-            leaves = s.hierarchy.layers[-1].leaves
-            if index >= leaves.size:
-                raise HitabError(f"agent index must be below {leaves.size}, got {index}")
-            index = int(np.flatnonzero((leaves == index).any(axis=1))[0])
+        if msg.level == 0:
+            index = s.member_of(index)  # a click on an agent selects its controller
         elif msg.level != self.level:
             raise HitabError(f"the trainee is at level {self.level}, not {msg.level}")
         if index >= s.world.n_agents:
@@ -546,7 +410,7 @@ class Trainer:
 
     def _on_drag(self, msg: p.Drag) -> list[Reply]:
         world = self.base_world()
-        kind = msg.kind if msg.kind == "agent" else OBJECT_KINDS.get(world.name, msg.kind)
+        kind = msg.kind if msg.kind == "agent" else world.drawing.draggable or msg.kind
         world.place(kind, msg.index, msg.x, msg.y)
         self.frame_dirty = True
         return [("all", self.frame())]
@@ -581,7 +445,6 @@ class Trainer:
         return self._session_reply()
 
     def _on_new_session(self, msg: p.NewSession) -> list[Reply]:
-        cls = get_world(msg.world)
         structure = parse_structure(msg.structure)
         if msg.level != len(structure):
             raise HitabError(
@@ -589,12 +452,8 @@ class Trainer:
                 f"{len(structure)} controller level(s), so level must be {len(structure)}, "
                 f"got {msg.level}"
             )
-        hierarchy = self._team(msg.world, msg.agents, structure) if structure else None
-        library = (
-            controller_library(self.db, hierarchy)
-            if hierarchy is not None
-            else self.library(msg.world)
-        )
+        team = self._team(msg.world, msg.agents, structure)
+        library = team_library(self.db, team)
         states = [State("start", StateKind.START)]
         lib = library.catalog()
         for sd in msg.states:
@@ -614,10 +473,7 @@ class Trainer:
             tuple(msg.params),
             classifier=ClassifierSpec(msg.classifier),
         )
-        if hierarchy is not None:
-            self.session = HierarchySession(hierarchy, draft, library=library)
-        else:
-            self.session = TrainingSession(cls(msg.agents, self.seed), draft, library=library)
+        self.session = TeamSession(team, draft, library=library)
         self.structure = structure
         self.distributed = False
         self._save_settings()
@@ -625,21 +481,16 @@ class Trainer:
 
     def _on_continue(self, msg: p.Continue) -> list[Reply]:
         s = self._require()
-        if isinstance(s, HierarchySession):
-            world = s.hierarchy.world
-            h = self._team(world.name, world.n_agents, self.structure)
-            library = controller_library(self.db, h)
-            self.session = HierarchySession(
-                h,
-                library.get(msg.name),
-                library=library,
-                base_version=library.latest_version(msg.name),
-            )
-        else:
-            cls = type(s.world)
-            self.session = TrainingSession.resume(
-                cls(msg.agents, self.seed), self.library(cls.name), msg.name
-            )
+        world = s.base_world
+        agents = world.n_agents if self.structure else msg.agents
+        team = self._team(world.name, agents, self.structure)
+        library = team_library(self.db, team)
+        self.session = TeamSession(
+            team,
+            library.get(msg.name),
+            library=library,
+            base_version=library.latest_version(msg.name),
+        )
         self.distributed = False
         self._save_settings()
         return self._session_reply()

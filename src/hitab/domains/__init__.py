@@ -1,30 +1,32 @@
-"""Worlds: vectorised simulations, each with its vocabulary, teachers and baselines.
+"""Domains: one package per world, each with its vocabulary, teachers, baselines and teams.
 
-``WORLDS`` maps registry names to world classes; ``get_world("testbed")`` looks one up with a clear
-error for unknown names.
+:func:`domains` lists every registered domain (the built-in testbed, servo and foraging, and
+those other packages register through the ``hitab.domains`` entry-point group);
+:func:`get_domain` and :func:`get_world` look one up with a clear error for unknown names;
+:func:`check_world` is the conformance check every world passes.
 """
 
 from __future__ import annotations
 
-from hitab.domains.checks import check_world
-from hitab.domains.foraging import Foraging
-from hitab.domains.servo import Servo
-from hitab.domains.testbed import Testbed
-from hitab.errors import HitabError
-from hitab.model.world import World
+from hitab.domains.checks import WorldCheckError, check_world
+from hitab.domains.registry import (
+    ENTRY_POINT_GROUP,
+    DomainSpec,
+    domains,
+    get_domain,
+    get_world,
+    register,
+    unregister,
+)
 
-WORLDS: dict[str, type[World]] = {"foraging": Foraging, "servo": Servo, "testbed": Testbed}
-"""Registry of worlds by name."""
-
-
-def get_world(name: str) -> type[World]:
-    """The world class registered as ``name``."""
-    try:
-        return WORLDS[name]
-    except KeyError:
-        raise HitabError(
-            f"unknown world {name!r}, expected one of: {', '.join(sorted(WORLDS))}"
-        ) from None
-
-
-__all__ = ["WORLDS", "World", "check_world", "get_world"]
+__all__ = [
+    "ENTRY_POINT_GROUP",
+    "DomainSpec",
+    "WorldCheckError",
+    "check_world",
+    "domains",
+    "get_domain",
+    "get_world",
+    "register",
+    "unregister",
+]

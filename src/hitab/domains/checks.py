@@ -16,7 +16,7 @@ import numpy as np
 
 from hitab.model.features import FeatureKind
 from hitab.model.refs import Ref
-from hitab.model.world import World
+from hitab.model.world import Drawing, World
 
 WorldFactory = Callable[[int, int], World]
 """``factory(n_agents, seed) -> World``."""
@@ -53,6 +53,36 @@ def _drive(world: World, steps: int, seed: int) -> list[dict[str, Any]]:
     return shots
 
 
+def _check_scene(name: str, world: World) -> None:
+    """The scene follows the page's drawing vocabulary (see :meth:`World.scene`)."""
+    scene = world.scene()
+    try:
+        json.dumps(scene, allow_nan=False)
+    except (TypeError, ValueError) as e:
+        raise _fail(name, f"scene is not JSON-able: {e}") from None
+    missing = {"t", "bounds", "agents", "objects", "targets"} - set(scene)
+    if missing:
+        raise _fail(name, f"scene lacks {sorted(missing)}")
+    bounds = scene["bounds"]
+    if not (isinstance(bounds, list) and len(bounds) == 4 and bounds[0] < bounds[2]):
+        raise _fail(name, f"scene bounds must be [x0, y0, x1, y1] with x0 < x1, got {bounds!r}")
+    if not bounds[1] < bounds[3]:
+        raise _fail(name, f"scene bounds must have y0 < y1, got {bounds!r}")
+    agents = scene["agents"]
+    for key in ("x", "y", "heading", *(("success",) if "success" in agents else ())):
+        column = agents.get(key)
+        if not isinstance(column, list) or len(column) != world.n_agents:
+            raise _fail(name, f"scene agents.{key} must list one value per agent")
+    if "success" in agents and world.drawing.success is None:
+        raise _fail(name, "the scene marks success but the drawing does not say what it means")
+    for obj in scene["objects"]:
+        if not isinstance(obj, dict) or not {"x", "y", "r", "label"} <= set(obj):
+            raise _fail(name, f"scene objects need x, y, r and label, got {obj!r}")
+    for target, point in scene["targets"].items():
+        if not (isinstance(point, list) and len(point) == 2):
+            raise _fail(name, f"scene target {target!r} must be [x, y], got {point!r}")
+
+
 def check_world(factory: WorldFactory, *, n_agents: int = 7, steps: int = 25) -> None:
     """Conformance check of a world (in the spirit of Gymnasium's ``check_env``).
 
@@ -60,7 +90,9 @@ def check_world(factory: WorldFactory, *, n_agents: int = 7, steps: int = 25) ->
     (two worlds with the same seed, driven the same way, give equal snapshots; another seed
     differs); every feature returns a finite array of shape (len(idx),) within its domain, for
     every binding of its parameters to targets, and equals the same rows evaluated alone;
-    every behavior's hooks run on subsets without error; snapshots are JSON-able; ``t`` advances.
+    every behavior's hooks run on subsets without error; snapshots are JSON-able; ``t`` advances;
+    the drawing is a :class:`~hitab.model.world.Drawing` and every scene follows the page's
+    drawing vocabulary (:meth:`~hitab.model.world.World.scene`).
 
     Raises:
         WorldCheckError: the first failing check.
@@ -76,6 +108,9 @@ def check_world(factory: WorldFactory, *, n_agents: int = 7, steps: int = 25) ->
         json.dumps(w1.snapshot())
     except TypeError as e:
         raise _fail(name, f"snapshot is not JSON-able: {e}") from None
+    if not isinstance(w1.drawing, Drawing):
+        raise _fail(name, f"drawing must be a Drawing, got {type(w1.drawing).__name__}")
+    _check_scene(name, w1)
     targets = sorted(vocab.targets)
     for t in targets:
         pos = w1.resolve(t, np.arange(n_agents))
@@ -84,6 +119,7 @@ def check_world(factory: WorldFactory, *, n_agents: int = 7, steps: int = 25) ->
                 name, f"target {t!r} resolves to shape {pos.shape}, expected ({n_agents}, 2)"
             )
     s1 = _drive(w1, steps, 5)
+    _check_scene(name, w1)
     s2 = _drive(factory(n_agents, 11), steps, 5)
     if json.dumps(s1) != json.dumps(s2):
         raise _fail(name, "two worlds with the same seed, driven the same way, differ")

@@ -35,13 +35,9 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from hitab.domains.foraging.training import (
-    ForagingBehaviors,
-    build_hierarchy,
-    hand_coded_behaviors,
-    sample_counts_table,
-)
-from hitab.domains.foraging.world import Foraging
+from hitab.domains.foraging.fields import FIELDS, Field
+from hitab.domains.foraging.teams import ForagingBehaviors, build_hierarchy, hand_coded_behaviors
+from hitab.domains.foraging.training import sample_counts_table
 from hitab.errors import HitabError
 from hitab.experiments.runstore import RunStore, digest, run_key
 from hitab.teams.hierarchy import parse_structure
@@ -79,9 +75,7 @@ class Setup:
     Attributes:
         name: ``exp1``, ``exp2`` or ``exp3``.
         title: one line for the report.
-        agents: number of agents.
-        size: the field's width and height.
-        boxes: the need of each box.
+        field: the scene: agents, the field's size, the boxes (:data:`FIELDS`).
         treatments: the arms.
         comparisons: pairs of treatment names tested at the final step.
         found: what the dissertation found for each comparison, in the same order.
@@ -92,15 +86,28 @@ class Setup:
 
     name: str
     title: str
-    agents: int
-    size: tuple[float, float]
-    boxes: tuple[int, ...]
+    field: Field
     treatments: tuple[Treatment, ...]
     comparisons: tuple[tuple[str, str], ...]
     found: tuple[str, ...]
     dissertation: str
     figure: str
     note: str = ""
+
+    @property
+    def agents(self) -> int:
+        """Number of agents."""
+        return self.field.agents
+
+    @property
+    def size(self) -> tuple[float, float]:
+        """The field's width and height."""
+        return self.field.size
+
+    @property
+    def boxes(self) -> tuple[int, ...]:
+        """The need of each box."""
+        return self.field.boxes
 
     def treatment(self, name: str) -> Treatment:
         """The treatment called ``name``."""
@@ -117,9 +124,7 @@ SETUPS: dict[str, Setup] = {
     "exp1": Setup(
         "exp1",
         "One-level hierarchies: 50 independent agents vs ten controllers of five",
-        50,
-        (200.0, 200.0),
-        (5,) * 10,
+        FIELDS["exp1"],
         (
             Treatment("independent, trained", "flat", "trained"),
             Treatment("independent, hand-coded", "flat", "hand-coded"),
@@ -149,9 +154,7 @@ SETUPS: dict[str, Setup] = {
     "exp2": Setup(
         "exp2",
         "Two levels vs one: 2 x 5 x 5 against ten controllers of five",
-        50,
-        (200.0, 200.0),
-        (5,) * 8 + (25,) * 2,
+        FIELDS["exp2"],
         (
             Treatment("one level (10 x 5)", "5", "trained"),
             Treatment("two levels (2 x 5 x 5)", "5x5", "trained"),
@@ -165,9 +168,7 @@ SETUPS: dict[str, Setup] = {
     "exp3": Setup(
         "exp3",
         "Four levels (5x5x5x5: 625 agents, 156 controllers) vs 625 independent agents",
-        625,
-        (225.0, 225.0),
-        (5,) * 25 + (25,) * 5 + (125,),
+        FIELDS["exp3"],
         (
             Treatment("625 independent", "flat", "trained"),
             Treatment("four levels (5x5x5x5)", "5x5x5x5", "trained"),
@@ -260,7 +261,7 @@ def run_task(task: RunTask) -> RunResult:
     setup = SETUPS[task.setup]
     treatment = setup.treatment(task.treatment)
     behaviors = _behaviors(task, treatment)
-    world = Foraging(setup.agents, task.seed, size=setup.size, boxes=setup.boxes)
+    world = setup.field.world(task.seed)
     h = build_hierarchy(world, behaviors, parse_structure(treatment.structure))
     times, collected = [0], [0]
     t0 = time.perf_counter()

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from hitab.domains.foraging.teachers import control_forage_name
-from hitab.domains.foraging.training import (
+from hitab.domains.foraging.teams import (
     AGENT_ORDER,
     ForagingBehaviors,
     build_hierarchy,

@@ -313,7 +313,8 @@ class Hierarchy:
     Args:
         world: the agents' world; its agents are the leaves.
         agent_root: the agents' top-level automaton when there are no controllers (ignored
-            otherwise: controllers choose the agents' behavior).
+            otherwise: controllers choose the agents' behavior). A team with neither
+            ``agent_root`` nor ``top`` is built but not started: :meth:`start` compiles it.
         agent_catalog: the agents' vocabulary and library (what controllers can command).
         branching: subordinates per controller, level 1 first (``parse_structure("5x5")``).
             The top level has ``n_agents / prod(branching)`` independent controllers: 50 agents
@@ -357,6 +358,10 @@ class Hierarchy:
                 f"the world has {world.n_agents}"
             )
         self.world = world
+        self.agent_catalog = agent_catalog
+        self.branching = tuple(branching)
+        self.controller_libraries: tuple[Sequence[Automaton] | LibraryFn, ...] = tuple(libraries)
+        self.specs = tuple(specs)
         # Build layers bottom-up (each needs the catalog of the level below) ...
         layers: list[ControllerLayer] = []
         catalogs: list[Catalog] = [agent_catalog]
@@ -392,8 +397,24 @@ class Hierarchy:
         root: Automaton | Ref | str | None = top if n_levels else agent_root
         if root is not None:
             self.start(root)
-        elif not n_levels:
-            raise HitabError("independent agents need an agent_root automaton")
+
+    def on_world(self, world: World) -> Hierarchy:
+        """The same team (structure, libraries, controller specs, runtime class, start hooks)
+        over another world, not started: a new episode's scene.
+
+        Raises:
+            HitabError: the structure does not divide the new world's agents.
+        """
+        team = Hierarchy(
+            world,
+            self.agent_catalog,
+            branching=self.branching,
+            controller_libraries=self.controller_libraries,
+            specs=self.specs,
+            runtime=self._runtime_class,
+        )
+        team.on_start = list(self.on_start)
+        return team
 
     def start(self, top: Automaton | Ref | str, catalog: Catalog | None = None) -> Runtime:
         """Compile every level's program, top-down, with ``top`` as the top level's automaton.

@@ -1,27 +1,31 @@
-"""Training the top level of a running agent hierarchy with the ordinary training session.
+"""Training the top level of a team with the ordinary training session.
 
 A controller is trained exactly as an agent is (design section 4, dissertation section 7.1):
-the demonstrator chooses the controller's state, examples are recorded on every change, and
-the subordinates follow the states it enters. :class:`HierarchySession` is a
-:class:`~hitab.training.session.TrainingSession` whose "world" is the hierarchy's top
-:class:`~hitab.teams.hierarchy.ControllerLayer` and whose step moves the whole hierarchy: the
+the demonstrator chooses the trainee's state, examples are recorded on every change, and the
+subordinates follow the states it enters. :class:`TeamSession` is a
+:class:`~hitab.training.session.TrainingSession` whose trainee level is the top of a
+:class:`~hitab.teams.hierarchy.Hierarchy` (its top :class:`~hitab.teams.hierarchy.ControllerLayer`,
+or the world's agents when the team has no controllers) and whose step moves the whole team: the
 levels below run their (already trained) automata as commanded, the agents act, the world
-advances. Everything else (recording, undo, testing, trimming, saving, reopening) is the agent
-session's, unchanged.
+advances. Everything else (recording, undo, testing, trimming, saving, reopening, teachers) is
+the agent session's, unchanged.
 
-Its library is the controller level's, keyed ``"<world>:L<level>"``
-(:meth:`ControllerLayer.library_name`): controller automata never mix with the agents'.
+Its library is the top level's (:func:`team_library`): the world's for agents, and
+``"<world>:L<level>"`` (:meth:`ControllerLayer.library_name`) for controllers, so controller
+automata never mix with the agents'.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 
+import numpy as np
+
 from hitab.errors import HitabError
 from hitab.model.automaton import Automaton
 from hitab.model.features import IntArray
 from hitab.model.world import World
-from hitab.runtime.base import StepRecord
+from hitab.runtime.base import Runtime, StepRecord
 from hitab.runtime.vectorised import VectorisedRuntime
 from hitab.teams.hierarchy import Hierarchy
 from hitab.training.library import Library
@@ -29,30 +33,34 @@ from hitab.training.session import TrainingSession
 from hitab.training.storage import Database
 
 
-def controller_library(db: Database, hierarchy: Hierarchy) -> Library:
-    """The library of the hierarchy's top controller level in ``db``."""
-    if not hierarchy.layers:
-        raise HitabError("a hierarchy without controllers has no controller library")
-    top = hierarchy.layers[-1]
-    return Library(db, top.library_name(), vocabulary=top.vocab)
+def top_world(team: Hierarchy) -> World:
+    """The world of the team's top level: its top controller layer, or its agents' world."""
+    return team.layers[-1] if team.layers else team.world
 
 
-class HierarchySession(TrainingSession):
-    """A training session for controller ``trainee`` of the top level of ``hierarchy``.
+def team_library(db: Database, team: Hierarchy) -> Library:
+    """The library of the team's top level in ``db``."""
+    top = top_world(team)
+    if not team.layers:
+        return Library(db, top.name)
+    return Library(db, top.library_name(), vocabulary=top.vocabulary())
+
+
+class TeamSession(TrainingSession):
+    """A training session for member ``trainee`` of the top level of ``team``.
 
     Args:
-        hierarchy: a hierarchy built without a top automaton (``Hierarchy(..., top=None)``);
-            the session starts it with the automaton being trained.
-        draft: the controller automaton's structure; its behavior states are wrappers of the
-            level below (see :func:`~hitab.teams.hierarchy.controller_vocabulary`).
-        library: the top level's library (:func:`controller_library`).
-        trainee: the controller trained.
-        bindings, base_version, session_id: as for :class:`TrainingSession`.
+        team: a team built without a top automaton (``Hierarchy(..., top=None)``); the session
+            starts it with the automaton being trained.
+        draft: the automaton's structure; for controllers its behavior states are wrappers of
+            the level below (see :func:`~hitab.teams.hierarchy.controller_vocabulary`).
+        library: the top level's library (:func:`team_library`).
+        trainee, bindings, base_version, session_id: as for :class:`TrainingSession`.
     """
 
     def __init__(
         self,
-        hierarchy: Hierarchy,
+        team: Hierarchy,
         draft: Automaton,
         *,
         library: Library,
@@ -61,11 +69,9 @@ class HierarchySession(TrainingSession):
         base_version: int | None = None,
         session_id: int | None = None,
     ) -> None:
-        if not hierarchy.layers:
-            raise HitabError("HierarchySession trains controllers: the hierarchy has none")
-        self.hierarchy = hierarchy
+        self.team = team
         super().__init__(
-            hierarchy.layers[-1],
+            top_world(team),
             draft,
             library=library,
             trainee=trainee,
@@ -76,38 +82,64 @@ class HierarchySession(TrainingSession):
 
     @classmethod
     def reopen_on(
-        cls, hierarchy: Hierarchy, library: Library, session_id: int, *, trainee: int = 0
-    ) -> HierarchySession:
-        """Continue a stored controller session on a (freshly built) hierarchy."""
+        cls, team: Hierarchy, library: Library, session_id: int, *, trainee: int = 0
+    ) -> TeamSession:
+        """Continue a stored session on a (freshly built) team."""
         draft = cls.stored_draft(library, session_id)
-        return cls(hierarchy, draft, library=library, trainee=trainee, session_id=session_id)
+        return cls(team, draft, library=library, trainee=trainee, session_id=session_id)
+
+    @property
+    def level(self) -> int:
+        return self.team.n_levels
+
+    @property
+    def base_world(self) -> World:
+        return self.team.world
+
+    @property
+    def agents_runtime(self) -> Runtime:
+        return self.team.runtimes[0]
+
+    def trainee_agents(self) -> IntArray:
+        if not self.team.layers:
+            return super().trainee_agents()
+        out: IntArray = self.team.layers[-1].leaves[self.trainee].copy()
+        return out
+
+    def member_of(self, agent: int) -> int:
+        if not self.team.layers:
+            return super().member_of(agent)
+        leaves = self.team.layers[-1].leaves
+        if not 0 <= agent < leaves.size:
+            raise HitabError(f"agent index must be in [0, {leaves.size}), got {agent}")
+        return int(np.flatnonzero((leaves == agent).any(axis=1))[0])
 
     def _make_runtime(self) -> VectorisedRuntime:
-        rt = self.hierarchy.start(self._root, self.catalog)
+        rt = self.team.start(self._root, self.catalog)
         if not isinstance(rt, VectorisedRuntime):
             raise HitabError("training needs the vectorised runtime at the top level")
         return rt
 
     def _advance(self, forced: IntArray | None) -> StepRecord:
-        return self._rt.record(self.hierarchy.step(forced))
-
-    def reset_hierarchy(self, hierarchy: Hierarchy) -> None:
-        """Swap in a freshly built hierarchy (another seed); every agent and controller restarts.
-
-        Raises:
-            HitabError: the new hierarchy's top level has another size or library.
-        """
-        if not hierarchy.layers or hierarchy.layers[-1].library_name() != self.library.world:
-            raise HitabError("reset_hierarchy needs a hierarchy with the same top level")
-        if hierarchy.layers[-1].n_agents != self.world.n_agents:
-            raise HitabError(
-                f"the new top level has {hierarchy.layers[-1].n_agents} controllers, expected "
-                f"{self.world.n_agents}"
-            )
-        self.hierarchy = hierarchy
-        self.world = hierarchy.layers[-1]
-        self.restart()
+        return self._rt.record(self.team.step(forced))
 
     def reset_world(self, world: World) -> None:
-        """Not available: a controller's world is the hierarchy (use :meth:`reset_hierarchy`)."""
-        raise HitabError("a controller session resets its hierarchy, not a world")
+        """Put the same team over another world of the agents (e.g. a fresh one with another
+        seed): the levels are built again and every agent and controller restarts.
+
+        Raises:
+            HitabError: a world of another kind or size.
+        """
+        if world.name != self.team.world.name:
+            raise HitabError(
+                f"reset_world needs a {self.team.world.name!r} world, got {world.name!r}"
+            )
+        team = self.team.on_world(world)
+        if self.trainee >= top_world(team).n_agents:
+            raise HitabError(
+                f"the trainee is member {self.trainee}, the new team's top level has "
+                f"{top_world(team).n_agents}"
+            )
+        self.team = team
+        self.world = top_world(team)
+        self.restart()

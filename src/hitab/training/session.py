@@ -52,7 +52,7 @@ from hitab.model.document import automaton_from_dict, automaton_to_dict
 from hitab.model.features import IntArray
 from hitab.model.refs import Ref
 from hitab.model.world import World
-from hitab.runtime.base import Hook, StepRecord
+from hitab.runtime.base import Hook, Runtime, StepRecord
 from hitab.runtime.vectorised import VectorisedRuntime
 from hitab.training.library import Library, SampleCounts
 from hitab.training.storage import Database
@@ -706,6 +706,36 @@ class TrainingSession:
             raise HitabError(f"trainee must be in [0, {self.world.n_agents}), got {agent}")
         self.trainee = agent
         self._selected = self._runtime_state()
+
+    @property
+    def level(self) -> int:
+        """The trainee's level: 0 for an agent, ``k`` for a level-``k`` controller."""
+        return 0
+
+    @property
+    def base_world(self) -> World:
+        """The world the agents live in (for a controller, the world under its team)."""
+        return self.world
+
+    @property
+    def agents_runtime(self) -> Runtime:
+        """The runtime of the world's agents (for a controller, the bottom of its team)."""
+        return self._rt
+
+    def trainee_agents(self) -> IntArray:
+        """The agents of :attr:`base_world` the trainee is or commands: array of indices."""
+        return np.array([self.trainee], dtype=np.intp)
+
+    def member_of(self, agent: int) -> int:
+        """The member of the trainee's level that agent ``agent`` of :attr:`base_world` is or
+        is commanded by (what a click on that agent selects).
+
+        Raises:
+            HitabError: no such agent.
+        """
+        if not 0 <= agent < self.base_world.n_agents:
+            raise HitabError(f"agent index must be in [0, {self.base_world.n_agents}), got {agent}")
+        return agent
 
     def reset_world(self, world: World) -> None:
         """Replace the world (e.g. a fresh one with another seed); every agent restarts.

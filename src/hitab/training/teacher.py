@@ -178,12 +178,18 @@ def _diff(after: SampleCounts, before: SampleCounts) -> SampleCounts:
     return SampleCounts(after.total - before.total, after.provided - before.provided)
 
 
+Scene = Callable[[TrainingSession], None]
+"""``scene(session)``: the demonstrator changing the scene before a step (e.g. taking a box
+away, to show what to do when a box is lost); called before the teacher looks."""
+
+
 def run_teacher(
     session: TrainingSession,
     teacher: Teacher,
     steps: int,
     *,
     stop: Callable[[View], bool] | None = None,
+    scene: Scene | None = None,
 ) -> TeacherRun:
     """Drive ``session`` in training mode: the teacher chooses the state at every step.
 
@@ -192,6 +198,7 @@ def run_teacher(
         teacher: the demonstrator.
         steps: at most this many world steps.
         stop: ends the run early when it returns True for the current view.
+        scene: called before every step (see :data:`Scene`).
     """
     session.mode = Mode.TRAINING
     before = session.counts
@@ -199,6 +206,8 @@ def run_teacher(
     selections = keeps = taken = 0
     stopped = False
     for _ in range(steps):
+        if scene is not None:
+            scene(session)
         view = track.view()
         if stop is not None and stop(view):
             stopped = True
@@ -222,6 +231,7 @@ def coach(
     steps: int,
     *,
     stop: Callable[[View], bool] | None = None,
+    scene: Scene | None = None,
 ) -> TeacherRun:
     """Watch the learned automaton in testing mode and correct it when the teacher objects.
 
@@ -235,6 +245,7 @@ def coach(
         teacher: the demonstrator.
         steps: at most this many world steps.
         stop: ends the run early when it returns True for the current view.
+        scene: called before every step (see :data:`Scene`).
     """
     session.mode = Mode.TESTING
     before = session.counts
@@ -242,6 +253,8 @@ def coach(
     selections = keeps = corrections = taken = 0
     stopped = False
     for _ in range(steps):
+        if scene is not None:
+            scene(session)
         view = track.view()
         if stop is not None and stop(view):
             stopped = True

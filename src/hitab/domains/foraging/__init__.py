@@ -1,5 +1,15 @@
 """The box-foraging domain (dissertation chapter 7): agents, controllers and their behaviors."""
 
+from hitab.domains.foraging.fields import trainer_world
+from hitab.domains.foraging.teams import trainer_team
 from hitab.domains.foraging.world import Foraging
+from hitab.domains.registry import DomainSpec
 
-__all__ = ["Foraging"]
+DOMAIN = DomainSpec(
+    Foraging,
+    "agents find boxes and pull them home; big boxes need many agents (chapter 7)",
+    make=trainer_world,
+    team=trainer_team,
+)
+
+__all__ = ["DOMAIN", "Foraging"]

@@ -1,174 +1,45 @@
-"""Training the box-foraging behaviors with scripted teachers, and building the hierarchies.
+"""Training the box-foraging behaviors with scripted teachers.
 
 :func:`train_behaviors` produces every trained automaton of the foraging experiments, bottom-up
 (dissertation section 7.4): the agents' ``wander``, ``goto(X)``, ``return-with-box``, ``join(X)``
 and ``forage`` with :class:`~hitab.training.session.TrainingSession` and the scripts of
 :mod:`hitab.domains.foraging.teachers` as teachers; then ``control-forage-1`` on one level-1
-controller over five agents, and ``control-forage-2`` on one level-2 controller over 25, both with
-:class:`~hitab.teams.coaching.ControllerSession`. Each behavior is first demonstrated (training
-mode) and then corrected (testing mode: the teacher overrules the learned automaton where it
-disagrees). Everything is drawn from the seed, so the same seed trains the same automata.
+controller over five agents, and ``control-forage-2`` on one level-2 controller over 25, both
+with :class:`~hitab.teams.session.TeamSession`, the same session on a team's top level. Each
+behavior is first demonstrated (training mode) and then corrected (testing mode: the teacher
+overrules the learned automaton where it disagrees). Everything is drawn from the seed, so the
+same seed trains the same automata.
 
 Training scenes are small fields with a few boxes. The agents' scenes use boxes that one agent
 can pull (need 1): with a single trainee and no teammates, that is the only way to demonstrate
-pulling a box home. :func:`hand_coded_behaviors` gives the same automata without examples; their
-transitions are the scripts' rules, installed when a hierarchy is built.
-
-:func:`build_hierarchy` arranges a world's agents under any number of controller levels
-(``parse_structure("5x5x5x5")``); levels 2 and up all run the one trained ``control-forage-2``,
-renamed per level (:func:`~hitab.domains.foraging.teachers.for_level`).
+pulling a box home. The hand-coded team (:func:`~hitab.domains.foraging.teams.hand_coded_behaviors`)
+runs the same scripts' rules directly.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
-from typing import Any
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from hitab.domains.foraging.teachers import (
     AGENT_SCRIPTS,
     ARRIVE,
-    control_forage_name,
     controller_scripts,
     controller_spec,
-    for_level,
 )
+from hitab.domains.foraging.teams import AGENT_ORDER, ForagingBehaviors
 from hitab.domains.foraging.world import Foraging
 from hitab.errors import HitabError
-from hitab.model.automaton import Automaton, Catalog, State, StateKind
-from hitab.model.document import automaton_from_dict, automaton_to_dict
+from hitab.model.automaton import Automaton, Catalog
 from hitab.model.world import SUPERIOR_TARGET
-from hitab.runtime.base import Runtime
-from hitab.runtime.policies import Script, install_hand_coded
-from hitab.runtime.vectorised import VectorisedRuntime
-from hitab.teams.coaching import ControllerSession, correct, demonstrate
+from hitab.runtime.policies import Script
 from hitab.teams.hierarchy import Hierarchy
+from hitab.teams.session import TeamSession, team_library
 from hitab.training.library import Library, SampleCounts
 from hitab.training.session import TrainingSession
 from hitab.training.storage import Database
 from hitab.training.teacher import ScriptTeacher, View, coach, run_teacher
-
-AGENT_ORDER = ("wander", "goto", "return-with-box", "join", "forage")
-"""The agents' automata in training (and dependency) order."""
-
-
-@dataclass(frozen=True)
-class ForagingBehaviors:
-    """The automata of a foraging team: trained, or hand-coded (drafts plus scripts).
-
-    Attributes:
-        agents: the agents' library, dependencies first (:data:`AGENT_ORDER`).
-        level1: ``control-forage-1``.
-        upper: ``control-forage-2``, the automaton of every level >= 2 (renamed per level).
-        counts: sample counts of each trained automaton by name (empty when hand-coded).
-        hand_coded: True when the transitions are the scripts' rules, not learned.
-    """
-
-    agents: tuple[Automaton, ...]
-    level1: Automaton
-    upper: Automaton
-    counts: Mapping[str, SampleCounts] = field(default_factory=dict)
-    hand_coded: bool = False
-
-    @property
-    def label(self) -> str:
-        """``"trained"`` or ``"hand-coded"``."""
-        return "hand-coded" if self.hand_coded else "trained"
-
-    def agent_catalog(self) -> Catalog:
-        """The agents' vocabulary and library."""
-        return Catalog(Foraging.VOCABULARY, self.agents)
-
-    def controller_libraries(self, levels: int) -> list[list[Automaton]]:
-        """Each controller level's library, level 1 first."""
-        libs = [[self.level1]]
-        libs += [[for_level(self.upper, k)] for k in range(2, levels + 1)]
-        return libs[:levels]
-
-    def scripts(self, levels: int) -> tuple[Script, ...]:
-        """The scripts whose rules replace the transitions when hand-coded."""
-        return (*AGENT_SCRIPTS, *controller_scripts(levels))
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-able form (the automata as ``hitab.automaton/1`` objects, with their examples)."""
-        return {
-            "hand_coded": self.hand_coded,
-            "agents": [automaton_to_dict(a) for a in self.agents],
-            "level1": automaton_to_dict(self.level1),
-            "upper": automaton_to_dict(self.upper),
-            "counts": {k: [c.total, c.provided] for k, c in self.counts.items()},
-        }
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> ForagingBehaviors:
-        """Inverse of :meth:`to_dict`."""
-        agents = [automaton_from_dict(a) for a in d["agents"]]
-        known = {a.name for a in agents}
-        # The object form names what a state runs; whether that is an automaton is resolved
-        # against the library (as hitab.model.document.parse does). Controller states run
-        # wrappers, which are basic behaviors.
-        agents = [
-            a.replace(
-                states=tuple(
-                    State(s.name, StateKind.AUTOMATON, s.run)
-                    if s.run is not None and s.run.name in known
-                    else s
-                    for s in a.states
-                )
-            )
-            for a in agents
-        ]
-        return cls(
-            tuple(agents),
-            automaton_from_dict(d["level1"]),
-            automaton_from_dict(d["upper"]),
-            {k: SampleCounts(int(v[0]), int(v[1])) for k, v in d["counts"].items()},
-            bool(d["hand_coded"]),
-        )
-
-
-def hand_coded_behaviors() -> ForagingBehaviors:
-    """The hand-coded team: the scripts' drafts, run by the scripts' rules."""
-    from hitab.domains.foraging.teachers import control_forage_1_draft, control_forage_upper_draft
-
-    return ForagingBehaviors(
-        tuple(s.draft for s in AGENT_SCRIPTS),
-        control_forage_1_draft(),
-        control_forage_upper_draft(2),
-        {},
-        True,
-    )
-
-
-def build_hierarchy(
-    world: Foraging,
-    behaviors: ForagingBehaviors,
-    branching: Sequence[int] = (),
-    *,
-    runtime: type[Runtime] = VectorisedRuntime,
-) -> Hierarchy:
-    """The world's agents under ``len(branching)`` controller levels running ``behaviors``.
-
-    With no levels every agent runs ``forage`` on its own; otherwise the top level runs
-    ``control-forage-N`` and every level below is commanded from above.
-    """
-    levels = len(branching)
-    h = Hierarchy(
-        world,
-        behaviors.agent_catalog(),
-        agent_root="forage",
-        branching=tuple(branching),
-        top=control_forage_name(levels) if levels else None,
-        controller_libraries=behaviors.controller_libraries(levels),
-        specs=[controller_spec()] * levels,
-        runtime=runtime,
-    )
-    if behaviors.hand_coded:
-        install_hand_coded(h.runtimes, behaviors.scripts(levels))
-    return h
-
 
 # -- training the agents ----------------------------------------------------------------------
 
@@ -334,7 +205,8 @@ def train_agents(seed: int = 0, effort: float = 1.0) -> tuple[Automaton, ...]:
 
 
 def _train_controller(
-    build: Callable[[Automaton, int], Hierarchy],
+    team: Hierarchy,
+    scene: Callable[[int], Foraging],
     script: Script,
     seed: int,
     *,
@@ -342,16 +214,21 @@ def _train_controller(
     corrections: int,
     steps: int,
 ) -> Automaton:
-    rng = np.random.default_rng(seed)
-    session = ControllerSession(build, draft=script.draft)
+    """Train the top level of ``team`` with ``script`` as the teacher, one episode per scene.
 
+    Episode 0 runs on ``team``'s world, episode ``k`` on ``scene(k)``; the first
+    ``demonstrations`` episodes are in training mode, the rest in testing mode with corrections.
+    """
+    rng = np.random.default_rng(seed)
+    session = TeamSession(team, script.draft, library=team_library(Database(":memory:"), team))
+    teacher = ScriptTeacher(script, seed=seed)
     in_return = [0]
 
-    def take_a_box_away(s: ControllerSession) -> None:
+    def take_a_box_away(s: TrainingSession) -> None:
         # Now and then the demonstrator moves a box that agents hold (as another team might
         # deliver it first), so that the teacher shows what to do when a box is lost: most
         # often just as the group starts to return with it, when nobody can see it any more.
-        world = s.hierarchy.world
+        world = s.base_world
         in_return[0] = in_return[0] + 1 if s.state == "return" else 0
         chance = 0.25 if in_return[0] == 2 else 1 / 1500
         if s.state == "join" and s.features()["everyone-is-done"]:
@@ -366,11 +243,9 @@ def _train_controller(
 
     for episode in range(demonstrations + corrections):
         if episode:
-            session.restart(episode)
-        if episode < demonstrations:
-            demonstrate(session, script, steps, rng, scene=take_a_box_away)
-        else:
-            correct(session, script, steps, rng, scene=take_a_box_away)
+            session.reset_world(scene(episode))
+        mode = run_teacher if episode < demonstrations else coach
+        mode(session, teacher, steps, scene=take_a_box_away)
     return session.automaton
 
 
@@ -388,11 +263,11 @@ def train_controllers(
     spec = controller_spec()
     l1_script, l2_script = controller_scripts(2)
 
-    def one_level(a: Automaton, episode: int) -> Hierarchy:
-        world = Foraging(5, seed * 1000 + 10 + episode, size=(70.0, 70.0), boxes=(5, 5))
-        return Hierarchy(world, catalog, branching=(5,), top=a, specs=[spec])
+    def one_level(episode: int) -> Foraging:
+        return Foraging(5, seed * 1000 + 10 + episode, size=(70.0, 70.0), boxes=(5, 5))
 
     level1 = _train_controller(
+        Hierarchy(one_level(0), catalog, branching=(5,), specs=[spec]),
         one_level,
         l1_script,
         seed * 1000 + 7,
@@ -401,18 +276,18 @@ def train_controllers(
         steps=int(3000 * effort),
     )
 
-    def two_levels(a: Automaton, episode: int) -> Hierarchy:
-        world = Foraging(25, seed * 1000 + 40 + episode, size=(90.0, 90.0), boxes=(25, 5, 5))
-        return Hierarchy(
-            world,
-            catalog,
-            branching=(5, 5),
-            top=a,
-            controller_libraries=[[level1], []],
-            specs=[spec, spec],
-        )
+    def two_levels(episode: int) -> Foraging:
+        return Foraging(25, seed * 1000 + 40 + episode, size=(90.0, 90.0), boxes=(25, 5, 5))
 
+    team = Hierarchy(
+        two_levels(0),
+        catalog,
+        branching=(5, 5),
+        controller_libraries=[[level1], []],
+        specs=[spec, spec],
+    )
     upper = _train_controller(
+        team,
         two_levels,
         l2_script,
         seed * 1000 + 8,
@@ -447,10 +322,6 @@ def sample_counts_table(behaviors: ForagingBehaviors) -> list[tuple[str, int, in
 
 
 __all__ = [
-    "AGENT_ORDER",
-    "ForagingBehaviors",
-    "build_hierarchy",
-    "hand_coded_behaviors",
     "sample_counts_table",
     "train_agents",
     "train_behaviors",

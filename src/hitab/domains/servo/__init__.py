@@ -1,5 +1,11 @@
 """The ball-servoing domain (dissertation section 4.2.1): a humanoid robot walks to a ball."""
 
+from hitab.domains.registry import DomainSpec
 from hitab.domains.servo.world import Servo
 
-__all__ = ["Servo"]
+DOMAIN = DomainSpec(
+    Servo,
+    "a humanoid robot's camera sees a ball on a pillar; walk to it (section 4.2.1)",
+)
+
+__all__ = ["DOMAIN", "Servo"]

@@ -1,5 +1,11 @@
 """The testbed domain: a small torus world that exercises every part of the model."""
 
+from hitab.domains.registry import DomainSpec
 from hitab.domains.testbed.world import Testbed
 
-__all__ = ["Testbed"]
+DOMAIN = DomainSpec(
+    Testbed,
+    "a 20 x 20 torus with a home and a circling beacon: every kind of feature and behavior",
+)
+
+__all__ = ["DOMAIN", "Testbed"]

@@ -1,0 +1,226 @@
+"""The registry of domains: every world hitab can offer, built in or from another package.
+
+A domain is registered as a :class:`DomainSpec`: its world class, how the trainer makes a world
+of ``n`` agents, which teams of controllers it offers, and the draft a new behavior starts from.
+The built-in domains (testbed, servo, foraging) are always there; other packages add theirs
+through the entry-point group ``hitab.domains``, each entry naming a :class:`DomainSpec`::
+
+    # a third-party package's pyproject.toml
+    [project.entry-points."hitab.domains"]
+    tiny = "tinyworld:DOMAIN"
+
+Nothing outside a domain's package knows about it: the trainer lists :func:`domains` and draws
+whatever :meth:`~hitab.model.world.World.scene` returns.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from hitab.errors import DefinitionError, HitabError
+from hitab.model.automaton import Automaton, Catalog, State, StateKind, Vocabulary
+from hitab.model.refs import Ref
+from hitab.model.world import World
+from hitab.teams.hierarchy import Hierarchy
+
+ENTRY_POINT_GROUP = "hitab.domains"
+"""The entry-point group through which other packages register domains."""
+
+SavedFn = Callable[[int, Vocabulary], Sequence[Automaton]]
+"""``saved(level, vocabulary)``: the automata a user saved for ``level`` of a team (0: the
+agents), read against that level's vocabulary."""
+
+TeamFn = Callable[[int, int, tuple[int, ...], SavedFn | None], Hierarchy]
+"""``team(n_agents, seed, branching, saved) -> Hierarchy``: a team of a domain's agents under
+``len(branching)`` controller levels, its top level not started (the trainee's)."""
+
+
+@dataclass(frozen=True)
+class DomainSpec:
+    """What a domain offers the trainer and the command line.
+
+    Args:
+        world: the world class (its ``name`` is the domain's name).
+        summary: one line for humans.
+        make: ``make(n_agents, seed)``, the world the trainer builds for a team of that size;
+            default ``world(n_agents, seed)``.
+        team: builds teams under at least one level of controllers (:data:`TeamFn`); None when
+            the domain offers no controllers (flat teams of agents are always possible).
+        draft: the structure a new behavior starts from in the trainer; default: the first four
+            basic behaviors without parameters and the first three features without parameters.
+    """
+
+    world: type[World]
+    summary: str = ""
+    make: Callable[[int, int], World] | None = None
+    team: TeamFn | None = None
+    draft: Callable[[], Automaton] | None = None
+
+    @property
+    def name(self) -> str:
+        """The domain's (and its world's) name."""
+        return self.world.name
+
+    @property
+    def vocabulary(self) -> Vocabulary:
+        """The world's features, behaviors and targets."""
+        return self.world.VOCABULARY
+
+    def new_world(self, n_agents: int, seed: int) -> World:
+        """A world of ``n_agents`` agents, as the trainer builds it."""
+        if self.make is not None:
+            return self.make(n_agents, seed)
+        return self.world(n_agents, seed)
+
+    def new_team(
+        self,
+        n_agents: int,
+        seed: int,
+        branching: tuple[int, ...] = (),
+        saved: SavedFn | None = None,
+    ) -> Hierarchy:
+        """A team of ``n_agents`` agents under ``len(branching)`` controller levels, not started.
+
+        Without controllers every agent runs what the trainee's level runs; ``saved(0, ...)``
+        gives the library the agents' automata may use.
+
+        Raises:
+            HitabError: controllers asked of a domain that offers none.
+        """
+        if branching:
+            if self.team is None:
+                raise HitabError(
+                    f"domain {self.name!r} offers no controllers: train its agents as a flat team"
+                )
+            return self.team(n_agents, seed, tuple(branching), saved)
+        world = self.new_world(n_agents, seed)
+        vocab = world.vocabulary()
+        return Hierarchy(world, Catalog(vocab, saved(0, vocab) if saved is not None else ()))
+
+    def default_draft(self) -> Automaton:
+        """The structure a new behavior of this domain starts from."""
+        if self.draft is not None:
+            return self.draft()
+        v = self.vocabulary
+        behaviors = [b for b in v.behaviors.values() if not b.params][:4]
+        states = [State("start", StateKind.START)] + [
+            State(b.name, StateKind.BEHAVIOR, Ref(b.name)) for b in behaviors
+        ]
+        features = [Ref(f.name) for f in v.features.values() if not f.params][:3]
+        return Automaton(f"{self.name}-behavior", tuple(states), tuple(features))
+
+
+_BUILT_IN: dict[str, DomainSpec] = {}
+_REGISTERED: dict[str, DomainSpec] = {}
+_loaded: dict[str, DomainSpec] | None = None
+
+
+def register(spec: DomainSpec) -> DomainSpec:
+    """Register a domain in this process (as an entry point does for an installed package).
+
+    Raises:
+        DefinitionError: ``spec`` is not a DomainSpec, or its world has no name or vocabulary.
+    """
+    global _loaded
+    _check(spec, "register")
+    _REGISTERED[spec.name] = spec
+    _loaded = None
+    return spec
+
+
+def unregister(name: str) -> None:
+    """Forget a domain registered with :func:`register` (tests use this)."""
+    global _loaded
+    _REGISTERED.pop(name, None)
+    _loaded = None
+
+
+def _check(spec: object, origin: str) -> DomainSpec:
+    if not isinstance(spec, DomainSpec):
+        raise DefinitionError(f"{origin}: expected a DomainSpec, got {type(spec).__name__}")
+    world = spec.world
+    if not (isinstance(world, type) and issubclass(world, World)):
+        raise DefinitionError(f"{origin}: the domain's world must be a World subclass")
+    if not world.name or not isinstance(getattr(world, "VOCABULARY", None), Vocabulary):
+        raise DefinitionError(f"{origin}: world {world.__name__} needs a name and a VOCABULARY")
+    return spec
+
+
+def _built_in() -> dict[str, DomainSpec]:
+    if not _BUILT_IN:
+        # Imported here: each domain package imports this module for DomainSpec.
+        from hitab.domains.foraging import DOMAIN as FORAGING
+        from hitab.domains.servo import DOMAIN as SERVO
+        from hitab.domains.testbed import DOMAIN as TESTBED
+
+        for spec in (FORAGING, SERVO, TESTBED):
+            _BUILT_IN[spec.name] = spec
+    return _BUILT_IN
+
+
+def _from_entry_points() -> list[DomainSpec]:
+    out: list[DomainSpec] = []
+    for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
+        origin = f"entry point {ep.name!r} ({ep.value})"
+        try:
+            out.append(_check(ep.load(), origin))
+        # A broken plug-in must not take the other domains down: it is skipped, and said so.
+        except Exception as e:
+            warnings.warn(f"{origin} skipped: {type(e).__name__}: {e}", RuntimeWarning, 2)
+    return out
+
+
+def domains() -> dict[str, DomainSpec]:
+    """Every domain by name: the built-in ones, then entry points, then :func:`register`'s.
+
+    An entry point that cannot be loaded, or that reuses a name, is skipped with a
+    :class:`RuntimeWarning` that names it.
+    """
+    global _loaded
+    if _loaded is None:
+        out = dict(_built_in())
+        for spec in [*_from_entry_points(), *_REGISTERED.values()]:
+            if spec.name in out and out[spec.name] is not spec:
+                warnings.warn(
+                    f"domain {spec.name!r} of {spec.world.__module__} skipped: the name is taken",
+                    RuntimeWarning,
+                    2,
+                )
+                continue
+            out[spec.name] = spec
+        _loaded = out
+    return dict(_loaded)
+
+
+def get_domain(name: str) -> DomainSpec:
+    """The domain called ``name``.
+
+    Raises:
+        HitabError: no such domain (the message lists the known ones).
+    """
+    known = domains()
+    spec = known.get(name)
+    if spec is None:
+        raise HitabError(f"unknown world {name!r}, expected one of: {', '.join(sorted(known))}")
+    return spec
+
+
+def get_world(name: str) -> type[World]:
+    """The world class of the domain called ``name``."""
+    return get_domain(name).world
+
+
+__all__ = [
+    "ENTRY_POINT_GROUP",
+    "DomainSpec",
+    "SavedFn",
+    "TeamFn",
+    "domains",
+    "get_domain",
+    "get_world",
+    "register",
+    "unregister",
+]
