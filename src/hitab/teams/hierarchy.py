@@ -137,6 +137,9 @@ class ControllerLayer(World):
     """
 
     name: ClassVar[str] = "controllers"
+    n_uniforms: ClassVar[int] = 0
+    """Controllers' behaviors are wrappers, which draw nothing (a controller behavior of its
+    own that needs randomness would need this raised)."""
 
     def __init__(
         self,
