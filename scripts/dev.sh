@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Set up and go: `bash scripts/dev.sh serve` runs the main job (the web trainer),
-# `bash scripts/dev.sh test` the whole test suite (lint, types, tests); `demo` runs the headless
-# demo. Each creates .venv on first use, with only Python 3.11+ and pip needed on the machine.
+# `bash scripts/dev.sh test` the whole test suite (lint, types, layering, tests); `demo` runs the
+# headless demo. Each creates .venv on first use, with only Python 3.11+ and pip needed on the
+# machine, and installs what its job needs (the core, the trainer's extra, or everything).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -12,9 +13,13 @@ venv() {
     .venv/bin/python -m pip install --quiet --upgrade pip
   fi
   # Reinstall when the project definition changed since the last install.
-  local stamp=".venv/.hitab-$1-$(sha1sum pyproject.toml | cut -c1-12)"
+  local stamp=".venv/.hitab-${1:-core}-$(sha1sum pyproject.toml | cut -c1-12)"
   if [ ! -e "$stamp" ]; then
-    .venv/bin/python -m pip install --quiet -e ".[$1]"
+    if [ -n "$1" ]; then
+      .venv/bin/python -m pip install --quiet -e ".[$1]"
+    else
+      .venv/bin/python -m pip install --quiet -e .
+    fi
     touch "$stamp"
   fi
 }
@@ -23,11 +28,11 @@ cmd=${1:-serve}
 shift || true
 case "$cmd" in
   serve)
-    venv run
+    venv app
     exec .venv/bin/hitab serve "$@"
     ;;
   demo)
-    venv run
+    venv ""
     exec .venv/bin/hitab demo "$@"
     ;;
   test)
@@ -43,6 +48,7 @@ case "$cmd" in
     .venv/bin/ruff check src tests benchmarks
     .venv/bin/ruff format --check src tests benchmarks
     .venv/bin/mypy
+    .venv/bin/lint-imports --no-cache  # the layering rule (docs/architecture.md)
     exec .venv/bin/python -m pytest -n auto "$@"
     ;;
   *)

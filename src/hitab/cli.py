@@ -6,6 +6,7 @@ with exit code 1, never as a traceback.
 
 from __future__ import annotations
 
+import importlib.util
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -13,6 +14,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.console import Console
 
+from hitab.domains import get_world
 from hitab.errors import HitabError
 
 if TYPE_CHECKING:
@@ -30,9 +32,25 @@ err = Console(stderr=True, highlight=False)
 out = Console(highlight=False, soft_wrap=True)
 
 
+def _installed(module: str) -> bool:
+    try:
+        return importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):  # a broken or half-removed installation
+        return False
+
+
+def _needs(extra: str, *modules: str) -> None:
+    """Refuse a command whose optional dependencies are missing, naming the extra to install."""
+    missing = [m for m in modules if not _installed(m)]
+    if missing:
+        raise HitabError(
+            f"this command needs hitab's {extra!r} extra ({', '.join(missing)} not installed): "
+            f"pip install 'hitab[{extra}]'"
+        )
+
+
 def _load(path: Path) -> tuple[Automaton, Catalog, str]:
-    from hitab.domains import get_world
-    from hitab.learn import check_classifier
+    from hitab.learn import check_spec
     from hitab.model.document import loads, parse, world_of
 
     try:
@@ -42,7 +60,7 @@ def _load(path: Path) -> tuple[Automaton, Catalog, str]:
     doc = loads(data)
     world_name = world_of(doc)
     world = get_world(world_name)
-    main, catalog = parse(doc, world.VOCABULARY, check_classifier=check_classifier)
+    main, catalog = parse(doc, world.VOCABULARY, check_spec=check_spec)
     return main, catalog, world_name
 
 
@@ -101,6 +119,7 @@ def serve(
     world: Annotated[str, typer.Option(help="world of the first session")] = "testbed",
 ) -> None:
     """Run the web trainer at http://HOST:PORT (train, test, correct and save behaviors)."""
+    _needs("app", "fastapi", "uvicorn", "websockets")
     from hitab.app.server import check_bind
     from hitab.app.server import serve as run_server
 
@@ -133,7 +152,7 @@ def train_servo(
     from hitab.training.storage import Database
 
     with Database(db) as database, Progress(console=err, transient=True) as bar:
-        library = Library(database, "servo")
+        library = Library(database, get_world("servo"))
         task = bar.add_task("training", total=len(TASKS))
         done = 0
 
@@ -178,7 +197,11 @@ def experiment_servo(
             bar.update(task, description=label, advance=1)
 
         result = run(
-            Library(database, "servo"), seed=seed, trials=trials, sweep=sweep, progress=step
+            Library(database, get_world("servo")),
+            seed=seed,
+            trials=trials,
+            sweep=sweep,
+            progress=step,
         )
     for path in write_report(result, report):
         out.print(f"wrote {path}", markup=False)
@@ -318,7 +341,7 @@ def library_list(
         table = Table("world", "automaton", "version", "samples", "provided", "states", "uses")
         n = 0
         for w in worlds:
-            for e in Library(database, w).entries():
+            for e in Library(database, get_world(w)).entries():
                 n += 1
                 table.add_row(
                     w,
@@ -350,7 +373,7 @@ def export(
 
     with _existing(db) as database:
         w = _world_of_name(database, name, world)
-        text = Library(database, w).export_text(name, version)
+        text = Library(database, get_world(w)).export_text(name, version)
     if output is None:
         sys.stdout.write(text)
         return
@@ -377,7 +400,7 @@ def import_(
         raise HitabError(f"cannot read {file}: {e.strerror or e}") from None
     doc = loads(data)
     with Database(db) as database:
-        done = Library(database, world_of(doc)).import_document(doc)
+        done = Library(database, get_world(world_of(doc))).import_document(doc)
     for item in done:
         what = "imported as" if item.stored else "unchanged,"
         out.print(f"{item.name}: {what} version {item.version}", markup=False)

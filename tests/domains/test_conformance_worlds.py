@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 
 import hitab.domains
-from hitab.domains import WorldCheckError, check_world, domains, get_world
+from hitab.domains import WorldCheckError, all_domains, check_world, get_world
 from hitab.domains.testbed.world import Testbed
 from hitab.model.world import World
 
 
-@pytest.mark.parametrize("name", sorted(domains()))
+@pytest.mark.parametrize("name", sorted(all_domains()))
 def test_world_conforms(name: str) -> None:
-    spec = domains()[name]
+    spec = all_domains()[name]
     check_world(lambda n, seed: spec.world(n, seed))
     # The world the trainer builds for a team (e.g. another field for large teams) too.
     check_world(lambda n, seed: spec.new_world(n, seed))
@@ -31,7 +31,7 @@ def test_registry_is_complete() -> None:
         for _, obj in inspect.getmembers(module, inspect.isclass):
             if issubclass(obj, World) and obj is not World and not inspect.isabstract(obj):
                 found[obj.name] = obj
-    assert found == {name: spec.world for name, spec in domains().items()}
+    assert found == {name: spec.world for name, spec in all_domains().items()}
 
 
 def test_unknown_world_is_a_clear_error() -> None:

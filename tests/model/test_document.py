@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from hitab.domains.testbed.world import Testbed
 from hitab.errors import HitabError
-from hitab.learn import check_classifier
+from hitab.learn import check_spec
 from hitab.model.document import FORMAT, dumps, loads, parse, to_document
 from hitab.testing import random_library
 
@@ -101,7 +101,7 @@ BAD_DOCS = [
 @pytest.mark.parametrize(("case", "make", "message"), BAD_DOCS, ids=[b[0] for b in BAD_DOCS])
 def test_malformed_document_rejected(case: str, make: Any, message: str) -> None:
     with pytest.raises(HitabError) as info:
-        parse(loads(json.dumps(make())), VOCAB, check_classifier=check_classifier)
+        parse(loads(json.dumps(make())), VOCAB, check_spec=check_spec)
     assert message in str(info.value), f"{case}: {info.value}"
 
 

@@ -86,7 +86,7 @@ def test_random_automata_round_trip_through_sqlite_and_json(seed: int, depth: in
             for a in automata:
                 assert lib.save(a) == 1
         with Database(path) as db:  # a fresh connection reads what was stored
-            lib = Library(db, "testbed")
+            lib = Library(db, Testbed)
             for a in automata:
                 assert lib.get(a.name) == a
                 assert lib.get(a.name, 1) == a

@@ -31,7 +31,7 @@ import numpy as np
 from pydantic import BaseModel
 
 from hitab.app import protocol as p
-from hitab.domains import DomainSpec, domains, get_domain
+from hitab.domains import DomainSpec, all_domains, get_domain
 from hitab.errors import HitabError
 from hitab.learn.fitting import fit_transitions
 from hitab.learn.render import graph_lines
@@ -127,7 +127,7 @@ class Trainer:
     def _resume_or_start(self, world: str) -> None:
         settings = self._load_settings()
         rows = [r for r in self.db.sessions() if r.id == settings.get("session")]
-        known = domains()
+        known = all_domains()
         rows = rows or [r for r in self.db.sessions() if r.world in known]
         if rows:
             row = rows[-1]
@@ -171,7 +171,7 @@ class Trainer:
         Read afresh: sessions save through their own :class:`Library` objects.
         """
         if level == 0:
-            library = Library(self.db, world)
+            library = Library(self.db, get_domain(world).world)
         else:
             library = Library(self.db, f"{world}:L{level}", vocabulary=vocab)
         return list(library.catalog().automata.values())
@@ -222,7 +222,7 @@ class Trainer:
         """The first message a page gets."""
         return {
             "type": "hello",
-            "worlds": [world_info(spec) for _, spec in sorted(domains().items())],
+            "worlds": [world_info(spec) for _, spec in sorted(all_domains().items())],
             "session": self.session_view(),
             "library": self.library_items(),
         }

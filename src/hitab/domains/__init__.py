@@ -1,6 +1,6 @@
 """Domains: one package per world, each with its vocabulary, teachers, baselines and teams.
 
-:func:`domains` lists every registered domain (the built-in testbed, servo and foraging, and
+:func:`all_domains` lists every registered domain (the built-in testbed, servo and foraging, and
 those other packages register through the ``hitab.domains`` entry-point group);
 :func:`get_domain` and :func:`get_world` look one up with a clear error for unknown names;
 :func:`check_world` is the conformance check every world passes.
@@ -11,20 +11,20 @@ from __future__ import annotations
 from hitab.domains.checks import WorldCheckError, check_world
 from hitab.domains.registry import (
     ENTRY_POINT_GROUP,
-    DomainSpec,
-    domains,
+    all_domains,
     get_domain,
     get_world,
     register,
     unregister,
 )
+from hitab.domains.spec import DomainSpec
 
 __all__ = [
     "ENTRY_POINT_GROUP",
     "DomainSpec",
     "WorldCheckError",
+    "all_domains",
     "check_world",
-    "domains",
     "get_domain",
     "get_world",
     "register",

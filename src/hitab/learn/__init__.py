@@ -9,7 +9,7 @@ from __future__ import annotations
 from hitab.learn.base import TransitionClassifier
 from hitab.learn.c45 import C45
 from hitab.learn.fitting import (
-    check_classifier,
+    check_spec,
     classifier_for,
     classifier_types,
     fit_transitions,
@@ -27,7 +27,7 @@ __all__ = [
     "KNN",
     "SVM",
     "TransitionClassifier",
-    "check_classifier",
+    "check_spec",
     "classifier_for",
     "classifier_types",
     "fit_transitions",

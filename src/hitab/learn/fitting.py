@@ -54,7 +54,7 @@ def classifier_for(spec: ClassifierSpec) -> TransitionClassifier:
     return make_classifier(spec.type, **dict(spec.params))
 
 
-def check_classifier(spec: ClassifierSpec) -> None:
+def check_spec(spec: ClassifierSpec) -> None:
     """Reject an unknown classifier type or bad hyperparameters now, with a clear message.
 
     Classifiers check their hyperparameters when fitted, so a document whose states have no

@@ -208,11 +208,11 @@ def _keys(d: Mapping[str, Any], allowed: set[str], required: set[str], where: st
 
 
 def automaton_from_dict(
-    d: Any, where: str = "automaton", *, check_classifier: SpecCheck | None = None
+    d: Any, where: str = "automaton", *, check_spec: SpecCheck | None = None
 ) -> Automaton:
     """Build one automaton from its data, checking the structure (not the references).
 
-    ``check_classifier`` checks the classifier spec too (see :data:`SpecCheck`).
+    ``check_spec`` checks the classifier spec too (see :data:`SpecCheck`).
     """
     _expect(d, dict, where)
     _keys(
@@ -258,7 +258,7 @@ def automaton_from_dict(
         _expect(clf["type"], str, f"{where}: classifier type"),
         _expect(clf.get("params", {}), dict, f"{where}: classifier params"),
     )
-    _probe(spec, where, check_classifier)
+    _probe(spec, where, check_spec)
     examples: list[Example] = []
     raw_examples = _expect(d.get("examples", []), list, f"{where}: examples")
     if len(raw_examples) > MAX_ITEMS:
@@ -286,7 +286,7 @@ def automaton_from_dict(
 
 SpecCheck = Callable[[ClassifierSpec], None]
 """Checks a classifier spec (type known, hyperparameters valid), raising ``HitabError`` if not:
-:func:`hitab.learn.check_classifier`. The model cannot check specs itself: the classifiers live
+:func:`hitab.learn.check_spec`. The model cannot check specs itself: the classifiers live
 in the layer above it."""
 
 
@@ -324,7 +324,7 @@ def parse(
     world: str | None = None,
     *,
     replace: bool = False,
-    check_classifier: SpecCheck | None = None,
+    check_spec: SpecCheck | None = None,
 ) -> tuple[Automaton, Catalog]:
     """Check a document and return its main automaton and a catalog holding its automata.
 
@@ -336,8 +336,8 @@ def parse(
         replace: a document automaton named like a library automaton replaces it (a new
             version), and every library automaton is checked again against the replacement, so
             recursion through the library is found; without it, that is an error.
-        check_classifier: checks every classifier spec (see :data:`SpecCheck`); the loaders
-            of :mod:`hitab.training` and the CLI pass :func:`hitab.learn.check_classifier`.
+        check_spec: checks every classifier spec (see :data:`SpecCheck`); the loaders
+            of :mod:`hitab.training` and the CLI pass :func:`hitab.learn.check_spec`.
 
     Raises:
         FormatError: malformed structure or wrong format version.
@@ -351,8 +351,7 @@ def parse(
     if len(raw) > 10_000:
         raise FormatError(f"document holds {len(raw)} automata, the limit is 10000")
     automata = [
-        automaton_from_dict(a, f"automata[{i}]", check_classifier=check_classifier)
-        for i, a in enumerate(raw)
+        automaton_from_dict(a, f"automata[{i}]", check_spec=check_spec) for i, a in enumerate(raw)
     ]
     names = [a.name for a in automata]
     dup = sorted(n for n, k in Counter(names).items() if k > 1)

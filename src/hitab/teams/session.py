@@ -42,7 +42,7 @@ def team_library(db: Database, team: Hierarchy) -> Library:
     """The library of the team's top level in ``db``."""
     top = top_world(team)
     if not team.layers:
-        return Library(db, top.name)
+        return Library(db, type(top))
     return Library(db, top.library_name(), vocabulary=top.vocabulary())
 
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from hitab.errors import FormatError, HitabError
-from hitab.learn.fitting import check_classifier, fit_transitions
+from hitab.learn.fitting import check_spec, fit_transitions
 from hitab.model.automaton import Automaton, Catalog, Vocabulary
 from hitab.model.document import dumps, loads, parse, to_document, world_of
 from hitab.model.world import World
@@ -90,38 +90,35 @@ class Imported:
     stored: bool
 
 
-def _world_class(world: str | type[World]) -> type[World]:
-    if isinstance(world, str):
-        from hitab.domains import get_world
-
-        return get_world(world)
-    return world
-
-
 class Library:
     """The library of one world's automata in a :class:`~hitab.training.storage.Database`.
 
     Args:
         db: the database.
-        world: the world, by registry name or class; with ``vocabulary``, any string key
-            (controller levels use ``"<world>:L<level>"``, see ``World.library_name``).
-        vocabulary: the vocabulary of a library that is not a registered world's.
+        world: the world class (its name keys the library); or, with ``vocabulary``, any
+            string key (controller levels use ``"<world>:L<level>"``, see
+            ``World.library_name``). To open a registered world's library by name, look the
+            class up first (:func:`hitab.domains.get_world`).
+        vocabulary: the vocabulary of a library keyed by a string.
     """
 
     def __init__(
         self, db: Database, world: str | type[World], *, vocabulary: Vocabulary | None = None
     ) -> None:
         self.db = db
-        if vocabulary is not None:
-            # A controller level's library: keyed "<world>:L<level>", vocabulary given.
-            if not isinstance(world, str):
-                raise HitabError("a library with its own vocabulary is named by a string key")
+        if isinstance(world, str):
+            # A library keyed by a string (a controller level's "<world>:L<level>").
+            if vocabulary is None:
+                raise HitabError(
+                    f"a library keyed {world!r} needs its vocabulary (or pass the world class)"
+                )
             self.world = world
             self.vocabulary = vocabulary
         else:
-            cls = _world_class(world)
-            self.world = cls.name
-            self.vocabulary = cls.VOCABULARY
+            if vocabulary is not None:
+                raise HitabError("a world class brings its own vocabulary: give one or the other")
+            self.world = world.name
+            self.vocabulary = world.VOCABULARY
         self._catalog: Catalog | None = None
 
     def _parse_row(self, row: AutomatonRow) -> tuple[Automaton, Catalog]:
@@ -130,7 +127,7 @@ class Library:
                 loads(row.document),
                 self.vocabulary,
                 world=self.world,
-                check_classifier=check_classifier,
+                check_spec=check_spec,
             )
         except HitabError as e:
             raise FormatError(
@@ -279,7 +276,7 @@ class Library:
             current,
             self.world,
             replace=True,
-            check_classifier=check_classifier,
+            check_spec=check_spec,
         )
         names = {a["name"] for a in doc["automata"]}
         order = [a for a in catalog.dependencies(main) if a.name in names]

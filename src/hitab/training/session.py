@@ -38,7 +38,7 @@ import numpy as np
 
 from hitab.errors import DefinitionError, FormatError, HitabError
 from hitab.learn.base import TransitionClassifier
-from hitab.learn.fitting import check_classifier, fit_transitions
+from hitab.learn.fitting import check_spec, fit_transitions
 from hitab.model.automaton import (
     START,
     Automaton,
@@ -401,7 +401,7 @@ class TrainingSession:
             )
         try:
             draft = automaton_from_dict(
-                dict(row.draft), f"session {session_id} draft", check_classifier=check_classifier
+                dict(row.draft), f"session {session_id} draft", check_spec=check_spec
             )
         except HitabError as e:
             raise FormatError(f"session {session_id}: stored draft is malformed: {e}") from None

@@ -3,7 +3,7 @@
 from hitab.domains.foraging.fields import trainer_world
 from hitab.domains.foraging.teams import trainer_team
 from hitab.domains.foraging.world import Foraging
-from hitab.domains.registry import DomainSpec
+from hitab.domains.spec import DomainSpec
 
 DOMAIN = DomainSpec(
     Foraging,

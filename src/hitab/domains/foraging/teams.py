@@ -25,7 +25,7 @@ from hitab.domains.foraging.teachers import (
     for_level,
 )
 from hitab.domains.foraging.world import Foraging
-from hitab.domains.registry import SavedFn
+from hitab.domains.spec import SavedFn
 from hitab.model.automaton import Automaton, Catalog, State, StateKind, Vocabulary
 from hitab.model.document import automaton_from_dict, automaton_to_dict
 from hitab.runtime.base import Runtime

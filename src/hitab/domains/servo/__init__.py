@@ -1,7 +1,7 @@
 """The ball-servoing domain (dissertation section 4.2.1): a humanoid robot walks to a ball."""
 
-from hitab.domains.registry import DomainSpec
 from hitab.domains.servo.world import Servo
+from hitab.domains.spec import DomainSpec
 
 DOMAIN = DomainSpec(
     Servo,

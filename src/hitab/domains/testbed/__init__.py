@@ -1,6 +1,6 @@
 """The testbed domain: a small torus world that exercises every part of the model."""
 
-from hitab.domains.registry import DomainSpec
+from hitab.domains.spec import DomainSpec
 from hitab.domains.testbed.world import Testbed
 
 DOMAIN = DomainSpec(

@@ -1,0 +1,102 @@
+"""What a domain declares: :class:`DomainSpec`, its world and how the trainer builds teams.
+
+Kept apart from the registry (:mod:`hitab.domains.registry`), which imports every built-in
+domain: a domain package imports only this module, so domains stay independent of each other.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from hitab.errors import HitabError
+from hitab.model.automaton import Automaton, Catalog, State, StateKind, Vocabulary
+from hitab.model.refs import Ref
+from hitab.model.world import World
+from hitab.teams.hierarchy import Hierarchy
+
+SavedFn = Callable[[int, Vocabulary], Sequence[Automaton]]
+"""``saved(level, vocabulary)``: the automata a user saved for ``level`` of a team (0: the
+agents), read against that level's vocabulary."""
+
+TeamFn = Callable[[int, int, tuple[int, ...], SavedFn | None], Hierarchy]
+"""``team(n_agents, seed, branching, saved) -> Hierarchy``: a team of a domain's agents under
+``len(branching)`` controller levels, its top level not started (the trainee's)."""
+
+
+@dataclass(frozen=True)
+class DomainSpec:
+    """What a domain offers the trainer and the command line.
+
+    Args:
+        world: the world class (its ``name`` is the domain's name).
+        summary: one line for humans.
+        make: ``make(n_agents, seed)``, the world the trainer builds for a team of that size;
+            default ``world(n_agents, seed)``.
+        team: builds teams under at least one level of controllers (:data:`TeamFn`); None when
+            the domain offers no controllers (flat teams of agents are always possible).
+        draft: the structure a new behavior starts from in the trainer; default: the first four
+            basic behaviors without parameters and the first three features without parameters.
+    """
+
+    world: type[World]
+    summary: str = ""
+    make: Callable[[int, int], World] | None = None
+    team: TeamFn | None = None
+    draft: Callable[[], Automaton] | None = None
+
+    @property
+    def name(self) -> str:
+        """The domain's (and its world's) name."""
+        return self.world.name
+
+    @property
+    def vocabulary(self) -> Vocabulary:
+        """The world's features, behaviors and targets."""
+        return self.world.VOCABULARY
+
+    def new_world(self, n_agents: int, seed: int) -> World:
+        """A world of ``n_agents`` agents, as the trainer builds it."""
+        if self.make is not None:
+            return self.make(n_agents, seed)
+        return self.world(n_agents, seed)
+
+    def new_team(
+        self,
+        n_agents: int,
+        seed: int,
+        branching: tuple[int, ...] = (),
+        saved: SavedFn | None = None,
+    ) -> Hierarchy:
+        """A team of ``n_agents`` agents under ``len(branching)`` controller levels, not started.
+
+        Without controllers every agent runs what the trainee's level runs; ``saved(0, ...)``
+        gives the library the agents' automata may use.
+
+        Raises:
+            HitabError: controllers asked of a domain that offers none.
+        """
+        if branching:
+            if self.team is None:
+                raise HitabError(
+                    f"domain {self.name!r} offers no controllers: train its agents as a flat team"
+                )
+            return self.team(n_agents, seed, tuple(branching), saved)
+        world = self.new_world(n_agents, seed)
+        vocab = world.vocabulary()
+        return Hierarchy(world, Catalog(vocab, saved(0, vocab) if saved is not None else ()))
+
+    def default_draft(self) -> Automaton:
+        """The structure a new behavior of this domain starts from."""
+        if self.draft is not None:
+            return self.draft()
+        v = self.vocabulary
+        behaviors = [b for b in v.behaviors.values() if not b.params][:4]
+        states = [State("start", StateKind.START)] + [
+            State(b.name, StateKind.BEHAVIOR, Ref(b.name)) for b in behaviors
+        ]
+        features = [Ref(f.name) for f in v.features.values() if not f.params][:3]
+        return Automaton(f"{self.name}-behavior", tuple(states), tuple(features))
+
+
+__all__ = ["DomainSpec", "SavedFn", "TeamFn"]
