@@ -12,8 +12,9 @@ from hitab.model.automaton import Automaton, Catalog, Example, State, StateKind
 from hitab.model.refs import Ref
 from hitab.runtime.program import Program
 from hitab.training.library import Library
-from hitab.training.session import Mode, TrainingSession, available_features, trim
+from hitab.training.session import Mode, TrainingSession
 from hitab.training.storage import Database
+from hitab.training.trim import available_features, trim
 
 S, B, A, F = StateKind.START, StateKind.BEHAVIOR, StateKind.AUTOMATON, StateKind.FLAG
 

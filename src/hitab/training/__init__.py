@@ -6,7 +6,7 @@ keeps trained automata, versioned, in a :class:`Database`.
 """
 
 from hitab.training.library import Library, LibraryEntry, SampleCounts
-from hitab.training.session import Mode, Recorded, Saved, TrainingSession, TrimResult, trim
+from hitab.training.session import Mode, Recorded, Saved, TrainingSession
 from hitab.training.storage import Database
 from hitab.training.teacher import (
     EpisodeLog,
@@ -19,6 +19,7 @@ from hitab.training.teacher import (
     run_teacher,
     teach,
 )
+from hitab.training.trim import TrimResult, trim
 
 __all__ = [
     "Database",
