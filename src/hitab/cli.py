@@ -282,7 +282,7 @@ def experiment_foraging_diagnostics(
 ) -> None:
     """Why the foraging results come out as they do: occupancy of the third setup, swaps."""
     from hitab.experiments.foraging import SETUPS
-    from hitab.experiments.foraging_diagnostics import run_diagnostics
+    from hitab.experiments.foraging.diagnostics import run_diagnostics
 
     if swap_setup not in SETUPS:
         raise HitabError(f"unknown setup {swap_setup!r}, expected one of: {', '.join(SETUPS)}")

@@ -12,7 +12,7 @@ from hitab.domains.foraging.teams import ForagingBehaviors, build_hierarchy, han
 from hitab.domains.foraging.world import Foraging
 from hitab.errors import HitabError
 from hitab.experiments.foraging import SETUPS
-from hitab.experiments.foraging_diagnostics import (
+from hitab.experiments.foraging.diagnostics import (
     occupancy,
     run_diagnostics,
     summarise_swaps,

@@ -11,7 +11,7 @@ import pytest
 from hitab.domains.foraging.teams import ForagingBehaviors
 from hitab.errors import HitabError
 from hitab.experiments import foraging
-from hitab.experiments.foraging import SETUPS, RunTask, execute, execute_stored, make_tasks
+from hitab.experiments.foraging import SETUPS, RunTask, execute, execute_stored, make_tasks, runs
 from hitab.experiments.runstore import RunStore, code_digest, digest, run_key
 
 
@@ -93,7 +93,7 @@ def test_interrupted_experiment_resumes(
 ) -> None:
     """The runs finished before a crash are kept; the rerun runs only the others."""
     tasks = _tasks(trained)
-    real = foraging.run_task
+    real = runs.run_task
     calls: list[RunTask] = []
 
     def crashing(task: RunTask) -> foraging.RunResult:
@@ -102,12 +102,12 @@ def test_interrupted_experiment_resumes(
         calls.append(task)
         return real(task)
 
-    monkeypatch.setattr(foraging, "run_task", crashing)
+    monkeypatch.setattr(runs, "run_task", crashing)
     store = RunStore(tmp_path / "runs.jsonl")
     with pytest.raises(KeyboardInterrupt):
         execute_stored(tasks, store)
     assert len(RunStore(store.path)) == 3
-    monkeypatch.setattr(foraging, "run_task", real)
+    monkeypatch.setattr(runs, "run_task", real)
     ran: list[foraging.RunResult] = []
     results, loaded = execute_stored(tasks, RunStore(store.path), on_result=ran.append)
     assert loaded == 3

@@ -40,7 +40,9 @@ from hitab.domains.foraging.teams import (
 )
 from hitab.domains.foraging.world import Foraging
 from hitab.errors import HitabError
-from hitab.experiments.foraging import SETUPS, _half_width, map_runs
+from hitab.experiments import stats
+from hitab.experiments.foraging.runs import default_workers, map_runs
+from hitab.experiments.foraging.setups import SETUPS
 from hitab.runtime.policies import install_hand_coded
 from hitab.teams.hierarchy import Hierarchy, parse_structure
 
@@ -230,8 +232,6 @@ class SwapRow:
 
 def summarise_swaps(results: Sequence[tuple[str, int, int]], order: Sequence[str]) -> list[SwapRow]:
     """Mean, 95 % interval and the Bonferroni-corrected Welch test against ``"trained"``."""
-    from scipy import stats
-
     by: dict[str, list[tuple[int, int]]] = {}
     for swap, seed, boxes in results:
         by.setdefault(swap, []).append((seed, boxes))
@@ -241,12 +241,11 @@ def summarise_swaps(results: Sequence[tuple[str, int, int]], order: Sequence[str
     for swap in order:
         x = np.array([b for _, b in sorted(by[swap])], dtype=np.float64)
         n = x.size
-        hw = float(_half_width(x))
+        hw = float(stats.half_width(x))
         t_stat, p_adj = 0.0, 1.0
         if swap != TRAINED and n > 1 and (x.std() > 0 or base.std() > 0):
-            res = stats.ttest_ind(x, base, equal_var=False)
-            t_stat = float(res.statistic)
-            p_adj = min(1.0, float(res.pvalue) * len(tested))
+            t_stat, p = stats.welch(x, base)
+            p_adj = stats.bonferroni(p, len(tested))
         rows.append(SwapRow(swap, x.astype(int).tolist(), float(x.mean()), hw, t_stat, p_adj))
     return rows
 
@@ -271,8 +270,6 @@ def run_diagnostics(
     """Run both measurements and write the report; returns its path."""
     from rich.console import Console
     from rich.progress import Progress
-
-    from hitab.experiments.foraging import default_workers
 
     con = console if console is not None else Console(stderr=True)
     if seeds < 1 or occupancy_steps < 1 or swap_steps < 1:

@@ -1,0 +1,310 @@
+"""Running the foraging experiments: tasks, the executor, the run store.
+
+A run is a pure function of its task (:func:`run_task`), so the same seeds give the same results
+whether the runs go to worker processes or to a Dask cluster (:func:`execute`); every finished
+run is appended to a run store and reused when an interrupted experiment resumes
+(:func:`execute_stored`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, field
+from typing import Any, TypeVar
+
+from hitab.domains.foraging.teams import ForagingBehaviors, build_hierarchy, hand_coded_behaviors
+from hitab.errors import HitabError
+from hitab.experiments.foraging.setups import SETUPS, Setup, Treatment
+from hitab.experiments.runstore import RunStore, digest, run_key
+from hitab.teams.hierarchy import parse_structure
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+
+@dataclass(frozen=True)
+class RunTask:
+    """One run: everything a worker needs (JSON-able, so any executor can ship it).
+
+    Attributes:
+        setup: the setup's name.
+        treatment: the treatment's name.
+        run: the run's index within its treatment.
+        seed: the world's seed.
+        steps: timesteps to run.
+        sample_every: record the boxes collected every this many steps.
+        behaviors: the trained behaviors as :meth:`ForagingBehaviors.to_dict`; None for
+            hand-coded treatments.
+    """
+
+    setup: str
+    treatment: str
+    run: int
+    seed: int
+    steps: int
+    sample_every: int
+    behaviors: dict[str, Any] | None = field(default=None, hash=False, compare=False)
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What one run produced.
+
+    Attributes:
+        setup: the setup's name.
+        treatment: the treatment's name.
+        run: the run's index.
+        seed: the world's seed.
+        steps: timesteps run.
+        times: the sample times (steps), starting at 0.
+        collected: boxes collected by each sample time.
+        by_need: boxes collected by the end, by need.
+        seconds: wall time of the run.
+    """
+
+    setup: str
+    treatment: str
+    run: int
+    seed: int
+    steps: int
+    times: list[int]
+    collected: list[int]
+    by_need: dict[str, int]
+    seconds: float
+
+    @property
+    def final(self) -> int:
+        """Boxes collected by the last step."""
+        return self.collected[-1]
+
+
+_BEHAVIORS: dict[str, ForagingBehaviors] = {}
+
+
+def _behaviors(task: RunTask, treatment: Treatment) -> ForagingBehaviors:
+    if treatment.behaviors == "hand-coded":
+        key = "hand-coded"
+        if key not in _BEHAVIORS:
+            _BEHAVIORS[key] = hand_coded_behaviors()
+        return _BEHAVIORS[key]
+    if task.behaviors is None:
+        raise HitabError(f"task {task.treatment!r} run {task.run} needs trained behaviors")
+    key = json.dumps(task.behaviors, sort_keys=True)
+    if key not in _BEHAVIORS:  # parse once per worker process
+        _BEHAVIORS[key] = ForagingBehaviors.from_dict(task.behaviors)
+    return _BEHAVIORS[key]
+
+
+def run_task(task: RunTask) -> RunResult:
+    """Run one treatment once (a pure function of ``task``)."""
+    setup = SETUPS[task.setup]
+    treatment = setup.treatment(task.treatment)
+    behaviors = _behaviors(task, treatment)
+    world = setup.field.world(task.seed)
+    h = build_hierarchy(world, behaviors, parse_structure(treatment.structure))
+    times, collected = [0], [0]
+    t0 = time.perf_counter()
+    for t in range(1, task.steps + 1):
+        h.step()
+        if t % task.sample_every == 0 or t == task.steps:
+            times.append(t)
+            collected.append(world.collected)
+    return RunResult(
+        task.setup,
+        task.treatment,
+        task.run,
+        task.seed,
+        task.steps,
+        times,
+        collected,
+        {str(k): v for k, v in sorted(world.collected_by_need.items())},
+        time.perf_counter() - t0,
+    )
+
+
+def make_tasks(
+    setup: Setup,
+    *,
+    runs: int,
+    steps: int,
+    seed: int = 0,
+    sample_every: int | None = None,
+    behaviors: ForagingBehaviors | None = None,
+) -> list[RunTask]:
+    """The runs of every treatment of ``setup``: run ``r`` uses world seed ``seed + r``.
+
+    Args:
+        setup: the experiment.
+        runs: runs per treatment.
+        steps: timesteps per run.
+        seed: the first world seed.
+        sample_every: sampling period of the curves (default: 100 samples per run).
+        behaviors: the trained behaviors (needed when a treatment uses them).
+    """
+    if runs < 1 or steps < 1:
+        raise HitabError(f"runs and steps must be positive, got runs={runs}, steps={steps}")
+    every = sample_every or max(1, steps // 100)
+    needs = any(t.behaviors == "trained" for t in setup.treatments)
+    if needs and behaviors is None:
+        raise HitabError(f"setup {setup.name} needs the trained behaviors")
+    payload = behaviors.to_dict() if behaviors is not None else None
+    return [
+        RunTask(
+            setup.name,
+            t.name,
+            r,
+            seed + r,
+            steps,
+            every,
+            payload if t.behaviors == "trained" else None,
+        )
+        for r in range(runs)
+        for t in setup.treatments
+    ]
+
+
+def execute(
+    tasks: Sequence[RunTask],
+    *,
+    workers: int = 1,
+    dask: str | None = None,
+    on_result: Callable[[RunResult], None] | None = None,
+) -> list[RunResult]:
+    """Run the tasks and return their results in task order (:func:`map_runs` of run_task).
+
+    Args:
+        tasks: the runs.
+        workers: worker processes (1: in this process); ignored with ``dask``.
+        dask: the scheduler address of an existing Dask cluster (``tcp://host:8786``).
+        on_result: called as each run finishes (e.g. to advance a progress bar).
+    """
+    return map_runs(run_task, tasks, workers=workers, dask=dask, on_result=on_result)
+
+
+def map_runs(
+    fn: Callable[[T], R],
+    tasks: Sequence[T],
+    *,
+    workers: int = 1,
+    dask: str | None = None,
+    on_result: Callable[[R], None] | None = None,
+) -> list[R]:
+    """``[fn(t) for t in tasks]``, in this process, in worker processes or on a Dask cluster.
+
+    ``fn`` and the tasks must be picklable for workers and Dask (module-level functions,
+    dataclasses, ``functools.partial`` of those). Results come back in task order; ``on_result``
+    is called as each finishes.
+    """
+    results: dict[int, R] = {}
+
+    def done(i: int, r: R) -> None:
+        results[i] = r
+        if on_result is not None:
+            on_result(r)
+
+    if dask is not None:
+        from dask.distributed import Client
+        from dask.distributed import as_completed as dask_completed
+
+        # dask.distributed's Client and as_completed carry no type annotations.
+        with Client(dask) as client:  # type: ignore[no-untyped-call]
+            futures = client.map(fn, list(tasks), pure=False)
+            index = {f.key: i for i, f in enumerate(futures)}
+            for fut in dask_completed(futures):  # type: ignore[no-untyped-call]
+                done(index[fut.key], fut.result())
+    elif workers <= 1:
+        for i, task in enumerate(tasks):
+            done(i, fn(task))
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            pending = {pool.submit(fn, task): i for i, task in enumerate(tasks)}
+            for fut in as_completed(pending):
+                done(pending[fut], fut.result())
+    if len(results) != len(tasks):
+        raise HitabError(f"{len(tasks) - len(results)} run(s) returned no result")
+    return [results[i] for i in range(len(tasks))]
+
+
+def task_key(task: RunTask) -> str:
+    """The run store key of a task: its setup, treatment, seed, steps, behaviors and the code."""
+    setup = SETUPS[task.setup]
+    treatment = setup.treatment(task.treatment)
+    return run_key(
+        {
+            "experiment": "foraging",
+            "setup": task.setup,
+            "agents": setup.agents,
+            "size": list(setup.size),
+            "boxes": list(setup.boxes),
+            "treatment": task.treatment,
+            "structure": treatment.structure,
+            "behaviors_kind": treatment.behaviors,
+            "run": task.run,
+            "seed": task.seed,
+            "steps": task.steps,
+            "sample_every": task.sample_every,
+            "behaviors": digest(task.behaviors) if task.behaviors is not None else None,
+        }
+    )
+
+
+def execute_stored(
+    tasks: Sequence[RunTask],
+    store: RunStore,
+    *,
+    resume: bool = True,
+    workers: int = 1,
+    dask: str | None = None,
+    on_result: Callable[[RunResult], None] | None = None,
+) -> tuple[list[RunResult], int]:
+    """:func:`execute` with a run store: finished runs are kept, and reused when resuming.
+
+    Each new run is appended to ``store`` as soon as its result comes back, so a run that
+    finished is never lost; with ``resume``, runs already in the store (same settings, same
+    code) are loaded instead of run again.
+
+    Returns:
+        the results in task order, and how many of them came from the store.
+    """
+    keys = [task_key(t) for t in tasks]
+    loaded: dict[int, RunResult] = {}
+    for i, key in enumerate(keys):
+        stored = store.get(key) if resume else None
+        # A result written by another version of RunResult does not load: it runs again.
+        if stored is not None:
+            with contextlib.suppress(TypeError):
+                loaded[i] = RunResult(**stored)
+    todo = [i for i in range(len(tasks)) if i not in loaded]
+    key_of = {(tasks[i].setup, tasks[i].treatment, tasks[i].run): keys[i] for i in todo}
+
+    def done(r: RunResult) -> None:
+        store.put(key_of[(r.setup, r.treatment, r.run)], asdict(r))
+        if on_result is not None:
+            on_result(r)
+
+    fresh = execute([tasks[i] for i in todo], workers=workers, dask=dask, on_result=done)
+    results = {**loaded, **dict(zip(todo, fresh, strict=True))}
+    return [results[i] for i in range(len(tasks))], len(loaded)
+
+
+def default_workers() -> int:
+    """Worker processes by default: the machine's cores."""
+    return max(1, os.cpu_count() or 1)
+
+
+__all__ = [
+    "RunResult",
+    "RunTask",
+    "default_workers",
+    "execute",
+    "execute_stored",
+    "make_tasks",
+    "map_runs",
+    "run_task",
+    "task_key",
+]

@@ -1,0 +1,114 @@
+"""The three box-foraging experiments' set-ups: treatments, comparisons, published findings.
+
+The set-ups are data (``setups.json`` beside this module, with the dissertation's findings for
+each comparison and the section they come from); this module reads them into :class:`Setup`
+objects whose scenes are the domain's fields (:data:`hitab.domains.foraging.fields.FIELDS`).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from importlib import resources
+from typing import Any
+
+from hitab.domains.foraging.fields import FIELDS, Field
+from hitab.errors import HitabError
+
+DEFAULT_RUNS = 100
+"""Runs per treatment in the dissertation."""
+DEFAULT_STEPS = 100_000
+"""Timesteps per run in the dissertation."""
+
+
+@dataclass(frozen=True)
+class Treatment:
+    """One arm of an experiment.
+
+    Attributes:
+        name: label in figures and tables.
+        structure: the hierarchy, ``"flat"`` for independent agents or e.g. ``"5x5"``.
+        behaviors: ``"trained"`` or ``"hand-coded"``.
+    """
+
+    name: str
+    structure: str
+    behaviors: str
+
+
+@dataclass(frozen=True)
+class Setup:
+    """One experiment.
+
+    Attributes:
+        name: ``exp1``, ``exp2`` or ``exp3``.
+        title: one line for the report.
+        field: the scene: agents, the field's size, the boxes (:data:`FIELDS`).
+        treatments: the arms.
+        comparisons: pairs of treatment names tested at the final step.
+        found: what the dissertation found for each comparison, in the same order.
+        dissertation: what the dissertation concluded, for the report.
+        figure: the dissertation's figure number.
+        note: a choice this reproduction made where the dissertation is silent.
+    """
+
+    name: str
+    title: str
+    field: Field
+    treatments: tuple[Treatment, ...]
+    comparisons: tuple[tuple[str, str], ...]
+    found: tuple[str, ...]
+    dissertation: str
+    figure: str
+    note: str = ""
+
+    @property
+    def agents(self) -> int:
+        """Number of agents."""
+        return self.field.agents
+
+    @property
+    def size(self) -> tuple[float, float]:
+        """The field's width and height."""
+        return self.field.size
+
+    @property
+    def boxes(self) -> tuple[int, ...]:
+        """The need of each box."""
+        return self.field.boxes
+
+    def treatment(self, name: str) -> Treatment:
+        """The treatment called ``name``."""
+        for t in self.treatments:
+            if t.name == name:
+                return t
+        raise HitabError(
+            f"setup {self.name} has no treatment {name!r}, expected one of: "
+            f"{', '.join(t.name for t in self.treatments)}"
+        )
+
+
+def _load() -> dict[str, Setup]:
+    raw: dict[str, Any] = json.loads(
+        resources.files("hitab.experiments.foraging").joinpath("setups.json").read_text()
+    )
+    return {
+        s["name"]: Setup(
+            s["name"],
+            s["title"],
+            FIELDS[s["field"]],
+            tuple(Treatment(t["name"], t["structure"], t["behaviors"]) for t in s["treatments"]),
+            tuple((a, b) for a, b in s["comparisons"]),
+            tuple(s["found"]),
+            s["dissertation"],
+            s["figure"],
+            s["note"],
+        )
+        for s in raw["setups"]
+    }
+
+
+SETUPS: dict[str, Setup] = _load()
+"""The three experiments by name."""
+
+__all__ = ["DEFAULT_RUNS", "DEFAULT_STEPS", "SETUPS", "Setup", "Treatment"]
