@@ -222,6 +222,7 @@ def experiment_unlearning(ctx: typer.Context) -> None:
 
 @experiment_app.command("foraging")
 def experiment_foraging(
+    ctx: typer.Context,
     setup: Annotated[str, typer.Option(help="exp1, exp2 or exp3 (section 7.4)")] = "exp1",
     runs: Annotated[int, typer.Option(help="runs per treatment")] = 100,
     steps: Annotated[int, typer.Option(help="timesteps per run")] = 100_000,
@@ -248,25 +249,13 @@ def experiment_foraging(
     """Box foraging with agent hierarchies (Figures 7.7-7.9): run a setup, write the report."""
     from hitab.experiments.foraging import run_setup
 
-    report = run_setup(
-        setup,
-        runs=runs,
-        steps=steps,
-        workers=workers,
-        dask=dask,
-        out=out_dir,
-        seed=seed,
-        train_seed=train_seed,
-        behaviors_file=behaviors,
-        store=store,
-        resume=resume,
-        console=err,
-    )
-    out.print(f"wrote {report}", markup=False)
+    # The options are run_setup's parameters, by name: one list, in the signature above.
+    out.print(f"wrote {run_setup(**ctx.params, console=err)}", markup=False)
 
 
 @experiment_app.command("foraging-diagnostics")
 def experiment_foraging_diagnostics(
+    ctx: typer.Context,
     behaviors: Annotated[
         Path, typer.Option(help="trained behaviors (behaviors.json of a foraging run)")
     ] = Path("docs/results/foraging/behaviors.json"),
@@ -288,18 +277,8 @@ def experiment_foraging_diagnostics(
         raise HitabError(f"unknown setup {swap_setup!r}, expected one of: {', '.join(SETUPS)}")
     if not behaviors.exists():
         raise HitabError(f"no trained behaviors at {behaviors} (run hitab experiment foraging)")
-    report = run_diagnostics(
-        behaviors_file=behaviors,
-        out=out_dir,
-        occupancy_steps=occupancy_steps,
-        swap_setup=swap_setup,
-        swap_structure=swap_structure,
-        swap_steps=swap_steps,
-        seeds=seeds,
-        workers=workers,
-        console=err,
-    )
-    out.print(f"wrote {report}", markup=False)
+    # The options are run_diagnostics' parameters, by name.
+    out.print(f"wrote {run_diagnostics(**ctx.params, console=err)}", markup=False)
 
 
 def _existing(db: Path) -> Database:

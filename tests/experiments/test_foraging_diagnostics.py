@@ -98,8 +98,8 @@ def test_report_is_written(trained: ForagingBehaviors, tmp_path: Path) -> None:
     file = tmp_path / "behaviors.json"
     file.write_text(json.dumps(trained.to_dict()))
     report = run_diagnostics(
-        behaviors_file=file,
-        out=tmp_path,
+        behaviors=file,
+        out_dir=tmp_path,
         occupancy_steps=40,
         swap_steps=40,
         seeds=2,
@@ -111,3 +111,20 @@ def test_report_is_written(trained: ForagingBehaviors, tmp_path: Path) -> None:
     data = json.loads((tmp_path / "foraging" / "diagnostics.json").read_text())
     assert len(data["occupancy"]) == 3
     assert next(r["swap"] for r in data["swaps"]) == "trained"
+
+
+def test_cli_command_writes_the_report(trained: ForagingBehaviors, tmp_path: Path) -> None:
+    """`hitab experiment foraging-diagnostics` passes its options on by name."""
+    from typer.testing import CliRunner
+
+    from hitab.cli import app
+
+    file = tmp_path / "behaviors.json"
+    file.write_text(json.dumps(trained.to_dict()))
+    args = ["experiment", "foraging-diagnostics", "--behaviors", str(file), "--out", str(tmp_path)]
+    args += ["--occupancy-steps", "30", "--swap-steps", "30", "--seeds", "1", "--workers", "1"]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "foraging-diagnostics.md").exists()
+    data = json.loads((tmp_path / "foraging" / "diagnostics.json").read_text())
+    assert {r["swap"] for r in data["swaps"]} >= {"trained"}

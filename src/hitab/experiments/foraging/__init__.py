@@ -52,16 +52,16 @@ from hitab.experiments.runstore import RunStore
 
 
 def run_setup(
-    name: str,
+    setup: str,
     *,
     runs: int = DEFAULT_RUNS,
     steps: int = DEFAULT_STEPS,
     workers: int = 0,
     dask: str | None = None,
-    out: Path = Path("docs/results"),
+    out_dir: Path = Path("docs/results"),
     seed: int = 0,
     train_seed: int = 0,
-    behaviors_file: Path | None = None,
+    behaviors: Path | None = None,
     sample_every: int | None = None,
     store: Path | None = None,
     resume: bool = True,
@@ -74,15 +74,15 @@ def run_setup(
     there and runs only the rest, so an interrupted experiment resumes where it stopped.
 
     Args:
-        name: ``exp1``, ``exp2`` or ``exp3``.
+        setup: ``exp1``, ``exp2`` or ``exp3``.
         runs: runs per treatment.
         steps: timesteps per run.
         workers: worker processes (0: one per core); ignored with ``dask``.
         dask: scheduler address of an existing Dask cluster.
-        out: report folder (``foraging.md`` and ``foraging/``).
+        out_dir: report folder (``foraging.md`` and ``foraging/``).
         seed: the first world seed.
         train_seed: seed of the scripted teachers' training.
-        behaviors_file: trained behaviors saved by an earlier run (skips training).
+        behaviors: trained behaviors saved by an earlier run (skips training).
         sample_every: sampling period of the curves.
         store: the run store (default ``out/foraging/<name>-runs.jsonl``).
         resume: reuse the runs already in the store (False: run everything again, still
@@ -97,10 +97,11 @@ def run_setup(
 
     from hitab.domains.foraging.training import train_behaviors
 
-    if name not in SETUPS:
-        raise HitabError(f"unknown setup {name!r}, expected one of: {', '.join(SETUPS)}")
+    if setup not in SETUPS:
+        raise HitabError(f"unknown setup {setup!r}, expected one of: {', '.join(SETUPS)}")
     con = console if console is not None else Console(stderr=True)
-    setup = SETUPS[name]
+    name, out = setup, out_dir
+    the_setup = SETUPS[name]
     folder = out / "foraging"
     folder.mkdir(parents=True, exist_ok=True)
     # The run store first: a bad path fails before any training or run.
@@ -111,16 +112,16 @@ def run_setup(
             f"run store {run_store.path}: ignored {run_store.skipped} unreadable line(s)",
             markup=False,
         )
-    if behaviors_file is not None:
-        behaviors = ForagingBehaviors.from_dict(json.loads(behaviors_file.read_text()))
+    if behaviors is not None:
+        trained = ForagingBehaviors.from_dict(json.loads(behaviors.read_text()))
     else:
         t0 = time.perf_counter()
         con.print(f"training the behaviors (seed {train_seed}) ...", markup=False)
-        behaviors = train_behaviors(train_seed)
+        trained = train_behaviors(train_seed)
         con.print(f"trained in {time.perf_counter() - t0:.0f} s", markup=False)
-        (folder / "behaviors.json").write_text(json.dumps(behaviors.to_dict()) + "\n")
+        (folder / "behaviors.json").write_text(json.dumps(trained.to_dict()) + "\n")
     tasks = make_tasks(
-        setup, runs=runs, steps=steps, seed=seed, sample_every=sample_every, behaviors=behaviors
+        the_setup, runs=runs, steps=steps, seed=seed, sample_every=sample_every, behaviors=trained
     )
     n_workers = workers or default_workers()
     where = f"Dask cluster {dask}" if dask else f"{n_workers} worker process(es)"
@@ -146,7 +147,7 @@ def run_setup(
         con.print(f"{loaded} of {len(tasks)} runs loaded from {run_store.path}", markup=False)
     seconds = time.perf_counter() - t0
     write_setup(
-        setup, results, out, behaviors=behaviors, workers=where, seconds=seconds, loaded=loaded
+        the_setup, results, out, behaviors=trained, workers=where, seconds=seconds, loaded=loaded
     )
     return write_report(out)
 

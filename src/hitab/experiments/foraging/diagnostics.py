@@ -257,8 +257,8 @@ def _call(job: Callable[[], Any]) -> Any:
 
 def run_diagnostics(
     *,
-    behaviors_file: Path,
-    out: Path = Path("docs/results"),
+    behaviors: Path,
+    out_dir: Path = Path("docs/results"),
     occupancy_steps: int = 20_000,
     swap_setup: str = "exp1",
     swap_structure: str = "flat",
@@ -274,7 +274,7 @@ def run_diagnostics(
     con = console if console is not None else Console(stderr=True)
     if seeds < 1 or occupancy_steps < 1 or swap_steps < 1:
         raise HitabError("seeds and steps must be positive")
-    trained = json.loads(behaviors_file.read_text())
+    trained = json.loads(behaviors.read_text())
     every = max(1, occupancy_steps // 200)
     occ_jobs = [
         partial(occupancy, "exp3", st, lb, trained, steps=occupancy_steps, seed=0, every=every)
@@ -298,7 +298,7 @@ def run_diagnostics(
     seconds = time.perf_counter() - t0
     occ: list[Occupancy] = done[: len(occ_jobs)]
     swaps = summarise_swaps(done[len(occ_jobs) :], order)
-    folder = out / "foraging"
+    folder = out_dir / "foraging"
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "diagnostics.json").write_text(
         json.dumps(
@@ -313,7 +313,7 @@ def run_diagnostics(
         )
         + "\n"
     )
-    report = out / "foraging-diagnostics.md"
+    report = out_dir / "foraging-diagnostics.md"
     report.write_text(_report(occ, swaps, swap_setup, swap_structure, swap_steps, seconds))
     return report
 
