@@ -8,10 +8,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
-from hitab.experiments.servo import Result, mean_ci, run, write_report
+from hitab.experiments.servo import Result, run, write_report
+from hitab.experiments.stats import mean_ci
 
 
 @pytest.fixture(scope="module")
@@ -67,14 +67,6 @@ def test_report_has_the_numbers(result: Result, tmp_path: Path) -> None:
         assert len(pngs) == 3
         assert all(p.stat().st_size > 1000 for p in pngs)
     json.dumps(summary)
-
-
-def test_mean_ci_by_hand() -> None:
-    m, h = mean_ci([1.0, 2.0, 3.0])
-    assert m == 2.0
-    assert h == pytest.approx(4.302652729911275 / math.sqrt(3))
-    assert math.isnan(mean_ci([5.0])[1])
-    assert all(math.isnan(x) for x in mean_ci(np.array([])))
 
 
 def hitab(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
