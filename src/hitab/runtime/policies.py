@@ -48,7 +48,7 @@ class Decision:
     default: str
 
 
-Rule = Callable[[str, Features], Decision]
+RuleFn = Callable[[str, Features], Decision]
 """``rule(state, features) -> Decision``: the next state of rows that are in ``state``."""
 
 
@@ -68,7 +68,7 @@ class Script:
     """
 
     draft: Automaton
-    rule: Rule | None = None
+    rule: RuleFn | None = None
     mix: Mapping[str, float] | None = field(default=None, hash=False)
     keep_every: int | None = None
     stateless: bool = False

@@ -538,7 +538,7 @@ def any_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
     """Controller feature: some subordinate's commanded behavior has raised ``flag``."""
 
     def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        ly = _layer(layer)
+        ly = controller_layer(layer)
         raised = ly.below_runtime.child_flag(flag) if ly.below_runtime is not None else None
         if raised is None:
             return np.zeros(len(idx))
@@ -551,7 +551,7 @@ def all_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
     """Controller feature: every subordinate's commanded behavior has raised ``flag``."""
 
     def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        ly = _layer(layer)
+        ly = controller_layer(layer)
         if ly.below_runtime is None:
             return np.zeros(len(idx))
         raised = ly.below_runtime.child_flag(flag)
@@ -565,7 +565,7 @@ def any_feature(name: str, feature: str, doc: str = "") -> FeatureSpec:
     ref = Ref.parse(feature)
 
     def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        ly = _layer(layer)
+        ly = controller_layer(layer)
         values = _below_feature(ly, ref)
         return np.asarray((ly.subordinate_values(values, idx) > 0.5).any(axis=1), dtype=np.float64)
 
@@ -577,25 +577,14 @@ def mean_feature(name: str, feature: str, domain: Domain, doc: str = "") -> Feat
     ref = Ref.parse(feature)
 
     def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        ly = _layer(layer)
+        ly = controller_layer(layer)
         return np.asarray(ly.subordinate_values(_below_feature(ly, ref), idx).mean(axis=1))
 
     return FeatureSpec(name, domain, fn, (), doc or f"mean of {feature} over subordinates")
 
 
-def count_feature(name: str, feature: str, high: float, doc: str = "") -> FeatureSpec:
-    """Controller feature: how many subordinates have a boolean feature of the level below."""
-    ref = Ref.parse(feature)
-
-    def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        ly = _layer(layer)
-        vals = ly.subordinate_values(_below_feature(ly, ref), idx) > 0.5
-        return np.asarray(vals.sum(axis=1), dtype=np.float64)
-
-    return FeatureSpec(name, Domain.continuous(0.0, high), fn, (), doc or f"count of {feature}")
-
-
-def _layer(world: World) -> ControllerLayer:
+def controller_layer(world: World) -> ControllerLayer:
+    """``world`` as a controller layer, or a clear error (a controller feature run elsewhere)."""
     if not isinstance(world, ControllerLayer):
         raise HitabError(f"a controller feature was evaluated on world {world.name!r}")
     return world

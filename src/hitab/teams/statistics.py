@@ -22,17 +22,10 @@ from hitab.errors import HitabError
 from hitab.model.features import BOOLEAN, FeatureSpec, FloatArray, IntArray
 from hitab.model.world import World
 from hitab.runtime.base import Runtime
-from hitab.teams.hierarchy import ControllerLayer
+from hitab.teams.hierarchy import ControllerLayer, controller_layer
 
 AgentMask = Callable[[World], NDArray[np.bool_]]
 """``fn(world) -> array of shape (n_agents,)``: a boolean property of every agent of the world."""
-
-
-def controller_layer(world: World) -> ControllerLayer:
-    """``world`` as a controller layer, or a clear error."""
-    if not isinstance(world, ControllerLayer):
-        raise HitabError(f"a controller statistic was evaluated on world {world.name!r}")
-    return world
 
 
 def agent_runtime(layer: ControllerLayer) -> Runtime:

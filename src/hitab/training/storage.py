@@ -334,10 +334,6 @@ class Database:
             )
         return out
 
-    def example_ids(self) -> set[int]:
-        """The ids of every example in the database, deleted ones included."""
-        return {int(r[0]) for r in self._conn.execute("SELECT id FROM examples")}
-
     # -- library automata ---------------------------------------------------------------------
 
     def add_version(

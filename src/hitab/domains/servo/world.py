@@ -377,15 +377,6 @@ def hierarchical_draft(approach: str = "servo", name: str = "approach-stop") -> 
     )
 
 
-def random_pose(rng: np.random.Generator) -> Pose:
-    """A pose 60 to 200 cm from the ball, facing anywhere."""
-    return Pose(
-        float(rng.uniform(60.0, 200.0)),
-        float(rng.uniform(0.0, 2 * math.pi)),
-        float(rng.uniform(-math.pi, math.pi)),
-    )
-
-
 def training_pose(rng: np.random.Generator, episode: int) -> Pose:
     """Where a demonstrator puts the robot for training episode ``episode``.
 
