@@ -17,8 +17,9 @@ from hitab.errors import FormatError, HitabError
 from hitab.model.automaton import Automaton, Example
 from hitab.model.document import loads, parse
 from hitab.testing import random_library
+from hitab.training import storage
 from hitab.training.library import Library, SampleCounts
-from hitab.training.storage import SCHEMA_VERSION, Database
+from hitab.training.storage import SCHEMA_VERSION, Database, DatabaseLock
 
 VOCAB = Testbed.VOCABULARY
 
@@ -153,3 +154,82 @@ def test_saving_checks_against_the_library() -> None:
     with pytest.raises(HitabError, match="is already a basic behavior"):
         lib.save(small().replace(name="rest"))
     assert lib.entries() == []
+
+
+def test_a_foreign_file_is_refused_before_anything_is_written(tmp_path: Path) -> None:
+    """Not even switched to WAL: the foreign file is byte for byte as it was."""
+    foreign = tmp_path / "foreign.sqlite"
+    c = sqlite3.connect(foreign)
+    c.execute("CREATE TABLE t (x)")
+    c.execute("INSERT INTO t VALUES (1)")
+    c.commit()
+    c.close()
+    before = foreign.read_bytes()
+    with pytest.raises(FormatError, match="not a hitab database"):
+        Database(foreign)
+    assert foreign.read_bytes() == before
+    assert not (tmp_path / "foreign.sqlite-wal").exists()
+    c = sqlite3.connect(foreign)
+    assert c.execute("PRAGMA journal_mode").fetchone()[0] == "delete"
+    c.close()
+
+
+def _damage_an_interior_page(path: Path) -> None:
+    """Random bytes over a page in the middle of the file (not the header)."""
+    data = bytearray(path.read_bytes())
+    page = 4096
+    assert len(data) > 4 * page
+    rng = np.random.default_rng(0)
+    start = 2 * page
+    data[start : start + page] = rng.integers(0, 256, size=page, dtype=np.uint8).tobytes()
+    path.write_bytes(bytes(data))
+
+
+def test_a_damaged_database_is_a_clear_error_not_a_traceback(tmp_path: Path) -> None:
+    path = tmp_path / "lib.sqlite"
+    db = Database(path)
+    sid = db.new_session("testbed", "a", {"name": "a", "states": [{"name": "start"}]})
+    for i in range(400):
+        db.add_examples(sid, i + 1, [Example("start", "x", {"energy": i / 400}, True)])
+    db.close()
+    before = path.read_bytes()
+    _damage_an_interior_page(path)
+    assert path.read_bytes() != before
+    with pytest.raises(FormatError, match="damaged"):
+        Database(path)
+
+
+def test_schema_1_is_upgraded_in_place(tmp_path: Path) -> None:
+    """A database written by the previous schema gains the settings table, data intact."""
+    path = tmp_path / "old.sqlite"
+    c = sqlite3.connect(path)
+    for statement in storage._SCHEMA.split(";"):
+        if statement.strip() and "settings" not in statement:
+            c.execute(statement)
+    c.execute(
+        "INSERT INTO sessions (world, name, draft, base_version, created) "
+        "VALUES ('testbed', 'a', '{}', NULL, 'then')"
+    )
+    c.execute("PRAGMA user_version = 1")
+    c.commit()
+    c.close()
+    db = Database(path)
+    assert db.schema_version == storage.SCHEMA_VERSION == 2
+    assert [s.name for s in db.sessions()] == ["a"]
+    db.set_setting("k", {"x": [1, 2]})
+    db.set_setting("k", {"x": [3]})
+    assert db.get_setting("k") == {"x": [3]}
+    assert db.get_setting("missing") is None
+
+
+def test_one_server_at_a_time_per_database(tmp_path: Path) -> None:
+    path = tmp_path / "lib.sqlite"
+    first = DatabaseLock(path)
+    assert first.held
+    with pytest.raises(HitabError, match="another hitab trainer is using"):
+        DatabaseLock(path)
+    first.release()
+    again = DatabaseLock(path)
+    assert again.held
+    again.release()
+    assert not DatabaseLock(":memory:").held

@@ -21,6 +21,7 @@ import asyncio
 import hmac
 import ipaddress
 import json
+import sys
 import time
 from contextlib import asynccontextmanager, suppress
 from importlib import resources
@@ -191,7 +192,12 @@ def serve(
 
     check_bind(host, token)
     trainer = Trainer(db, default_world=world)
+    for notice in trainer.notices:
+        print(f"note: {notice}", file=sys.stderr)
     app = create_app(trainer, token=token)
-    uvicorn.run(
-        app, host=host, port=port, log_level="warning", ws_max_size=MAX_MESSAGE_BYTES + 1024
-    )
+    try:
+        uvicorn.run(
+            app, host=host, port=port, log_level="warning", ws_max_size=MAX_MESSAGE_BYTES + 1024
+        )
+    finally:
+        trainer.close()

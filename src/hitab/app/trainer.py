@@ -24,6 +24,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -48,7 +49,7 @@ from hitab.teams.hierarchy import Hierarchy, parse_structure
 from hitab.teams.session import TeamSession, team_library
 from hitab.training.library import Library
 from hitab.training.session import Mode
-from hitab.training.storage import Database
+from hitab.training.storage import Database, DatabaseLock
 
 Reply = tuple[str, dict[str, Any]]
 """``("all" | "me", message)``: broadcast to every page, or answer the sender only."""
@@ -96,6 +97,70 @@ def world_info(spec: DomainSpec) -> dict[str, Any]:
     }
 
 
+SETTINGS_KEY = "trainer"
+"""The key of the trainer's settings in the database's ``settings`` table."""
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The page's settings a restart needs to rebuild the same team (not part of any example).
+
+    Attributes:
+        session: the session to reopen.
+        agents: agents in the team.
+        seed: the world's seed.
+        structure: the controller structure (``()``: a flat team).
+    """
+
+    session: int | None = None
+    agents: int = 1
+    seed: int = 0
+    structure: tuple[int, ...] = ()
+
+    @classmethod
+    def parse(cls, raw: Any) -> Settings:
+        """Validate stored settings.
+
+        Raises:
+            HitabError: a key of the wrong type or out of range (the message names it).
+        """
+        if not isinstance(raw, dict):
+            raise HitabError(f"expected an object, got {type(raw).__name__}")
+
+        def whole(key: str, low: int, high: int, default: int) -> int:
+            value = raw.get(key, default)
+            if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+                raise HitabError(
+                    f"{key!r} must be a whole number in [{low}, {high}], got {value!r}"
+                )
+            return value
+
+        session = raw.get("session")
+        if session is not None:
+            session = whole("session", 1, 2**62, 1)
+        structure = raw.get("structure", [])
+        if not isinstance(structure, list) or not all(
+            isinstance(b, int) and not isinstance(b, bool) and 1 <= b <= MAX_AGENTS
+            for b in structure
+        ):
+            raise HitabError(f"'structure' must be a list of branching factors, got {structure!r}")
+        return cls(
+            session,
+            whole("agents", 1, MAX_AGENTS, 1),
+            whole("seed", 0, 2**32 - 1, 0),
+            tuple(structure),
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able form, as stored."""
+        return {
+            "session": self.session,
+            "agents": self.agents,
+            "seed": self.seed,
+            "structure": list(self.structure),
+        }
+
+
 class Trainer:
     """Server-side state of the web trainer.
 
@@ -105,10 +170,16 @@ class Trainer:
     """
 
     def __init__(self, db_path: Path | str, *, default_world: str = "testbed") -> None:
-        self.db = Database(db_path)
-        # Team size and seed are settings of the page, not of the examples; they live beside
-        # the database so a restart rebuilds the same team.
-        self._settings_path = (
+        self.notices: list[str] = []
+        """Problems met while starting (an unreadable session, ignored settings), shown on the
+        page and printed by ``hitab serve``."""
+        self._lock = DatabaseLock(db_path)
+        try:
+            self.db = Database(db_path)
+        except BaseException:
+            self._lock.release()
+            raise
+        self._legacy_settings = (
             None if str(db_path) == ":memory:" else Path(f"{db_path}.trainer.json")
         )
         self.paused = True
@@ -126,22 +197,26 @@ class Trainer:
 
     def _resume_or_start(self, world: str) -> None:
         settings = self._load_settings()
-        rows = [r for r in self.db.sessions() if r.id == settings.get("session")]
+        sessions = self.db.sessions()
+        rows = [r for r in sessions if r.id == settings.session]
         known = all_domains()
-        rows = rows or [r for r in self.db.sessions() if r.world in known]
+        rows = rows or [r for r in sessions if r.world in known]
         if rows:
             row = rows[-1]
-            mine = settings.get("session") == row.id
-            agents = int(settings.get("agents", 1)) if mine else 1
-            structure = tuple(settings.get("structure", ())) if mine else ()
-            self.seed = int(settings.get("seed", 0)) if mine else 0
+            mine = settings.session == row.id
+            agents = settings.agents if mine else 1
+            structure = settings.structure if mine else ()
+            self.seed = settings.seed if mine else 0
             try:
-                session: TeamSession | None = self._reopen(row.id, row.world, agents, structure)
-            except (HitabError, ValueError, TypeError):
-                session = None  # an unreadable old session must not stop the trainer
-            if session is not None:
-                self.session = session
+                self.session = self._reopen(row.id, row.world, agents, structure)
                 return
+            except HitabError as e:
+                # An unreadable session must not stop the trainer, nor be lost: it stays in the
+                # database as it is, and the demonstrator is told.
+                self.notices.append(
+                    f"session {row.id} ({row.name!r}, world {row.world!r}) could not be reopened "
+                    f"and was left in the database as it is: {e}. A new session was started."
+                )
         self._new_default(world)
 
     def _new_default(self, world: str) -> None:
@@ -177,30 +252,44 @@ class Trainer:
         return list(library.catalog().automata.values())
 
     def close(self) -> None:
-        """Release the database."""
+        """Release the database and its lock."""
         self.db.close()
+        self._lock.release()
 
-    def _load_settings(self) -> dict[str, Any]:
-        if self._settings_path is None or not self._settings_path.exists():
-            return {}
+    def _load_settings(self) -> Settings:
+        """The page's settings from the database (or, once, from an older version's side file).
+
+        Settings that do not validate are reported and replaced by the defaults.
+        """
+        raw = self.db.get_setting(SETTINGS_KEY)
+        origin = "the database"
+        legacy = self._legacy_settings
+        if raw is None and legacy is not None and legacy.exists():
+            origin = str(legacy)
+            try:
+                raw = json.loads(legacy.read_text())
+            except (OSError, ValueError) as e:
+                self.notices.append(f"ignored the settings file {legacy}: {e}")
+                return Settings()
+            self.notices.append(
+                f"the trainer's settings are now kept in the database; {legacy} was read once "
+                "and can be deleted"
+            )
+        if raw is None:
+            return Settings()
         try:
-            data = json.loads(self._settings_path.read_text())
-        except (OSError, ValueError):
-            return {}
-        return data if isinstance(data, dict) else {}
+            return Settings.parse(raw)
+        except HitabError as e:
+            self.notices.append(f"ignored the trainer's settings in {origin}: {e}")
+            return Settings()
 
     def _save_settings(self) -> None:
-        if self._settings_path is None or self.session is None:
+        if self.session is None:
             return
-        data = {
-            "session": self.session.id,
-            "agents": self.base_world().n_agents,
-            "seed": self.seed,
-            "structure": list(self.structure),
-        }
-        tmp = self._settings_path.with_suffix(".tmp")
-        tmp.write_text(json.dumps(data))
-        tmp.replace(self._settings_path)
+        settings = Settings(
+            self.session.id, self.base_world().n_agents, self.seed, tuple(self.structure)
+        )
+        self.db.set_setting(SETTINGS_KEY, settings.to_dict())
 
     # -- views ----------------------------------------------------------------------------------
 
@@ -222,6 +311,7 @@ class Trainer:
         """The first message a page gets."""
         return {
             "type": "hello",
+            "notices": list(self.notices),
             "worlds": [world_info(spec) for _, spec in sorted(all_domains().items())],
             "session": self.session_view(),
             "library": self.library_items(),
@@ -289,6 +379,10 @@ class Trainer:
             ],
             "counts": {"total": counts.total, "provided": counts.provided},
             "graph": {"edges": [list(e) for e in edges], "text": graph_lines(a)},
+            "warnings": [
+                f"no example leaves {name!r}: once there, the trainee stays for ever"
+                for name in s.dead_ends()
+            ],
             "rules": rules,
         }
 

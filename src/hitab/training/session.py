@@ -370,6 +370,23 @@ class TrainingSession:
         """Sample counts of the session's examples (Table 4.3's two columns)."""
         return SampleCounts.of(self.automaton)
 
+    def dead_ends(self) -> list[str]:
+        """States the trainee can reach but never leave, by the examples so far.
+
+        A state is reachable if it is ``start`` or an example goes to it; it is a dead end if no
+        example leaves it (flag states return to ``start`` by themselves). Entering one, the
+        trainee stays there for ever: right for a final "stay" behavior, a trap for a counter
+        state or a behavior meant to end. The trainer warns about each.
+        """
+        a = self.automaton
+        leaving = {e.from_state for e in a.examples}
+        reached = {START} | {e.to_state for e in a.examples}
+        return [
+            s.name
+            for s in a.states
+            if s.name in reached and s.name not in leaving and s.kind is not StateKind.FLAG
+        ]
+
     def one_shot(self, state: str) -> bool:
         """Whether ``state`` is one-shot (no default example is recorded on entering it)."""
         return one_shot(self.catalog, self._draft, state)
@@ -661,8 +678,17 @@ class TrainingSession:
 
         Returns:
             the stored automaton, its version, what was trimmed and its sample counts.
+
+        Raises:
+            HitabError: no example leaves the start state (the automaton would idle in
+                ``start`` for ever: there is nothing to save yet).
         """
         a = self.automaton
+        if not any(e.from_state == START for e in a.examples):
+            raise HitabError(
+                f"nothing to save: no example of {a.name!r} leaves 'start', so it would idle "
+                "there for ever; demonstrate first (choose a state in training mode)"
+            )
         if name is not None and name != a.name:
             a = a.replace(name=name)
         result = trim(a, self.catalog)

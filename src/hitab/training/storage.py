@@ -7,7 +7,8 @@ transaction of its own that is committed before :meth:`Database.add_examples` re
 return is the *acknowledgement*: an example acknowledged to the demonstrator survives the process
 being killed at any moment, and (with ``FULL``) a power cut.
 
-Schema, versioned by ``PRAGMA user_version`` (currently 1):
+Schema, versioned by ``PRAGMA user_version`` (currently 2; a version-1 file is upgraded in place
+by adding the ``settings`` table):
 
 - ``sessions(id, world, name, draft, base_version, created)``: one row per training session;
   ``draft`` is the automaton being trained, without examples, as ``hitab.automaton/1`` data.
@@ -19,6 +20,13 @@ Schema, versioned by ``PRAGMA user_version`` (currently 1):
 - ``automata(world, name, version, created, session, n_examples, n_provided, document)``: one row
   per saved version of a library automaton; ``document`` is the self-contained
   ``hitab.automaton/1`` document written when it was saved.
+- ``settings(key, value)``: small JSON values of the programs using the database (the web
+  trainer keeps its team size, seed and current session there, not in a side file).
+
+A file that is not a hitab database is refused before anything is written to it (it is not even
+switched to WAL). A damaged file is refused when opened (SQLite's ``quick_check``) and, should
+damage show later, every query turns SQLite's error into a :class:`~hitab.errors.FormatError`
+that says so, instead of a traceback.
 
 This module only reads and writes rows; :mod:`hitab.training.library` gives them meaning.
 """
@@ -27,6 +35,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sqlite3
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -39,7 +48,7 @@ from typing import Any
 from hitab.errors import FormatError, HitabError
 from hitab.model.automaton import Example
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 """The schema version this hitab writes (``PRAGMA user_version``)."""
 
 DEFAULT_DB = "hitab.sqlite"
@@ -77,7 +86,21 @@ CREATE TABLE automata (
     document TEXT NOT NULL,
     PRIMARY KEY (world, name, version)
 );
+CREATE TABLE settings (
+    key TEXT PRIMARY KEY,
+    value TEXT NOT NULL
+);
 """
+_UPGRADES = {
+    1: """
+CREATE TABLE settings (
+    key TEXT PRIMARY KEY,
+    value TEXT NOT NULL
+);
+""",
+}
+"""Statements that bring a database of schema version ``k`` to version ``k + 1``."""
+_TABLES = {"sessions", "examples", "automata", "settings", "sqlite_sequence"}
 
 
 def _now() -> str:
@@ -169,43 +192,97 @@ class Database:
             self._conn = sqlite3.connect(
                 self.path, timeout=timeout, isolation_level=None, check_same_thread=False
             )
+        except sqlite3.Error as e:
+            raise FormatError(f"cannot open {self.path} as a database: {e}") from None
+        try:
+            # Whether this is a hitab database is settled before anything is written to the
+            # file: a foreign one must be left exactly as it was (not even switched to WAL).
+            version = self._inspect()
             self._conn.execute("PRAGMA foreign_keys = ON")
             self.journal_mode = str(self._conn.execute("PRAGMA journal_mode = WAL").fetchone()[0])
             self._conn.execute("PRAGMA synchronous = FULL")
-            self._migrate()
+            self._migrate(version)
         except sqlite3.DatabaseError as e:
+            self._conn.close()
             raise FormatError(f"{self.path} is not a usable hitab database: {e}") from None
+        except FormatError:
+            self._conn.close()
+            raise
 
-    def _migrate(self) -> None:
-        version = int(self._conn.execute("PRAGMA user_version").fetchone()[0])
-        if version == SCHEMA_VERSION:
-            return
+    def _inspect(self) -> int:
+        """The schema version of the open file after checking it is a sound hitab database.
+
+        Raises:
+            FormatError: damaged, foreign, or newer than this hitab.
+        """
+        c = self._conn
+        version = int(c.execute("PRAGMA user_version").fetchone()[0])
+        tables = {str(r[0]) for r in c.execute("SELECT name FROM sqlite_master WHERE type='table'")}
         if version > SCHEMA_VERSION:
             raise FormatError(
                 f"{self.path} has schema version {version}, this hitab reads up to {SCHEMA_VERSION}"
             )
-        tables = self._conn.execute("SELECT count(*) FROM sqlite_master").fetchone()[0]
-        if tables:
+        if (version == 0 and tables) or not tables <= _TABLES:
             raise FormatError(f"{self.path} is an SQLite database, but not a hitab database")
+        if self.path != ":memory:" and tables:
+            found = [str(r[0]) for r in c.execute("PRAGMA quick_check")]
+            if found != ["ok"]:
+                raise FormatError(
+                    f"{self.path} is damaged (SQLite's quick_check: {'; '.join(found[:3])}); "
+                    "restore it from a backup, or move it away to start a new database"
+                )
+        return version
+
+    def _migrate(self, version: int) -> None:
+        if version == SCHEMA_VERSION:
+            return
         # executescript() would commit on its own; the statements run one by one instead, so
-        # that a schema is created completely or not at all.
+        # that a schema is created (or upgraded) completely or not at all.
         with self._transaction() as c:
-            for statement in _SCHEMA.split(";"):
-                if statement.strip():
-                    c.execute(statement)
+            scripts = (
+                [_SCHEMA]
+                if version == 0
+                else [_UPGRADES[v] for v in range(version, SCHEMA_VERSION)]
+            )
+            for script in scripts:
+                for statement in script.split(";"):
+                    if statement.strip():
+                        c.execute(statement)
             c.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
 
     @contextmanager
     def _transaction(self) -> Iterator[sqlite3.Connection]:
         """One write transaction: BEGIN IMMEDIATE ... COMMIT, rolled back on any error."""
         c = self._conn
-        c.execute("BEGIN IMMEDIATE")
+        with self._guard():
+            c.execute("BEGIN IMMEDIATE")
+            try:
+                yield c
+            except BaseException:
+                if c.in_transaction:
+                    c.execute("ROLLBACK")
+                raise
+            c.execute("COMMIT")
+
+    @contextmanager
+    def _guard(self) -> Iterator[None]:
+        """Turn SQLite's errors (a file damaged or replaced under us) into a FormatError."""
         try:
-            yield c
-        except BaseException:
-            c.execute("ROLLBACK")
-            raise
-        c.execute("COMMIT")
+            yield
+        except sqlite3.OperationalError as e:
+            if "locked" in str(e) or "busy" in str(e):
+                raise HitabError(f"{self.path} is busy (another process holds it): {e}") from None
+            raise FormatError(f"{self.path} cannot be read or written: {e}") from None
+        except sqlite3.DatabaseError as e:
+            raise FormatError(
+                f"{self.path} is damaged ({e}); restore it from a backup, or move it away to "
+                "start a new database"
+            ) from None
+
+    def _rows(self, sql: str, params: Sequence[Any] = ()) -> list[Any]:
+        """The rows of one query, every SQLite error turned into a clear one (:meth:`_guard`)."""
+        with self._guard():
+            return self._conn.execute(sql, params).fetchall()
 
     def close(self) -> None:
         """Close the connection (committed data is already on disk)."""
@@ -225,17 +302,17 @@ class Database:
     @property
     def schema_version(self) -> int:
         """``PRAGMA user_version`` of the open database."""
-        return int(self._conn.execute("PRAGMA user_version").fetchone()[0])
+        return int(self._rows("PRAGMA user_version")[0][0])
 
     def pragma(self, name: str) -> str:
         """The value of a read-only pragma such as ``synchronous`` or ``journal_mode``."""
         if not name.replace("_", "").isalpha():
             raise HitabError(f"not a pragma name: {name!r}")
-        return str(self._conn.execute(f"PRAGMA {name}").fetchone()[0])
+        return str(self._rows(f"PRAGMA {name}")[0][0])
 
     def integrity_check(self) -> str:
         """``PRAGMA integrity_check``: ``"ok"`` for a sound database."""
-        rows = self._conn.execute("PRAGMA integrity_check").fetchall()
+        rows = self._rows("PRAGMA integrity_check")
         return "; ".join(str(r[0]) for r in rows)
 
     # -- sessions -----------------------------------------------------------------------------
@@ -255,10 +332,11 @@ class Database:
 
     def session(self, session_id: int) -> SessionRow:
         """The stored session ``session_id``."""
-        row = self._conn.execute(
+        rows = self._rows(
             "SELECT id, world, name, draft, base_version, created FROM sessions WHERE id = ?",
             (session_id,),
-        ).fetchone()
+        )
+        row = rows[0] if rows else None
         if row is None:
             raise HitabError(f"no training session {session_id} in {self.path}")
         return SessionRow(
@@ -267,7 +345,7 @@ class Database:
 
     def sessions(self) -> list[SessionRow]:
         """Every stored session, oldest first."""
-        ids = [int(r[0]) for r in self._conn.execute("SELECT id FROM sessions ORDER BY id")]
+        ids = [int(r[0]) for r in self._rows("SELECT id FROM sessions ORDER BY id")]
         return [self.session(i) for i in ids]
 
     # -- examples -----------------------------------------------------------------------------
@@ -321,7 +399,7 @@ class Database:
         if not include_deleted:
             sql += " AND deleted = 0"
         out = []
-        for r in self._conn.execute(sql + " ORDER BY id", (session,)):
+        for r in self._rows(sql + " ORDER BY id", (session,)):
             values = _json(r[5], f"example {r[0]}")
             out.append(
                 StoredExample(
@@ -364,22 +442,22 @@ class Database:
     def version(self, world: str, name: str, version: int | None = None) -> AutomatonRow | None:
         """One version of a library automaton (the latest when ``version`` is None), or None."""
         if version is None:
-            row = self._conn.execute(
+            rows = self._rows(
                 f"SELECT {self._AUTOMATON_COLUMNS} FROM automata WHERE world = ? AND name = ? "
                 "ORDER BY version DESC LIMIT 1",
                 (world, name),
-            ).fetchone()
+            )
         else:
-            row = self._conn.execute(
+            rows = self._rows(
                 f"SELECT {self._AUTOMATON_COLUMNS} FROM automata "
                 "WHERE world = ? AND name = ? AND version = ?",
                 (world, name, version),
-            ).fetchone()
-        return None if row is None else AutomatonRow(*row)
+            )
+        return AutomatonRow(*rows[0]) if rows else None
 
     def versions(self, world: str, name: str) -> list[AutomatonRow]:
         """Every version of one automaton, oldest first."""
-        rows = self._conn.execute(
+        rows = self._rows(
             f"SELECT {self._AUTOMATON_COLUMNS} FROM automata WHERE world = ? AND name = ? "
             "ORDER BY version",
             (world, name),
@@ -390,7 +468,7 @@ class Database:
         """The latest version of every automaton (of one world, or of all), ordered by name."""
         where = "" if world is None else "WHERE world = ?"
         args: tuple[str, ...] = () if world is None else (world,)
-        rows = self._conn.execute(
+        rows = self._rows(
             f"SELECT {self._AUTOMATON_COLUMNS} FROM automata AS a {where} "
             f"{'AND' if where else 'WHERE'} version = (SELECT max(version) FROM automata AS b "
             "WHERE b.world = a.world AND b.name = a.name) ORDER BY world, name",
@@ -400,11 +478,84 @@ class Database:
 
     def count_versions(self, world: str, name: str) -> int:
         """How many versions of one automaton are stored."""
-        return int(
-            self._conn.execute(
-                "SELECT count(*) FROM automata WHERE world = ? AND name = ?", (world, name)
-            ).fetchone()[0]
+        rows = self._rows(
+            "SELECT count(*) FROM automata WHERE world = ? AND name = ?", (world, name)
         )
+        return int(rows[0][0])
+
+    # -- settings -----------------------------------------------------------------------------
+
+    def get_setting(self, key: str) -> Any:
+        """The JSON value stored under ``key``, or None.
+
+        Raises:
+            FormatError: the stored value is not JSON (a damaged row).
+        """
+        rows = self._rows("SELECT value FROM settings WHERE key = ?", (key,))
+        return _json(rows[0][0], f"setting {key!r}") if rows else None
+
+    def set_setting(self, key: str, value: Any) -> None:
+        """Store a JSON value under ``key`` (replacing any), in one committed transaction."""
+        text = json.dumps(value, sort_keys=True, allow_nan=False)
+        with self._transaction() as c:
+            c.execute(
+                "INSERT INTO settings (key, value) VALUES (?, ?) "
+                "ON CONFLICT(key) DO UPDATE SET value = excluded.value",
+                (key, text),
+            )
+
+
+class DatabaseLock:
+    """An exclusive lock on a database file, held by one server process while it runs.
+
+    Two trainers on one database would each keep their own view of the same session (examples
+    acknowledged by one missing from what the other saves), so a trainer takes this lock and a
+    second one is refused with a clear error. It is an advisory ``flock`` on the database file
+    itself (no side file), independent of SQLite's own locks, so command-line tools reading or
+    writing the library meanwhile are not blocked. Released when the process ends, even if it
+    is killed. Where ``fcntl`` does not exist (Windows) no lock is taken.
+
+    Args:
+        path: the database file; ``":memory:"`` takes no lock.
+
+    Raises:
+        HitabError: another process holds the lock.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = str(path)
+        self._fd: int | None = None
+        if self.path == ":memory:":
+            return
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - not on POSIX systems
+            return
+        try:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as e:
+            raise HitabError(f"cannot open the database {self.path}: {e.strerror or e}") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            raise HitabError(
+                f"another hitab trainer is using {self.path}: stop it first, or give this one "
+                "another database (--db)"
+            ) from None
+        self._fd = fd
+
+    @property
+    def held(self) -> bool:
+        """Whether this object holds the lock."""
+        return self._fd is not None
+
+    def release(self) -> None:
+        """Release the lock (after the database is closed: closing this file descriptor while
+        SQLite still has the file open would drop SQLite's own POSIX locks)."""
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
 
 
 def _json(text: str, where: str) -> Any:

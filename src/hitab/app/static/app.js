@@ -44,6 +44,7 @@ function handle(msg) {
       fillWorlds(msg.worlds);
       if (msg.session) showSession(msg.session);
       if (msg.library) showLibrary(msg.library);
+      if (msg.notices && msg.notices.length) status("note: " + msg.notices.join(" "), true);
       break;
     case "session": showSession(msg.session); break;
     case "frame": onFrame(msg); break;
