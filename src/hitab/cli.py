@@ -175,10 +175,15 @@ def train_servo(
 @experiment_app.command("servo")
 def experiment_servo(
     db: DbOption = Path("hitab.sqlite"),
-    seed: Annotated[int, typer.Option(help="training seed")] = 0,
-    trials: Annotated[int, typer.Option(help="test trials per starting position")] = 10,
-    sweep: Annotated[int, typer.Option(help="extra training seeds to report")] = 9,
-    report: Annotated[Path, typer.Option(help="folder of the report")] = Path("docs/results"),
+    seed: Annotated[int, typer.Option(help="training seed", min=0)] = 0,
+    trials: Annotated[int, typer.Option(help="test trials per starting position", min=1)] = 10,
+    sweep: Annotated[int, typer.Option(help="extra training seeds to report", min=0)] = 9,
+    report: Annotated[
+        Path,
+        typer.Option(
+            "--out", "--report", help="folder of the report (the repository's: docs/results)"
+        ),
+    ] = Path("hitab-results/servo"),
 ) -> None:
     """Train the servo behaviors into the library, test them, and write the report."""
     import json
@@ -224,17 +229,17 @@ def experiment_unlearning(ctx: typer.Context) -> None:
 def experiment_foraging(
     ctx: typer.Context,
     setup: Annotated[str, typer.Option(help="exp1, exp2 or exp3 (section 7.4)")] = "exp1",
-    runs: Annotated[int, typer.Option(help="runs per treatment")] = 100,
-    steps: Annotated[int, typer.Option(help="timesteps per run")] = 100_000,
-    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)")] = 0,
+    runs: Annotated[int, typer.Option(help="runs per treatment", min=1)] = 100,
+    steps: Annotated[int, typer.Option(help="timesteps per run", min=1)] = 100_000,
+    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)] = 0,
     dask: Annotated[
         str | None, typer.Option(help="scheduler address of a Dask cluster, tcp://host:port")
     ] = None,
-    out_dir: Annotated[Path, typer.Option("--out", help="folder of the report")] = Path(
-        "docs/results"
-    ),
-    seed: Annotated[int, typer.Option(help="world seed of the first run")] = 0,
-    train_seed: Annotated[int, typer.Option(help="seed of the scripted teachers")] = 0,
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
+    ] = Path("hitab-results/foraging"),
+    seed: Annotated[int, typer.Option(help="world seed of the first run", min=0)] = 0,
+    train_seed: Annotated[int, typer.Option(help="seed of the scripted teachers", min=0)] = 0,
     behaviors: Annotated[
         Path | None, typer.Option(help="trained behaviors saved by an earlier run (no training)")
     ] = None,
@@ -259,15 +264,17 @@ def experiment_foraging_diagnostics(
     behaviors: Annotated[
         Path, typer.Option(help="trained behaviors (behaviors.json of a foraging run)")
     ] = Path("docs/results/foraging/behaviors.json"),
-    occupancy_steps: Annotated[int, typer.Option(help="steps of each occupancy run")] = 20_000,
+    occupancy_steps: Annotated[
+        int, typer.Option(help="steps of each occupancy run", min=1)
+    ] = 20_000,
     swap_setup: Annotated[str, typer.Option(help="setup of the swaps")] = "exp1",
     swap_structure: Annotated[str, typer.Option(help="structure of the swaps")] = "flat",
-    swap_steps: Annotated[int, typer.Option(help="steps of each swap run")] = 20_000,
-    seeds: Annotated[int, typer.Option(help="world seeds per swap")] = 5,
-    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)")] = 0,
-    out_dir: Annotated[Path, typer.Option("--out", help="folder of the report")] = Path(
-        "docs/results"
-    ),
+    swap_steps: Annotated[int, typer.Option(help="steps of each swap run", min=1)] = 20_000,
+    seeds: Annotated[int, typer.Option(help="world seeds per swap", min=1)] = 5,
+    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)] = 0,
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
+    ] = Path("hitab-results/foraging"),
 ) -> None:
     """Why the foraging results come out as they do: occupancy of the third setup, swaps."""
     from hitab.experiments.foraging import SETUPS

@@ -58,7 +58,7 @@ def run_setup(
     steps: int = DEFAULT_STEPS,
     workers: int = 0,
     dask: str | None = None,
-    out_dir: Path = Path("docs/results"),
+    out_dir: Path = Path("hitab-results/foraging"),
     seed: int = 0,
     train_seed: int = 0,
     behaviors: Path | None = None,
@@ -132,24 +132,39 @@ def run_setup(
         MofNCompleteColumn(),
         TimeElapsedColumn(),
     )
+    finished = [0]
+
     with Progress(*columns, console=con) as bar:
         job = bar.add_task(f"{name}: {len(tasks)} runs on {where}", total=len(tasks))
+
+        def done(r: RunResult) -> None:
+            bar.advance(job)
+            finished[0] += 1
+            if not con.is_terminal:  # a log line per run where no bar can be drawn
+                con.print(
+                    f"{name}: run {finished[0]} of {len(tasks)} done ({r.treatment}, seed "
+                    f"{r.seed}: {r.final} boxes, {r.seconds:.1f} s)",
+                    markup=False,
+                )
+
         results, loaded = execute_stored(
-            tasks,
-            run_store,
-            resume=resume,
-            workers=n_workers,
-            dask=dask,
-            on_result=lambda r: bar.advance(job),
+            tasks, run_store, resume=resume, workers=n_workers, dask=dask, on_result=done
         )
         bar.advance(job, loaded)
     if loaded:
         con.print(f"{loaded} of {len(tasks)} runs loaded from {run_store.path}", markup=False)
     seconds = time.perf_counter() - t0
-    write_setup(
+    written = write_setup(
         the_setup, results, out, behaviors=trained, workers=where, seconds=seconds, loaded=loaded
     )
-    return write_report(out)
+    report = write_report(out)
+    for path in [
+        *written,
+        run_store.path,
+        *([folder / "behaviors.json"] if behaviors is None else []),
+    ]:
+        con.print(f"wrote {path}", markup=False)
+    return report
 
 
 __all__ = [
