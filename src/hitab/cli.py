@@ -172,6 +172,27 @@ def train_servo(
         )
 
 
+@train_app.command("foraging")
+def train_foraging(
+    seed: Annotated[int, typer.Option(help="seed of the scenes and teachers", min=0)] = 0,
+    out_file: Annotated[
+        Path, typer.Option("--out", help="where to write the trained behaviors (JSON)")
+    ] = Path("hitab-results/foraging/behaviors.json"),
+) -> None:
+    """Train every box-foraging behavior (section 7.4) with its teacher; write behaviors.json."""
+    import json
+
+    from hitab.domains.foraging.training import sample_counts_table, train_behaviors
+
+    err.print(f"training the foraging behaviors (seed {seed}) ...", markup=False)
+    behaviors = train_behaviors(seed)
+    out_file.parent.mkdir(parents=True, exist_ok=True)
+    out_file.write_text(json.dumps(behaviors.to_dict()) + "\n")
+    for name, provided, total in sample_counts_table(behaviors):
+        out.print(f"  {name}: {total} samples, {provided} provided", markup=False)
+    out.print(f"wrote {out_file}", markup=False)
+
+
 @experiment_app.command("servo")
 def experiment_servo(
     db: DbOption = Path("hitab.sqlite"),

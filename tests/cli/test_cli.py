@@ -107,3 +107,23 @@ def test_demo_smoke(tmp_path: Path) -> None:
     assert "from rest:" in r.stdout
     assert "agent-steps/s" in r.stdout
     assert hitab("check", str(out)).returncode == 0
+
+
+def test_train_foraging_writes_the_behaviors(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """`hitab train foraging` writes a behaviors file the experiments read back."""
+    from typer.testing import CliRunner
+
+    import hitab.domains.foraging.training as training
+    from hitab.cli import app
+    from hitab.domains.foraging.teams import ForagingBehaviors
+
+    real = training.train_behaviors
+    monkeypatch.setattr(training, "train_behaviors", lambda seed: real(seed, 0.1))  # quick
+    out = tmp_path / "deep" / "behaviors.json"
+    result = CliRunner().invoke(app, ["train", "foraging", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "control-forage-2:" in result.output
+    behaviors = ForagingBehaviors.from_dict(json.loads(out.read_text()))
+    assert behaviors.counts["control-forage-1"].total > 0
