@@ -35,6 +35,8 @@ from hitab.model.automaton import Vocabulary
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
 
+_NO_AGENTS: IntArray = np.zeros(0, dtype=np.intp)
+
 SUPERIOR_TARGET = "from-controller"
 """Name of the target a controller binds for its subordinates (``goto(from-controller)``)."""
 
@@ -145,6 +147,16 @@ class World(ABC):
         - ``targets``: named points ``{name: [x, y]}``;
         - ``caption`` (optional): one line of text, e.g. a score.
         """
+
+    def episode_restarts(self) -> IntArray:
+        """The agents whose episode the last :meth:`advance` started anew, and forgets them.
+
+        An episodic world (keepaway resets a field when the ball is taken) lists the agents it
+        put back at the start; the runtime then restarts their automata
+        (:meth:`hitab.runtime.Runtime.restart_agents`) before the next step, so a new episode
+        starts from ``start`` as the first one did. Default: none.
+        """
+        return _NO_AGENTS
 
     def library_name(self) -> str:
         """The key of this world's automata in the library (the registry name for worlds).

@@ -91,7 +91,15 @@ class Runtime(ABC):
         self.world.begin_step()
         transitions = self.decide_and_act(forced)
         self.world.advance()
+        self.restart_episodes()
         return self.record(transitions)
+
+    def restart_episodes(self) -> None:
+        """Restart the automata of the agents whose episode the world just started anew
+        (:meth:`~hitab.model.world.World.episode_restarts`); :meth:`step` calls it."""
+        again = self.world.episode_restarts()
+        if again.size:
+            self.restart_agents(again)
 
     def decide_and_act(self, forced: IntArray | None = None) -> IntArray:
         """Steps 2 to 4 of a timestep: draw the transition uniforms, decide, act.

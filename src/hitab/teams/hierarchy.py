@@ -494,6 +494,7 @@ class Hierarchy:
         if self.n_levels == 0:
             top = self.runtimes[0].decide_and_act(forced)
             self.world.advance()
+            self.runtimes[0].restart_episodes()
             return top
         top = np.zeros((0, 4), dtype=np.intp)
         # While the controllers decide, the agents and their world stand still (wrappers only
@@ -520,6 +521,7 @@ class Hierarchy:
                 layer.pass_cache = None
         self.runtimes[0]._decide_and_act(forced)
         self.world.advance()
+        self.runtimes[0].restart_episodes()  # the agents' new episodes (controllers go on)
         for layer in self.layers:
             layer.advance()
         return top

@@ -28,7 +28,7 @@ A :class:`TrainingSession` follows design section 4 and section 4.1 of the disse
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import TYPE_CHECKING, Any
@@ -184,6 +184,8 @@ class TrainingSession:
         self._learned: dict[str, TransitionClassifier] = {}
         self._mode = Mode.TRAINING
         self._selected = START
+        self._held: np.ndarray | None = None
+        self._record_when: Callable[[TrainingSession], bool] | None = None
         db = library.db
         if session_id is not None:
             self.id = db.session(session_id).id
@@ -436,6 +438,9 @@ class TrainingSession:
         cur = self._selected
         if target == cur:
             return []
+        if not self._recording():  # the demonstrator drives, but the moment is not relevant
+            self._selected = target
+            return []
         values = self.features()
         examples = [Example(cur, target, values, True)]
         if not self.one_shot(target):
@@ -444,10 +449,13 @@ class TrainingSession:
         self._selected = target
         return ids
 
-    def keep_doing(self) -> int:
-        """Record an explicit "keep doing this" example ``<S_t, f_t, S_t>``; return its id."""
+    def keep_doing(self) -> int | None:
+        """Record an explicit "keep doing this" example ``<S_t, f_t, S_t>``; return its id (None
+        when :attr:`record_when` says this is not a moment to record)."""
         self._require_training("keep_doing")
         cur = self._selected
+        if not self._recording():
+            return None
         return self._record([Example(cur, cur, self.features(), True)])[0]
 
     def delete(self, example_id: int) -> None:
@@ -579,10 +587,12 @@ class TrainingSession:
         Args:
             hold: optional boolean array of shape (n_agents,): agents kept in the start state
                 this step (idle), e.g. the rest of a team while only the trainee is trained. The
-                trainee is never held in training mode.
+                trainee is never held in training mode. Default: :attr:`held`.
         """
         n = self.world.n_agents
         forced = np.full(n, -1, dtype=np.intp)
+        if hold is None:
+            hold = self.held
         if hold is not None:
             mask = np.asarray(hold, dtype=bool)
             if mask.shape != (n,):
@@ -594,6 +604,39 @@ class TrainingSession:
         if self._mode is Mode.TRAINING:
             self._selected = self._runtime_state()  # a flag state returns to start at once
         return record
+
+    @property
+    def held(self) -> np.ndarray | None:
+        """Agents every :meth:`step` keeps in ``start`` unless told otherwise: boolean array of
+        shape (n_agents,), or None (nobody). Behavior bootstrapping's first round holds the
+        trainee's teammates this way (:mod:`hitab.teams.bootstrap`)."""
+        return self._held
+
+    @held.setter
+    def held(self, mask: np.ndarray | None) -> None:
+        if mask is not None:
+            mask = np.asarray(mask, dtype=bool)
+            if mask.shape != (self.world.n_agents,):
+                raise HitabError(f"held must have shape ({self.world.n_agents},), got {mask.shape}")
+        self._held = mask
+
+    @property
+    def record_when(self) -> Callable[[TrainingSession], bool] | None:
+        """The demonstrator's recording condition, or None (always record).
+
+        While it is false, :meth:`select` still changes the trainee's state but records no
+        example, and :meth:`keep_doing` records nothing: behavior bootstrapping waits for the
+        other agents to be in a relevant state before collecting an example (dissertation
+        section 6.1), so that the features describe the coordination being taught.
+        """
+        return self._record_when
+
+    @record_when.setter
+    def record_when(self, condition: Callable[[TrainingSession], bool] | None) -> None:
+        self._record_when = condition
+
+    def _recording(self) -> bool:
+        return self._record_when is None or bool(self._record_when(self))
 
     def set_trainee(self, agent: int) -> None:
         """Train another agent of the world from now on (its current state is kept)."""
