@@ -137,6 +137,9 @@ class ControllerLayer(World):
     """
 
     name: ClassVar[str] = "controllers"
+    n_uniforms: ClassVar[int] = 0
+    """Controllers' behaviors are wrappers, which draw nothing (a controller behavior of its
+    own that needs randomness would need this raised)."""
 
     def __init__(
         self,
@@ -313,7 +316,8 @@ class Hierarchy:
     Args:
         world: the agents' world; its agents are the leaves.
         agent_root: the agents' top-level automaton when there are no controllers (ignored
-            otherwise: controllers choose the agents' behavior).
+            otherwise: controllers choose the agents' behavior). A team with neither
+            ``agent_root`` nor ``top`` is built but not started: :meth:`start` compiles it.
         agent_catalog: the agents' vocabulary and library (what controllers can command).
         branching: subordinates per controller, level 1 first (``parse_structure("5x5")``).
             The top level has ``n_agents / prod(branching)`` independent controllers: 50 agents
@@ -357,6 +361,10 @@ class Hierarchy:
                 f"the world has {world.n_agents}"
             )
         self.world = world
+        self.agent_catalog = agent_catalog
+        self.branching = tuple(branching)
+        self.controller_libraries: tuple[Sequence[Automaton] | LibraryFn, ...] = tuple(libraries)
+        self.specs = tuple(specs)
         # Build layers bottom-up (each needs the catalog of the level below) ...
         layers: list[ControllerLayer] = []
         catalogs: list[Catalog] = [agent_catalog]
@@ -392,8 +400,24 @@ class Hierarchy:
         root: Automaton | Ref | str | None = top if n_levels else agent_root
         if root is not None:
             self.start(root)
-        elif not n_levels:
-            raise HitabError("independent agents need an agent_root automaton")
+
+    def on_world(self, world: World) -> Hierarchy:
+        """The same team (structure, libraries, controller specs, runtime class, start hooks)
+        over another world, not started: a new episode's scene.
+
+        Raises:
+            HitabError: the structure does not divide the new world's agents.
+        """
+        team = Hierarchy(
+            world,
+            self.agent_catalog,
+            branching=self.branching,
+            controller_libraries=self.controller_libraries,
+            specs=self.specs,
+            runtime=self._runtime_class,
+        )
+        team.on_start = list(self.on_start)
+        return team
 
     def start(self, top: Automaton | Ref | str, catalog: Catalog | None = None) -> Runtime:
         """Compile every level's program, top-down, with ``top`` as the top level's automaton.
@@ -470,6 +494,7 @@ class Hierarchy:
         if self.n_levels == 0:
             top = self.runtimes[0].decide_and_act(forced)
             self.world.advance()
+            self.runtimes[0].restart_episodes()
             return top
         top = np.zeros((0, 4), dtype=np.intp)
         # While the controllers decide, the agents and their world stand still (wrappers only
@@ -496,6 +521,7 @@ class Hierarchy:
                 layer.pass_cache = None
         self.runtimes[0]._decide_and_act(forced)
         self.world.advance()
+        self.runtimes[0].restart_episodes()  # the agents' new episodes (controllers go on)
         for layer in self.layers:
             layer.advance()
         return top
@@ -514,7 +540,7 @@ def any_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
     """Controller feature: some subordinate's commanded behavior has raised ``flag``."""
 
     def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        ly = _layer(layer)
+        ly = controller_layer(layer)
         raised = ly.below_runtime.child_flag(flag) if ly.below_runtime is not None else None
         if raised is None:
             return np.zeros(len(idx))
@@ -527,7 +553,7 @@ def all_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
     """Controller feature: every subordinate's commanded behavior has raised ``flag``."""
 
     def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        ly = _layer(layer)
+        ly = controller_layer(layer)
         if ly.below_runtime is None:
             return np.zeros(len(idx))
         raised = ly.below_runtime.child_flag(flag)
@@ -541,7 +567,7 @@ def any_feature(name: str, feature: str, doc: str = "") -> FeatureSpec:
     ref = Ref.parse(feature)
 
     def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        ly = _layer(layer)
+        ly = controller_layer(layer)
         values = _below_feature(ly, ref)
         return np.asarray((ly.subordinate_values(values, idx) > 0.5).any(axis=1), dtype=np.float64)
 
@@ -553,25 +579,14 @@ def mean_feature(name: str, feature: str, domain: Domain, doc: str = "") -> Feat
     ref = Ref.parse(feature)
 
     def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        ly = _layer(layer)
+        ly = controller_layer(layer)
         return np.asarray(ly.subordinate_values(_below_feature(ly, ref), idx).mean(axis=1))
 
     return FeatureSpec(name, domain, fn, (), doc or f"mean of {feature} over subordinates")
 
 
-def count_feature(name: str, feature: str, high: float, doc: str = "") -> FeatureSpec:
-    """Controller feature: how many subordinates have a boolean feature of the level below."""
-    ref = Ref.parse(feature)
-
-    def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        ly = _layer(layer)
-        vals = ly.subordinate_values(_below_feature(ly, ref), idx) > 0.5
-        return np.asarray(vals.sum(axis=1), dtype=np.float64)
-
-    return FeatureSpec(name, Domain.continuous(0.0, high), fn, (), doc or f"count of {feature}")
-
-
-def _layer(world: World) -> ControllerLayer:
+def controller_layer(world: World) -> ControllerLayer:
+    """``world`` as a controller layer, or a clear error (a controller feature run elsewhere)."""
     if not isinstance(world, ControllerLayer):
         raise HitabError(f"a controller feature was evaluated on world {world.name!r}")
     return world

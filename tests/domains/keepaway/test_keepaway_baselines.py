@@ -68,7 +68,7 @@ def test_run_episodes_restarts_the_automata() -> None:
     rt = baseline_runtime(w, "hand-coded")
     e = run_episodes(w, rt, 25)
     assert len(e) == 25
-    ended = w.restarted_agents()
+    ended = np.flatnonzero(w.restarted)
     stacks = rt.stacks()
     if ended.size:
         assert np.all(stacks[ended, 0] == 0)  # back in start after the reset

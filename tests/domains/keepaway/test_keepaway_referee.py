@@ -29,10 +29,10 @@ def test_ball_out_of_the_region_ends_the_episode() -> None:
     assert len(e) == 1
     assert not e.taken[0]
     assert e.seconds[0] == pytest.approx(0.1)
-    assert w.restarted_agents().tolist() == [0, 1, 2]
+    assert w.episode_restarts().tolist() == [0, 1, 2]
     assert w.ball_pos[0].tolist() == [-6.0, -6.0]
     w.advance()
-    assert w.restarted_agents().tolist() == []
+    assert w.episode_restarts().tolist() == []
 
 
 def test_out_is_judged_on_the_boundary() -> None:
@@ -42,7 +42,7 @@ def test_out_is_judged_on_the_boundary() -> None:
     w.ball_pos[0] = (0.0, -10.0)
     w.advance()
     assert len(w.episodes()) == 1
-    assert w.restarted_agents().tolist() == [0, 1, 2]
+    assert w.episode_restarts().tolist() == [0, 1, 2]
 
 
 def test_taken_after_four_cycles_of_a_taker_on_the_ball() -> None:
@@ -144,6 +144,6 @@ def test_fields_are_independent() -> None:
     w = Keepaway(6, 0, params=QUIET)
     w.ball_pos[0] = (0.0, 10.0)
     w.advance()
-    assert w.restarted_agents().tolist() == [0, 1, 2]
+    assert w.episode_restarts().tolist() == [0, 1, 2]
     assert w.episodes().field.tolist() == [0]
     assert w.cycles.tolist() == [0, 1]

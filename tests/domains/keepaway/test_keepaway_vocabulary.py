@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from hitab.domains import WORLDS, check_world
+from hitab.domains import check_world, get_world
 from hitab.domains.keepaway import Keepaway, ServerParams
 from hitab.domains.keepaway import physics as ph
 
@@ -15,7 +15,7 @@ QUIET = ServerParams().quiet()
 
 
 def test_conformance_with_whole_and_partial_fields() -> None:
-    assert WORLDS["keepaway"] is Keepaway
+    assert get_world("keepaway") is Keepaway
     check_world(lambda n, seed: Keepaway(n, seed), n_agents=9)
     check_world(lambda n, seed: Keepaway(n, seed, taker_speed=0.25), n_agents=4)
 

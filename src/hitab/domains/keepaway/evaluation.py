@@ -1,8 +1,8 @@
 """Running keepaway policies for a number of episodes and summarising them.
 
 :func:`run_episodes` steps a runtime until the first ``n`` episodes to start (across all
-fields) have ended, restarting the automata of the keepers whose field was reset (so every
-episode starts from ``start``); taking the first ``n`` episodes to *end* across many parallel
+fields) have ended (the runtime restarts the automata of the keepers whose field was reset, so
+every episode starts from ``start``); taking the first ``n`` episodes to *end* across many parallel
 fields would favour short ones. :func:`measure` does this for a baseline by name, optionally
 split over worker processes (one world each, seeds spawned from the given one), and
 :func:`summarise` gives means with Student-t 95 % intervals.
@@ -33,8 +33,8 @@ def run_episodes(world: Keepaway, runtime: Runtime, n: int) -> Episodes:
     Episodes are ordered by when they started (then by field); whether an episode is among the
     first ``n`` depends only on the lengths of the episodes before it in its field, never on
     its own, so the sample is not biased toward short episodes (as the first ``n`` to *end*
-    would be). After every step the automata of the keepers whose field was reset are
-    restarted.
+    would be). The runtime restarts the automata of the keepers whose field was reset after
+    every step (:meth:`Keepaway.episode_restarts`).
 
     Args:
         world: the world the runtime runs, fresh (no episode ended yet).
@@ -53,10 +53,8 @@ def run_episodes(world: Keepaway, runtime: Runtime, n: int) -> Episodes:
     fields = np.arange(world.n_fields)
     while True:
         runtime.step()
-        ended = world.restarted_agents()
-        if not ended.size:
+        if not world.restarted.any():
             continue
-        runtime.restart_agents(ended)
         done = world.episodes()
         if len(done) + world.n_fields < n:
             continue  # fewer than n episodes have started

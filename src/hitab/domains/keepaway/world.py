@@ -20,9 +20,9 @@ Behaviors only write commands (and yells) into their own agents' rows; the physi
 
 Episodes: every ended episode is recorded (:meth:`Keepaway.episodes`: its field, length in
 seconds, completed passes, how it ended). :attr:`Keepaway.restarted` marks the agents whose
-field was reset in the last step; a runner restarts their automata
-(``runtime.restart_agents(world.restarted_agents())``) so that each episode starts from
-``start``, as :func:`hitab.domains.keepaway.evaluation.run_episodes` does.
+field was reset in the last step, and :meth:`Keepaway.episode_restarts` hands them to the
+runtime, which restarts their automata after every step, so that each episode starts from
+``start``.
 """
 
 from __future__ import annotations
@@ -173,6 +173,7 @@ class Keepaway(World):
         self.passes: IntArray = np.zeros(f, dtype=np.intp)
         self.last_kicker: IntArray = np.full(f, -1, dtype=np.intp)
         self.restarted: BoolArray = np.zeros(self.n_agents, dtype=bool)
+        self._pending: BoolArray = np.zeros(self.n_agents, dtype=bool)  # episode_restarts'
         rate = np.full(PLAYERS, self.params.dash_power_rate)
         rate[KEEPERS:] *= self.taker_speed
         self._rate = np.tile(rate, f)  # per flat player row
@@ -253,9 +254,12 @@ class Keepaway(World):
         out = f[:, None] * KEEPERS + self.derived().mates[f, s]
         return np.where(out < self.n_agents, out, -1)
 
-    def restarted_agents(self) -> IntArray:
-        """Agents whose field was reset by the last step (their automata should restart)."""
-        return np.flatnonzero(self.restarted)
+    def episode_restarts(self) -> IntArray:
+        """The agents whose field the last :meth:`advance` reset, once (then forgotten): the
+        runtime restarts their automata (:meth:`hitab.model.world.World.episode_restarts`)."""
+        out: IntArray = np.flatnonzero(self._pending)
+        self._pending[:] = False
+        return out
 
     def episodes(self) -> Episodes:
         """Every episode completed so far, in the order they ended."""
@@ -404,6 +408,7 @@ class Keepaway(World):
             self._reset(end)
             agents = (ended[:, None] * KEEPERS + np.arange(KEEPERS)[None, :]).ravel()
             self.restarted[agents[agents < self.n_agents]] = True
+            self._pending |= self.restarted
 
     def _reset(self, fields: BoolArray) -> None:
         """``KeepawayRef::resetField`` for the fields in the mask: keepers in three corners
