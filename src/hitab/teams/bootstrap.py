@@ -115,9 +115,13 @@ class BootstrapRound:
         episodes: episodes in the round.
         steps: at most this many steps per episode.
         relevant: the round's recording condition (None: always record).
-        corrections: whether episodes after the first are in testing mode, the teacher
-            correcting the learned automaton (True), or all demonstrations (False).
+        corrections: whether episodes after the demonstrations are in testing mode, the
+            teacher correcting the learned automaton (True), or demonstrations too (False).
         stop: ends an episode early.
+        demonstrations: episodes in training mode at the start of the round; 0 makes the
+            round correct the distributed behavior from its first episode (the demonstrator
+            watches the team and steps in only where the new transition is needed).
+        place: sets up this round's episodes instead of :func:`bootstrap`'s ``place``.
     """
 
     teacher: Teacher
@@ -126,6 +130,8 @@ class BootstrapRound:
     relevant: Relevant | None = None
     corrections: bool = True
     stop: Callable[[View], bool] | None = None
+    demonstrations: int = 1
+    place: Callable[[World, int], None] | None = None
 
 
 @dataclass(frozen=True)
@@ -156,9 +162,10 @@ def bootstrap(
     """Train by behavior bootstrapping: each round among the previous round's behavior.
 
     Every episode starts with ``place(world, episode)`` (the demonstrator sets the scene; a
-    global episode counter) and :meth:`TrainingSession.restart`. The first episode of a round is
-    a demonstration (training mode); the others are corrections (testing mode) unless the round
-    says not. After each round but the last the behavior is distributed.
+    global episode counter; a round's own ``place`` wins) and :meth:`TrainingSession.restart`.
+    The round's first ``demonstrations`` episodes (one by default) are in training mode; the
+    others are corrections (testing mode) unless the round says not. After each round but the
+    last the behavior is distributed.
 
     Args:
         session: the session (its world holds the team).
@@ -177,11 +184,11 @@ def bootstrap(
         boot.relevant = r.relevant
         runs = []
         for e in range(r.episodes):
-            place(session.world, episode)
+            (r.place or place)(session.world, episode)
             episode += 1
             session.restart()
             r.teacher.reset()
-            correcting = r.corrections and e > 0
+            correcting = r.corrections and e >= r.demonstrations
             drive = coach if correcting else run_teacher
             runs.append(drive(session, r.teacher, r.steps, stop=r.stop))
         log = RoundLog(k, session.trainee, tuple(runs), session.counts)

@@ -307,6 +307,7 @@ def teach(
     max_episodes: int = 40,
     stop: Callable[[View], bool] | None = None,
     after_episode: Callable[[TrainingSession, EpisodeLog], None] | None = None,
+    scene: Scene | None = None,
 ) -> list[EpisodeLog]:
     """Train in episodes: demonstrate first, then correct until there is nothing to correct.
 
@@ -327,6 +328,7 @@ def teach(
         max_episodes: an upper bound on episodes.
         stop: ends an episode early (e.g. the robot reached the ball).
         after_episode: called after every episode (e.g. to measure a learning curve).
+        scene: called before every step (see :data:`Scene`).
 
     Returns:
         one log per episode.
@@ -339,10 +341,10 @@ def teach(
         teacher.reset()
         if k < demonstrations:
             limit = steps if demonstration_steps is None else demonstration_steps
-            run = run_teacher(session, teacher, limit, stop=stop)
+            run = run_teacher(session, teacher, limit, stop=stop, scene=scene)
             kind = "demonstration"
         else:
-            run = coach(session, teacher, steps, stop=stop)
+            run = coach(session, teacher, steps, stop=stop, scene=scene)
             kind = "correction"
         log = EpisodeLog(k, kind, run, session.counts)
         logs.append(log)

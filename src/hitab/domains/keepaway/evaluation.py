@@ -11,16 +11,23 @@ split over worker processes (one world each, seeds spawned from the given one), 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from multiprocessing import get_all_start_methods, get_context
+from typing import Any
 
 import numpy as np
 from scipy import stats
 
 from hitab.domains.keepaway.baselines import BASELINES
+from hitab.domains.keepaway.skills import PASS_END_SPEED
+from hitab.domains.keepaway.teachers import Thresholds, scripts
 from hitab.domains.keepaway.world import KEEPERS, BoolArray, Episodes, Keepaway
 from hitab.errors import HitabError
+from hitab.learn.fitting import check_spec
+from hitab.model.automaton import Catalog
+from hitab.model.document import parse
 from hitab.model.features import FloatArray, IntArray
 from hitab.runtime.base import Runtime
 from hitab.runtime.policies import install_hand_coded
@@ -74,6 +81,49 @@ def _start_keys(done: Episodes, world: Keepaway) -> IntArray:
 
 def _select(e: Episodes, keep: BoolArray) -> Episodes:
     return Episodes(e.field[keep], e.seconds[keep], e.passes[keep], e.taken[keep], e.ended_at[keep])
+
+
+@dataclass(frozen=True)
+class Keepers:
+    """What every keeper of a measurement runs, in a form worker processes can receive.
+
+    Exactly one of:
+
+    Attributes:
+        baseline: a baseline by name (a key of
+            :data:`~hitab.domains.keepaway.baselines.BASELINES`).
+        document: a trained top level with every automaton it runs (a ``hitab.automaton/1``
+            document, JSON-able).
+        rules: a decomposition (``"A"`` or ``"B"``, or another key of
+            :data:`~hitab.domains.keepaway.teachers.RULES`) run as its demonstrator's rules,
+            hand-coded (what the trained automata were taught).
+        thresholds: the rules' thresholds (default: the demonstrator's).
+    """
+
+    baseline: str | None = None
+    document: Mapping[str, Any] | None = None
+    rules: str | None = None
+    thresholds: Thresholds | None = None
+
+    def __post_init__(self) -> None:
+        given = [x is not None for x in (self.baseline, self.document, self.rules)]
+        if sum(given) != 1:
+            raise HitabError("Keepers needs exactly one of baseline, document and rules")
+
+    def runtime(self, world: Keepaway) -> VectorisedRuntime:
+        """A runtime running these keepers over ``world``."""
+        if self.baseline is not None:
+            return baseline_runtime(world, self.baseline)
+        if self.document is not None:
+            main, catalog = parse(dict(self.document), Keepaway.VOCABULARY, check_spec=check_spec)
+            runtime = VectorisedRuntime(world, main, catalog)
+        else:
+            rules = scripts(str(self.rules), self.thresholds)
+            catalog = Catalog(Keepaway.VOCABULARY, [s.draft for s in rules[:-1]])
+            runtime = VectorisedRuntime(world, rules[-1].draft, catalog)
+            install_hand_coded([runtime], rules)
+        runtime.keep_transitions = False  # nobody reads them here
+        return runtime
 
 
 def baseline_runtime(world: Keepaway, policy: str) -> VectorisedRuntime:
@@ -131,30 +181,35 @@ def summarise(episodes: Episodes) -> Summary:
     )
 
 
-def _measure_one(policy: str, fields: int, n: int, speed: float, seed: int) -> Episodes:
-    world = Keepaway(fields * KEEPERS, seed, taker_speed=speed)
-    return run_episodes(world, baseline_runtime(world, policy), n)
+def _measure_one(
+    keepers: Keepers, fields: int, n: int, speed: float, seed: int, pass_end_speed: float
+) -> Episodes:
+    world = Keepaway(fields * KEEPERS, seed, taker_speed=speed, pass_end_speed=pass_end_speed)
+    return run_episodes(world, keepers.runtime(world), n)
 
 
 def measure(
-    policy: str,
+    policy: str | Keepers,
     *,
     episodes: int = 200,
     fields: int = 100,
     taker_speed: float = 1.0,
     seed: int = 0,
     workers: int = 1,
+    pass_end_speed: float = PASS_END_SPEED,
 ) -> Episodes:
-    """Run a baseline for ``episodes`` episodes (:func:`run_episodes`).
+    """Run keepers for ``episodes`` episodes (:func:`run_episodes`).
 
     Args:
-        policy: ``"random"``, ``"hold"`` or ``"hand-coded"``.
+        policy: what the keepers run; a string names a baseline (``"random"``, ``"hold"`` or
+            ``"hand-coded"``).
         episodes: how many (split evenly over the workers).
         fields: fields played side by side (split evenly over the workers).
         taker_speed: the takers' speed factor.
         seed: seeds the worlds (worker ``i`` gets the ``i``-th seed spawned from it; one worker
             uses ``seed`` itself).
         workers: processes to run in.
+        pass_end_speed: the worlds' end speed of decomposition A's ``pass`` (an ablation).
 
     Returns:
         the episodes, worker by worker, each worker's in the order they ended (fields are
@@ -165,8 +220,13 @@ def measure(
             f"need 1 <= workers <= fields and workers <= episodes, got workers={workers}, "
             f"fields={fields}, episodes={episodes}"
         )
+    keepers = policy if isinstance(policy, Keepers) else Keepers(baseline=policy)
+    if keepers.baseline is not None and keepers.baseline not in BASELINES:
+        raise HitabError(
+            f"unknown keepaway baseline {keepers.baseline!r}, expected one of {list(BASELINES)}"
+        )
     if workers == 1:
-        return _measure_one(policy, fields, episodes, taker_speed, seed)
+        return _measure_one(keepers, fields, episodes, taker_speed, seed, pass_end_speed)
     seeds = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(seed).spawn(workers)]
 
     def split(total: int) -> list[int]:
@@ -179,11 +239,12 @@ def measure(
         parts = list(
             pool.map(
                 _measure_one,
-                [policy] * workers,
+                [keepers] * workers,
                 shares,
                 split(episodes),
                 [taker_speed] * workers,
                 seeds,
+                [pass_end_speed] * workers,
             )
         )
     offset = np.cumsum([0, *shares[:-1]])

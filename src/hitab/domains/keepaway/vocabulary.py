@@ -27,9 +27,12 @@ kick fails then):
 - the framework's (decomposition B and the baselines): ``hold-ball``, ``pass-ball(X)`` (kick the
   ball to X, a teammate in the baselines, arriving at 1.2 m per cycle), ``pass-and-yell`` (to
   the teammate with the best hand-coded score, yelling at him), ``get-open``, ``intercept``,
-  ``receive`` (stop, then face the ball), ``go-to-ball``, ``freeze``;
+  ``receive`` (stop, then face the ball), ``go-to-ball``, ``freeze`` (one-shot: one kick on
+  entry);
 - decomposition A's: ``go-fast``, ``go-medium``, ``go-slow`` (dash 100, 90, 75), ``stop``,
-  ``pass`` (to the most open teammate by the passer's angle, yelling), ``get-open-field``,
+  ``pass`` (to the most open teammate by the passer's angle, yelling; the ball arrives at the
+  world's ``pass_end_speed``, the framework's 1.2 m per cycle unless an ablation says
+  otherwise), ``get-open-field``,
   ``turn-to-ball``.
 """
 
@@ -229,14 +232,16 @@ def _hold(w: Keepaway, idx: IntArray) -> tuple[Commands, IntArray | None]:
     return hold_ball(w.keepers(idx), KEEPER_HOLD, opp, body, dist, w.params), None
 
 
-def _kick_to_slot(w: Keepaway, idx: IntArray, slot: IntArray) -> Commands:
+def _kick_to_slot(w: Keepaway, idx: IntArray, slot: IntArray, end_speed: float) -> Commands:
     f, _ = w.field_and_slot(idx)
-    return _kick_at(w, idx, w.pos[f, slot])
+    return _kick_at(w, idx, w.pos[f, slot], end_speed)
 
 
-def _kick_at(w: Keepaway, idx: IntArray, at: FloatArray) -> Commands:
+def _kick_at(
+    w: Keepaway, idx: IntArray, at: FloatArray, end_speed: float = PASS_END_SPEED
+) -> Commands:
     _, _, dist = _ball_opponent(w, idx)
-    return kick_to(w.keepers(idx), at, PASS_END_SPEED, dist, w.params)
+    return kick_to(w.keepers(idx), at, end_speed, dist, w.params)
 
 
 def _pass_ball(world: World, idx: IntArray, args: tuple[str, ...]) -> None:
@@ -248,15 +253,17 @@ def _pass_ball(world: World, idx: IntArray, args: tuple[str, ...]) -> None:
 
 def _scored_pass(
     score: Callable[[Keepaway, IntArray, FloatArray], FloatArray],
+    end_speed: Callable[[Keepaway], float] = lambda w: PASS_END_SPEED,
 ) -> Callable[[Keepaway, IntArray], tuple[Commands, IntArray | None]]:
-    """Pass to the teammate with the higher ``score`` and yell at him."""
+    """Pass to the teammate with the higher ``score`` and yell at him; the ball arrives at
+    ``end_speed(world)`` metres per cycle."""
 
     def choose(w: Keepaway, idx: IntArray) -> tuple[Commands, IntArray | None]:
         f, s = w.field_and_slot(idx)
         mates = w.derived().mates[f, s]
         scores = np.stack([score(w, idx, w.pos[f, mates[:, k]]) for k in range(2)], axis=1)
         to = pick_receiver(w, idx, scores)
-        return _kick_to_slot(w, idx, to), to
+        return _kick_to_slot(w, idx, to, end_speed(w)), to
 
     return choose
 
@@ -395,7 +402,12 @@ Keepaway.VOCABULARY = Vocabulary.build(
         FunctionBehavior("intercept", _moving(_intercept), doc="reach the ball soonest"),
         FunctionBehavior("receive", _moving(_receive), doc="stop, then face the ball"),
         FunctionBehavior("go-to-ball", _moving(_go_to_ball), doc="move to the ball"),
-        FunctionBehavior("freeze", _kick_behavior(_freeze), doc="stop the ball dead"),
+        FunctionBehavior(
+            "freeze",
+            _kick_behavior(_freeze),
+            one_shot=True,  # a single kick (dissertation line 1440): once per entry
+            doc="stop the ball dead (one kick on entry)",
+        ),
         *(
             FunctionBehavior(name, _moving(_dash(power)), doc=f"dash {power:.0f} straight ahead")
             for name, power in GO.items()
@@ -403,7 +415,7 @@ Keepaway.VOCABULARY = Vocabulary.build(
         FunctionBehavior("stop", _moving(_brake), doc="brake to a stop"),
         FunctionBehavior(
             "pass",
-            _kick_behavior(_scored_pass(subtended)),
+            _kick_behavior(_scored_pass(subtended, lambda w: w.pass_end_speed)),
             doc="pass to the most open teammate by angle, yelling at him",
         ),
         FunctionBehavior(

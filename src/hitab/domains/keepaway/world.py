@@ -28,6 +28,7 @@ runtime, which restarts their automata after every step, so that each episode st
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -36,7 +37,7 @@ from numpy.typing import NDArray
 
 from hitab.domains.keepaway import physics
 from hitab.domains.keepaway.physics import DASH, KICK, TURN, ServerParams, norm
-from hitab.domains.keepaway.skills import Body, ball_path, reach_cycles
+from hitab.domains.keepaway.skills import PASS_END_SPEED, Body, ball_path, reach_cycles
 from hitab.domains.keepaway.takers import taker_commands
 from hitab.errors import HitabError
 from hitab.model.features import FloatArray, IntArray
@@ -119,6 +120,9 @@ class Keepaway(World):
         taker_speed: the takers' speed factor (1 for the framework's takers, 0.25 for the
             dissertation's first experiment).
         params: the soccer server's parameters (:meth:`ServerParams.quiet` removes the noise).
+        pass_end_speed: how fast decomposition A's ``pass`` brings the ball to its receiver, m
+            per cycle (default: the framework's pass end speed, 1.2; lower values are an
+            ablation of the experiment, :mod:`hitab.experiments.keepaway`).
 
     Attributes:
         pos: array of shape (F, 5, 2), players' positions (keepers 0-2, takers 3-4).
@@ -151,10 +155,14 @@ class Keepaway(World):
         *,
         taker_speed: float = 1.0,
         params: ServerParams | None = None,
+        pass_end_speed: float = PASS_END_SPEED,
     ) -> None:
         super().__init__(n_agents, seed)
         if not (isinstance(taker_speed, (int, float)) and 0 < taker_speed <= 1):
             raise HitabError(f"taker_speed must be in (0, 1], got {taker_speed!r}")
+        if not (isinstance(pass_end_speed, (int, float)) and 0 < pass_end_speed <= 3):
+            raise HitabError(f"pass_end_speed must be in (0, 3], got {pass_end_speed!r}")
+        self.pass_end_speed = float(pass_end_speed)
         self.params = params if params is not None else ServerParams()
         self.taker_speed = float(taker_speed)
         f = self.n_fields = math.ceil(self.n_agents / KEEPERS)
@@ -489,6 +497,54 @@ class Keepaway(World):
             self.ball_vel[index] = 0.0
         else:
             raise HitabError(f"world 'keepaway' can move agents and balls, not {kind}s")
+        self._version += 1
+
+    def new_episode(self, fields: IntArray | Sequence[int] | None = None) -> None:
+        """Start new episodes in ``fields`` (default: all) as the referee's reset does, without
+        logging the interrupted ones: the demonstrator restarting the game. Their keepers are
+        handed to the runtime (:meth:`episode_restarts`); :attr:`restarted` is cleared (no
+        step has reset a field)."""
+        mask = np.zeros(self.n_fields, dtype=bool)
+        mask[slice(None) if fields is None else np.asarray(fields, dtype=np.intp)] = True
+        self._reset(mask)
+        agents = (np.flatnonzero(mask)[:, None] * KEEPERS + np.arange(KEEPERS)[None, :]).ravel()
+        self.restarted[:] = False
+        self._pending[agents[agents < self.n_agents]] = True
+
+    def set_scene(
+        self,
+        field: int,
+        *,
+        players: dict[int, tuple[float, float]] | None = None,
+        bodies: dict[int, float] | None = None,
+        ball: tuple[float, float] | None = None,
+        ball_vel: tuple[float, float] = (0.0, 0.0),
+    ) -> None:
+        """Set up a situation in one field, in field coordinates (a demonstrator's hands).
+
+        Args:
+            field: the field.
+            players: new positions by player slot (0-2 keepers, 3-4 takers), at rest.
+            bodies: new body angles by slot, radians.
+            ball: the ball's new position (with velocity ``ball_vel``); None leaves it.
+            ball_vel: the ball's velocity when ``ball`` is given, metres per cycle.
+
+        Raises:
+            HitabError: no such field or slot.
+        """
+        if not 0 <= field < self.n_fields:
+            raise HitabError(f"field must be in [0, {self.n_fields}), got {field}")
+        for slot in [*(players or {}), *(bodies or {})]:
+            if not 0 <= slot < PLAYERS:
+                raise HitabError(f"player slot must be in [0, {PLAYERS}), got {slot}")
+        for slot, xy in (players or {}).items():
+            self.pos[field, slot] = xy
+            self.vel[field, slot] = 0.0
+        for slot, angle in (bodies or {}).items():
+            self.body[field, slot] = physics.wrap(np.asarray(angle, dtype=np.float64))
+        if ball is not None:
+            self.ball_pos[field] = ball
+            self.ball_vel[field] = ball_vel
         self._version += 1
 
     def snapshot(self) -> dict[str, Any]:
