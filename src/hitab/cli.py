@@ -193,6 +193,37 @@ def train_foraging(
     out.print(f"wrote {out_file}", markup=False)
 
 
+@train_app.command("keepaway")
+def train_keepaway(
+    db: DbOption = Path("hitab.sqlite"),
+    seed: Annotated[int, typer.Option(help="training seed", min=0)] = 0,
+    decomposition: Annotated[
+        list[str] | None, typer.Option(help="A or B (repeat for both; default both)")
+    ] = None,
+) -> None:
+    """Train keepaway's decompositions (chapter 6) with bootstrapping into the library."""
+    from hitab.domains.keepaway.training import train
+    from hitab.training.library import Library
+    from hitab.training.storage import Database
+
+    wanted = decomposition or ["A", "B"]
+    for d in wanted:
+        if d not in ("A", "B"):
+            raise HitabError(f"decomposition must be A or B, got {d!r}")
+    with Database(db) as database:
+        library = Library(database, get_world("keepaway"))
+        for d in wanted:
+            err.print(f"training decomposition {d} (seed {seed}) ...", markup=False)
+            trained = train(d, seed)
+            for item in library.import_document(trained.document):
+                c = trained.counts[item.name]
+                out.print(
+                    f"  {item.name} v{item.version}: {c.total} samples, {c.provided} provided",
+                    markup=False,
+                )
+    out.print(f"trained into {db} (world keepaway)", markup=False)
+
+
 @experiment_app.command("servo")
 def experiment_servo(
     db: DbOption = Path("hitab.sqlite"),
@@ -232,6 +263,47 @@ def experiment_servo(
     for path in write_report(result, report):
         out.print(f"wrote {path}", markup=False)
     out.print(json.dumps(result.summary()), markup=False)
+
+
+@experiment_app.command("keepaway")
+def experiment_keepaway(
+    episodes: Annotated[int, typer.Option(help="test episodes per treatment", min=2)] = 200,
+    long_episodes: Annotated[
+        int,
+        typer.Option("--long", help="episodes per treatment of the long version (0: none)", min=0),
+    ] = 10_000,
+    seeds: Annotated[int, typer.Option(help="training seeds (the spread is reported)", min=1)] = 5,
+    train_seed: Annotated[int, typer.Option(help="training seed of the main results", min=0)] = 0,
+    test_seed: Annotated[int, typer.Option(help="seed of the test worlds", min=0)] = 421,
+    workers: Annotated[int, typer.Option(help="worker processes per measurement", min=1)] = 2,
+    behaviors: Annotated[
+        Path | None, typer.Option(help="trained behaviors of an earlier run (no training)")
+    ] = None,
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
+    ] = Path("hitab-results/keepaway"),
+) -> None:
+    """Keepaway with behavior bootstrapping (chapter 6): train, measure, write the report."""
+    _needs("experiments", "matplotlib")
+    from hitab.experiments.keepaway import run_experiment
+
+    run_experiment(
+        episodes=episodes,
+        long_episodes=long_episodes,
+        seeds=seeds,
+        train_seed=train_seed,
+        test_seed=test_seed,
+        workers=workers,
+        behaviors=behaviors,
+        out_dir=out_dir,
+        command=(
+            f"hitab experiment keepaway --episodes {episodes} --long {long_episodes} --seeds "
+            f"{seeds} --train-seed {train_seed} --test-seed {test_seed} --workers {workers}"
+            + (f" --behaviors {behaviors}" if behaviors is not None else "")
+            + f" --out {out_dir}"
+        ),
+        console=err,
+    )
 
 
 @experiment_app.command(
