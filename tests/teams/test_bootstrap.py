@@ -106,3 +106,50 @@ def test_bootstrap_rounds_with_a_scripted_teacher() -> None:
     assert seen == [(logs[0].trainee, True), (logs[1].trainee, False)]
     assert logs[1].counts.total > logs[0].counts.total
     assert s.record_when is None
+
+
+def test_the_demonstrators_pick_replaces_the_draw_and_round_zero_holds_follow() -> None:
+    s = session()
+    boot = Bootstrap(s, seed=1)
+    boot.set_trainee(2)
+    assert s.trainee == 2
+    assert boot.trainees == [2]
+    assert s.held is not None
+    assert s.held.tolist() == [True, True, False, True]
+    boot.distribute()
+    boot.set_trainee(0)  # after round 0 nobody is held any more
+    assert s.held is None
+
+
+def test_a_round_can_correct_from_its_first_episode_in_its_own_scenes() -> None:
+    """``demonstrations=0``: the round only corrects the distributed behavior (testing mode);
+    a round's ``place`` sets up its own episodes."""
+    placed: list[tuple[str, int]] = []
+
+    def place(world: World, episode: int) -> None:
+        placed.append(("default", episode))
+
+    def own(world: World, episode: int) -> None:
+        placed.append(("own", episode))
+
+    s = session()
+    modes: list[Mode] = []
+
+    class Watch(FunctionTeacher):
+        def choose(self, view: object) -> str:  # type: ignore[override]
+            modes.append(s.mode)
+            return "go"
+
+    logs = bootstrap(
+        s,
+        [
+            BootstrapRound(FunctionTeacher(lambda st, f: "go"), episodes=1, steps=3),
+            BootstrapRound(
+                Watch(lambda st, f: "go"), episodes=2, steps=3, demonstrations=0, place=own
+            ),
+        ],
+        place,
+    )
+    assert placed == [("default", 0), ("own", 1), ("own", 2)]
+    assert logs[1].runs[0].corrections == 0  # the learned start -> go is accepted
+    assert set(modes) == {Mode.TESTING}

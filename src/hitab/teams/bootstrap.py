@@ -90,6 +90,14 @@ class Bootstrap:
         mask[self.session.trainee] = False
         return mask
 
+    def set_trainee(self, agent: int) -> None:
+        """Train ``agent`` instead (the demonstrator's pick, not the draw): in round 0 the held
+        teammates follow, so the new trainee is free and the old one idles with the others."""
+        self.session.set_trainee(agent)
+        self.trainees[-1] = agent
+        if self.round == 0:
+            self.session.held = self._teammates_mask()
+
     def distribute(self) -> int:
         """End the round: learn the automaton, let every agent run it, pick the next trainee.
 
