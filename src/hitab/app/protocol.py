@@ -180,7 +180,7 @@ class Distribute(_Msg):
 
 
 class Bootstrap(_Msg):
-    """Bootstrapping: the other agents run the current version while the trainee is trained."""
+    """Behavior bootstrapping on or off: the others idle until *distribute* ends a round."""
 
     type: Literal["bootstrap"]
     on: bool

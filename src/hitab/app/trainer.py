@@ -10,8 +10,10 @@ resumes the last session with its examples.
 **Choices** (documented in docs/trainer.md):
 
 - Other agents of the trainee's level are held in ``start`` until *distribute* is pressed; from
-  then on they run the session's learned automaton. With *bootstrap* on they always run it, and
-  every switch to testing updates what they run (behavior bootstrapping, chapter 6).
+  then on they run the session's learned automaton, and every switch to testing updates what
+  they run. With *bootstrap* on, the session is bootstrapped (:class:`~hitab.teams.Bootstrap`,
+  chapter 6): the others idle in ``start`` in round 0, and each *distribute* ends a round (the
+  automaton is learned, everyone runs it) and draws the next trainee at random.
 - A trainee in a hierarchy (``structure`` such as ``5`` or ``5x5`` and ``level`` >= 1) is a
   controller; its states are wrappers over the level below's library automata.
 - Every session trains the top level of a team (:class:`~hitab.teams.session.TeamSession`):
@@ -45,6 +47,7 @@ from hitab.model.automaton import (
 )
 from hitab.model.refs import Ref
 from hitab.model.world import World
+from hitab.teams.bootstrap import Bootstrap
 from hitab.teams.hierarchy import Hierarchy, parse_structure
 from hitab.teams.session import TeamSession, team_library
 from hitab.training.library import Library
@@ -187,6 +190,7 @@ class Trainer:
         self._budget = 0.0
         self.frame_dirty = True
         self.bootstrap = False
+        self._boot: Bootstrap | None = None
         self.distributed = False
         self.seed = 0
         self.session: TeamSession | None = None
@@ -414,9 +418,12 @@ class Trainer:
     # -- time -----------------------------------------------------------------------------------
 
     def _held(self) -> np.ndarray | None:
-        """Agents held in start (not the trainee) until the automaton is distributed."""
+        """Agents held in start (not the trainee) until the automaton is distributed; while
+        bootstrapping, the ones the session's bootstrap holds."""
         s = self._require()
-        if self.bootstrap or self.distributed or s.world.n_agents == 1:
+        if self._boot is not None:
+            return s.held
+        if self.distributed or s.world.n_agents == 1:
             return None
         held = np.zeros(s.world.n_agents, dtype=bool)
         held[np.arange(s.world.n_agents) != s.trainee] = True
@@ -499,7 +506,10 @@ class Trainer:
             raise HitabError(f"the trainee is at level {self.level}, not {msg.level}")
         if index >= s.world.n_agents:
             raise HitabError(f"index must be below {s.world.n_agents}, got {index}")
-        s.set_trainee(index)
+        if self._boot is not None:
+            self._boot.set_trainee(index)
+        else:
+            s.set_trainee(index)
         return self._session_reply()
 
     def _on_drag(self, msg: p.Drag) -> list[Reply]:
@@ -570,6 +580,7 @@ class Trainer:
         self.session = TeamSession(team, draft, library=library)
         self.structure = structure
         self.distributed = False
+        self._start_bootstrap()
         self._save_settings()
         return self._session_reply()
 
@@ -586,6 +597,7 @@ class Trainer:
             base_version=library.latest_version(msg.name),
         )
         self.distributed = False
+        self._start_bootstrap()
         self._save_settings()
         return self._session_reply()
 
@@ -617,11 +629,30 @@ class Trainer:
 
     def _on_distribute(self, msg: p.Distribute) -> list[Reply]:
         s = self._require()
+        who = "controllers" if self.level else "agents"
+        if self._boot is not None:
+            trainee = self._boot.distribute()
+            info = (
+                f"round {self._boot.round}: all {s.world.n_agents} {who} run it; the trainee is "
+                f"now {trainee}, drawn at random"
+            )
+            return [*self._session_reply(), ("me", {"type": "info", "message": info})]
         s.learn()
         self.distributed = True
-        who = "controllers" if self.level else "agents"
         return [("me", {"type": "info", "message": f"all {s.world.n_agents} {who} run it"})]
+
+    def _start_bootstrap(self) -> None:
+        """Bootstrap the current session if the checkbox is on (round 0), else stop."""
+        s = self._require()
+        self._boot = Bootstrap(s, seed=self.seed) if self.bootstrap else None
+        if self._boot is None:
+            s.held = None  # the page's own holding (_held) takes over
 
     def _on_bootstrap(self, msg: p.Bootstrap) -> list[Reply]:
         self.bootstrap = msg.on
+        try:
+            self._start_bootstrap()
+        except HitabError:
+            self.bootstrap = False
+            raise
         return self._session_reply()

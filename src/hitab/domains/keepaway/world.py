@@ -587,11 +587,12 @@ class Keepaway(World):
         held = self.episodes()
         return {
             "t": self.t,
+            # The region plus a metre, so that players on its lines are drawn whole.
             "bounds": [
-                -10.0,
-                -10.0 - FIELD_GAP * (rows - 1),
-                10.0 + FIELD_GAP * (cols - 1),
-                10.0,
+                -11.0,
+                -11.0 - FIELD_GAP * (rows - 1),
+                11.0 + FIELD_GAP * (cols - 1),
+                11.0,
             ],
             "agents": {
                 "x": keepers[:, 0].tolist(),
