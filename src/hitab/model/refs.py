@@ -13,9 +13,11 @@ from dataclasses import dataclass
 from hitab.errors import DefinitionError
 
 NAME_PATTERN = r"[A-Za-z][A-Za-z0-9_\-]*"
-_NAME_RE = re.compile(rf"^{NAME_PATTERN}$")
-_REF_RE = re.compile(rf"^\s*({NAME_PATTERN})\s*(?:\(\s*([^()]*?)\s*\))?\s*$")
+# Matched with fullmatch: ``$`` would also match before a trailing newline ("go\n").
+_NAME_RE = re.compile(NAME_PATTERN)
 MAX_NAME_LENGTH = 100
+MAX_REF_LENGTH = 1_000
+"""Longest reference text: a name and its arguments, with room for spaces."""
 
 
 def check_name(name: object, what: str) -> str:
@@ -26,7 +28,7 @@ def check_name(name: object, what: str) -> str:
         raise DefinitionError(
             f"{what} is longer than {MAX_NAME_LENGTH} characters: {name[:40]!r}..."
         )
-    if not _NAME_RE.match(name):
+    if not _NAME_RE.fullmatch(name):
         raise DefinitionError(
             f"{what} {name!r} is not a valid name (a letter, then letters, digits, '-' or '_')"
         )
@@ -62,12 +64,25 @@ class Ref:
             return text
         if not isinstance(text, str):
             raise DefinitionError(f"a reference must be a string like 'Goto(home)', got {text!r}")
-        m = _REF_RE.match(text)
-        if not m:
+        if len(text) > MAX_REF_LENGTH:
+            raise DefinitionError(
+                f"reference {text[:40]!r}... is {len(text)} characters long, the limit is "
+                f"{MAX_REF_LENGTH}"
+            )
+        # Split by hand: a regular expression with optional spaces around a lazy argument
+        # list backtracks in cubic time on a long run of spaces (minutes for 10,000).
+        body = text.strip()
+        name, paren, rest = body.partition("(")
+        name = name.rstrip()
+        inner = rest[:-1].strip() if paren and rest.endswith(")") else None
+        if (
+            not _NAME_RE.fullmatch(name)
+            or (paren and inner is None)
+            or (inner is not None and ("(" in inner or ")" in inner))
+        ):
             raise DefinitionError(
                 f"malformed reference {text[:60]!r}, expected 'Name' or 'Name(arg, ...)'"
             )
-        name, inner = m.group(1), m.group(2)
         if inner is None:
             return cls(name)
         if inner == "":
