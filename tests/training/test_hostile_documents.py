@@ -92,6 +92,23 @@ def ident(d: dict[str, Any]) -> dict[str, Any]:
     return d
 
 
+def chain(n: int) -> str:
+    """``n`` automata, each running the one before: nested ``n`` deep."""
+    automata = [
+        {
+            "name": f"c{i}",
+            "states": [{"name": "start", "kind": "start"}, {"name": "s", "run": f"c{i - 1}"}],
+        }
+        for i in range(1, n)
+    ]
+    first = {
+        "name": "c0",
+        "states": [{"name": "start", "kind": "start"}, {"name": "s", "run": "rest"}],
+    }
+    doc = {"format": "hitab.automaton/1", "world": "testbed", "main": f"c{n - 1}"}
+    return json.dumps({**doc, "automata": [first, *automata]})
+
+
 HOSTILE: list[tuple[str, Callable[[], str | bytes], str]] = [
     (
         "wrong format version",
@@ -180,7 +197,7 @@ HOSTILE: list[tuple[str, Callable[[], str | bytes], str]] = [
     (
         "an integer too long to convert",
         lambda: doc().replace("0.9", "9" * 5000, 1),
-        "not a valid JSON document",
+        "has 5000 digits, the limit is 18",
     ),
     (
         "duplicate keys",
@@ -255,6 +272,26 @@ HOSTILE: list[tuple[str, Callable[[], str | bytes], str]] = [
         "provided is not a boolean",
         lambda: doc(lambda d: errand(d)["examples"][0].update(provided="no")),
         "provided must be a boolean, got a string",
+    ),
+    (
+        "an integer of 401 digits",
+        lambda: doc().replace("0.9", "9" * 401, 1),
+        "has 401 digits, the limit is 18",
+    ),
+    ("a chain of 1,000 automata", lambda: chain(1_000), "nested 33 deep, the limit is 32"),
+    (
+        "a state name ending in a newline",
+        lambda: doc(lambda d: errand(d)["states"][2].update(name="rest\n")),
+        "'rest\\n' is not a valid name",
+    ),
+    (
+        "too many states",
+        lambda: doc(
+            lambda d: errand(d)["states"].extend(
+                {"name": f"r{i}", "run": "rest"} for i in range(1_000)
+            )
+        ),
+        "1003 states, the limit is 1000",
     ),
     (
         "an automaton named like a basic behavior",

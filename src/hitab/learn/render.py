@@ -24,10 +24,7 @@ def graph_lines(a: Automaton) -> list[str]:
     """
     lines = []
     for s in a.states:
-        targets = sorted(
-            {e.to_state for e in a.examples if e.from_state == s.name},
-            key=a.state_names.index,
-        )
+        targets = sorted({a.examples[i].to_state for i in a.examples_from(s.name)}, key=a.index)
         if targets:
             lines.append(f"{s.name} -> {', '.join(targets)}")
         elif s.kind is not StateKind.FLAG:

@@ -15,9 +15,11 @@ names the automaton, the state or feature, and the problem.
 from __future__ import annotations
 
 import math
+from collections import Counter
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
+from functools import cached_property
 from types import MappingProxyType
 from typing import Any
 
@@ -30,6 +32,31 @@ from hitab.model.refs import Ref, check_name
 
 START = "start"
 """Name of the start state every automaton has."""
+
+# Limits: far above what training produces (the trainer's form offers 64 states and 64
+# features), low enough that checking and learning a hostile definition stays quick.
+MAX_STATES = 1_000
+"""Most states of one automaton."""
+MAX_FEATURES = 1_000
+"""Most selected features of one automaton."""
+MAX_PARAMS = 64
+"""Most free parameters of one automaton."""
+MAX_EXAMPLES = 200_000
+"""Most examples of one automaton."""
+MAX_VALUES = 10_000
+"""Most recorded feature values in one example."""
+MAX_NESTING = 32
+"""Most automata nested inside one another (an automaton that runs no automaton is at 1)."""
+
+
+def check_count(n: int, limit: int, what: str, where: str) -> None:
+    """Refuse ``n`` items of ``what`` beyond ``limit``, naming ``where``.
+
+    Raises:
+        DefinitionError: ``n > limit``.
+    """
+    if n > limit:
+        raise DefinitionError(f"{where}: {n} {what}, the limit is {limit}")
 
 
 class StateKind(StrEnum):
@@ -189,6 +216,10 @@ class Automaton:
             object.__setattr__(self, attr, tuple(getattr(self, attr)))
         object.__setattr__(self, "features", tuple(Ref.parse(f) for f in self.features))
         where = f"automaton {self.name!r}"
+        check_count(len(self.states), MAX_STATES, "states", where)
+        check_count(len(self.features), MAX_FEATURES, "features", where)
+        check_count(len(self.params), MAX_PARAMS, "parameters", where)
+        check_count(len(self.examples), MAX_EXAMPLES, "examples", where)
         seen: set[str] = set()
         for s in self.states:
             if not isinstance(s, State):
@@ -202,8 +233,7 @@ class Automaton:
             check_name(p, f"{where}: parameter name")
         if len(set(self.params)) != len(self.params):
             raise DefinitionError(f"{where}: duplicate parameter names in {list(self.params)}")
-        texts = [str(f) for f in self.features]
-        dup = {t for t in texts if texts.count(t) > 1}
+        dup = {t for t, n in Counter(str(f) for f in self.features).items() if n > 1}
         if dup:
             raise DefinitionError(f"{where}: feature {sorted(dup)[0]!r} is listed twice")
         kinds = {s.name: s.kind for s in self.states}
@@ -213,6 +243,7 @@ class Automaton:
             for end, name in (("from", ex.from_state), ("to", ex.to_state)):
                 if name not in kinds:
                     raise DefinitionError(f"{where}: example {i} goes {end} unknown state {name!r}")
+            check_count(len(ex.values), MAX_VALUES, "feature values", f"{where}: example {i}")
             if kinds[ex.from_state] is StateKind.FLAG:
                 raise DefinitionError(
                     f"{where}: example {i} starts in flag state {ex.from_state!r}, but a flag "
@@ -225,21 +256,39 @@ class Automaton:
                         f"for feature {key!r}"
                     )
 
-    @property
+    # Cached on the (frozen) automaton: rebuilt per state, they made checking and learning an
+    # automaton quadratic in its number of states.
+    @cached_property
     def state_names(self) -> tuple[str, ...]:
         """State names in definition order (their index is the state's label)."""
         return tuple(s.name for s in self.states)
 
+    # Plain dicts (never handed out), so that an automaton still pickles.
+    @cached_property
+    def _state_index(self) -> dict[str, int]:
+        return {name: i for i, name in enumerate(self.state_names)}
+
+    @cached_property
+    def _rows_from(self) -> dict[str, tuple[int, ...]]:
+        rows: dict[str, list[int]] = {}
+        for i, ex in enumerate(self.examples):
+            rows.setdefault(ex.from_state, []).append(i)
+        return {k: tuple(v) for k, v in rows.items()}
+
     def state(self, name: str) -> State:
         """The state called ``name``."""
-        for s in self.states:
-            if s.name == name:
-                return s
-        raise DefinitionError(f"automaton {self.name!r} has no state {name!r}")
+        return self.states[self.index(name)]
 
     def index(self, name: str) -> int:
         """The index (classifier label) of state ``name``."""
-        return self.state_names.index(self.state(name).name)
+        i = self._state_index.get(name)
+        if i is None:
+            raise DefinitionError(f"automaton {self.name!r} has no state {name!r}")
+        return i
+
+    def examples_from(self, state: str) -> tuple[int, ...]:
+        """Indices in :attr:`examples` of the examples leaving ``state``, in order."""
+        return self._rows_from.get(state, ())
 
     @property
     def flags(self) -> tuple[str, ...]:
@@ -345,6 +394,7 @@ class Catalog:
     def __init__(self, vocabulary: Vocabulary, automata: Iterable[Automaton] = ()) -> None:
         self.vocabulary = vocabulary
         self._automata: dict[str, Automaton] = {}
+        self._nesting: dict[str, int] = {}
         self.memo: dict[tuple[Any, ...], Any] = {}
         """Data derived from automata (e.g. their fitted transitions, :mod:`hitab.learn`), keyed
         by tuples whose second item is the automaton's name; replacing an automaton drops
@@ -376,6 +426,8 @@ class Catalog:
                 f"automaton name {automaton.name!r} is already a basic behavior of the world"
             )
         self.check(automaton)
+        if automaton.name in self._automata:
+            self._nesting.clear()  # the automata running the old version may nest differently
         self._automata[automaton.name] = automaton
         self.memo = {k: v for k, v in self.memo.items() if k[1] != automaton.name}
         return automaton
@@ -467,7 +519,7 @@ class Catalog:
                     f"automaton {a.name!r}: parameter {p!r} has the name of a world target, so "
                     "bindings to it would be ambiguous"
                 )
-        children: list[Automaton] = []
+        children: dict[str, Automaton] = {}
         for s in a.states:
             if s.run is None:
                 continue
@@ -480,15 +532,20 @@ class Catalog:
                     f"{where}: {s.run.name!r} is a {kind.value}, but the state is declared as a "
                     f"{s.kind.value} state"
                 )
-            if kind is StateKind.AUTOMATON:
+            if kind is StateKind.AUTOMATON and s.run.name not in children:
                 child = self._automata[s.run.name]
                 path = self._path_to(child.name, a.name)
                 if path is not None:
                     chain = " -> ".join([a.name, *path])
                     raise DefinitionError(f"{where}: recursion: {chain}")
-                children.append(child)
+                children[child.name] = child
             self._check_bindings(where, s.run, self.params_of(s.run, kind), a)
-        child_flags = {f for c in children for f in c.flags}
+        nesting = 1 + max((self.nesting(c) for c in children), default=0)
+        if nesting > MAX_NESTING:
+            raise DefinitionError(
+                f"automaton {a.name!r}: automata nested {nesting} deep, the limit is {MAX_NESTING}"
+            )
+        child_flags = {f for c in children.values() for f in c.flags}
         for f in a.features:
             self.feature_domain(f, a)
             where = f"automaton {a.name!r}, feature {str(f)!r}"
@@ -510,6 +567,36 @@ class Catalog:
                     f"automaton {a.name!r}: parameter {p!r} is declared but nothing is bound to it"
                 )
         self.columns(a)
+
+    def nesting(self, name: str) -> int:
+        """How deep library automaton ``name`` nests: 1 if it runs no automaton, else one more
+        than the deepest automaton it runs."""
+        memo = self._nesting
+        # Depth first without recursion (a hostile library may be deep); the stack is the path
+        # from ``name``, one child pushed at a time.
+        stack: list[tuple[str, list[str]]] = []
+
+        def push(n: str) -> None:
+            if any(n == m for m, _ in stack):
+                raise DefinitionError(f"recursion: {n!r} runs an automaton that runs it")
+            kids = {
+                s.run.name
+                for s in self[n].states
+                if s.kind is StateKind.AUTOMATON and s.run is not None
+            }
+            stack.append((n, sorted(kids)))
+
+        if name not in memo:
+            push(name)
+        while stack:
+            top, kids = stack[-1]
+            todo = next((k for k in kids if k not in memo), None)
+            if todo is not None:
+                push(todo)
+                continue
+            memo[top] = 1 + max((memo[k] for k in kids), default=0)
+            stack.pop()
+        return memo[name]
 
     def _path_to(self, start: str, goal: str) -> list[str] | None:
         """Chain of library automata from ``start`` that reaches ``goal``, if any."""
@@ -539,8 +626,7 @@ class Catalog:
             and the indices of those examples in ``a.examples``.
         """
         keys = [str(f) for f in a.features]
-        names = a.state_names
-        rows = [i for i, ex in enumerate(a.examples) if ex.from_state == state]
+        rows = list(a.examples_from(state))
         X = np.empty((len(rows), len(keys)))
         for r, i in enumerate(rows):
             values = a.examples[i].values
@@ -550,19 +636,24 @@ class Catalog:
                         f"automaton {a.name!r}: example {i} has no value for feature {k!r}"
                     )
                 X[r, j] = values[k]
-        y = np.array([names.index(a.examples[i].to_state) for i in rows], dtype=np.intp)
+        y = np.array([a.index(a.examples[i].to_state) for i in rows], dtype=np.intp)
         return X, y, rows
 
     def dependencies(self, a: Automaton) -> Iterator[Automaton]:
         """Every library automaton ``a`` uses, directly or not, dependencies first, once each."""
         seen: set[str] = set()
-
-        def visit(x: Automaton) -> Iterator[Automaton]:
-            for s in x.states:
+        # Depth first with an explicit stack (a chain of automata may be deeper than Python's
+        # recursion limit): each entry is an automaton whose states are being visited, which
+        # is yielded once they all are (``None`` for ``a`` itself).
+        stack: list[tuple[Automaton | None, Iterator[State]]] = [(None, iter(a.states))]
+        while stack:
+            for s in stack[-1][1]:
                 if s.kind is StateKind.AUTOMATON and s.run is not None and s.run.name not in seen:
                     seen.add(s.run.name)
                     child = self[s.run.name]
-                    yield from visit(child)
-                    yield child
-
-        yield from visit(a)
+                    stack.append((child, iter(child.states)))
+                    break
+            else:
+                done, _ = stack.pop()
+                if done is not None:
+                    yield done

@@ -45,6 +45,9 @@ from typing import Any
 
 from hitab.errors import DefinitionError, FormatError, HitabError
 from hitab.model.automaton import (
+    MAX_EXAMPLES,
+    MAX_STATES,
+    MAX_VALUES,
     Automaton,
     Catalog,
     ClassifierSpec,
@@ -52,6 +55,7 @@ from hitab.model.automaton import (
     State,
     StateKind,
     Vocabulary,
+    check_count,
 )
 from hitab.model.refs import Ref
 
@@ -59,8 +63,13 @@ FORMAT = "hitab.automaton/1"
 """The format tag of the current document version."""
 
 MAX_DOCUMENT_BYTES = 32 * 1024 * 1024
+"""Largest document text."""
 MAX_DEPTH = 12
-MAX_ITEMS = 200_000
+"""Deepest nesting of JSON arrays and objects in a document."""
+MAX_AUTOMATA = 1_000
+"""Most automata in one document."""
+MAX_INT_DIGITS = 18
+"""Longest integer literal (below 2**63); larger values are written as floats (``1e30``)."""
 
 _SPECIAL_KINDS = {
     StateKind.START.value,
@@ -128,22 +137,25 @@ def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def loads(text: str | bytes) -> dict[str, Any]:
-    """Parse document text with size, depth and NaN limits (the structure: :func:`parse`).
+def _bounded_int(text: str) -> int:
+    digits = len(text.lstrip("-"))
+    if digits > MAX_INT_DIGITS:
+        raise FormatError(
+            f"integer {text[:20]}... has {digits} digits, the limit is {MAX_INT_DIGITS} "
+            "(write a large value as a float, e.g. 1e30)"
+        )
+    return int(text)
 
-    Duplicate keys in an object are refused (JSON parsers disagree on which one wins), and so are
-    numbers too long to convert.
+
+def parse_json(text: str, *, max_depth: int = MAX_DEPTH) -> Any:
+    """Parse JSON text strictly: no NaN or infinity, no duplicate keys (JSON parsers disagree
+    on which one wins), no integer longer than :data:`MAX_INT_DIGITS` digits, no nesting
+    deeper than ``max_depth``.
+
+    Raises:
+        FormatError: the message says which rule the text breaks, or where it is not JSON.
     """
-    if isinstance(text, bytes):
-        if len(text) > MAX_DOCUMENT_BYTES:
-            raise FormatError(f"document is {len(text)} bytes, the limit is {MAX_DOCUMENT_BYTES}")
-        try:
-            text = text.decode("utf-8")
-        except UnicodeDecodeError as e:
-            raise FormatError(f"document is not UTF-8: {e}") from None
-    if len(text) > MAX_DOCUMENT_BYTES:
-        raise FormatError(f"document is {len(text)} characters, the limit is {MAX_DOCUMENT_BYTES}")
-    depth = max_depth = 0
+    depth = 0
     in_string = escape = False
     for ch in text:
         if in_string:
@@ -157,19 +169,38 @@ def loads(text: str | bytes) -> dict[str, Any]:
             in_string = True
         elif ch in "[{":
             depth += 1
-            if depth > MAX_DEPTH:
-                raise FormatError(f"document is nested deeper than {MAX_DEPTH} levels")
-            max_depth = max(max_depth, depth)
+            if depth > max_depth:
+                raise FormatError(f"the JSON is nested deeper than {max_depth} levels")
         elif ch in "]}":
             depth -= 1
     try:
-        doc = json.loads(text, parse_constant=_reject_constant, object_pairs_hook=_unique_keys)
+        return json.loads(
+            text,
+            parse_constant=_reject_constant,
+            parse_int=_bounded_int,
+            object_pairs_hook=_unique_keys,
+        )
     except json.JSONDecodeError as e:
         raise FormatError(f"not valid JSON: {e.msg} at line {e.lineno}, column {e.colno}") from None
     except FormatError:
         raise
-    except ValueError as e:  # e.g. an integer literal longer than Python converts
+    except (ValueError, RecursionError) as e:
         raise FormatError(f"not a valid JSON document: {e}") from None
+
+
+def loads(text: str | bytes) -> dict[str, Any]:
+    """Parse document text with the limits of :func:`parse_json` and :data:`MAX_DOCUMENT_BYTES`
+    (the structure: :func:`parse`)."""
+    if isinstance(text, bytes):
+        if len(text) > MAX_DOCUMENT_BYTES:
+            raise FormatError(f"document is {len(text)} bytes, the limit is {MAX_DOCUMENT_BYTES}")
+        try:
+            text = text.decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise FormatError(f"document is not UTF-8: {e}") from None
+    if len(text) > MAX_DOCUMENT_BYTES:
+        raise FormatError(f"document is {len(text)} characters, the limit is {MAX_DOCUMENT_BYTES}")
+    doc = parse_json(text)
     if not isinstance(doc, dict):
         raise FormatError(f"a document must be a JSON object, got {type(doc).__name__}")
     return doc
@@ -227,7 +258,10 @@ def automaton_from_dict(
     for p in params:
         _expect(p, str, f"{where}: each parameter")
     states: list[State] = []
-    for i, s in enumerate(_expect(d["states"], list, f"{where}: states")):
+    raw_states = _expect(d["states"], list, f"{where}: states")
+    # Counted before building anything: a hostile document may hold a million of them.
+    check_count(len(raw_states), MAX_STATES, "states", where)
+    for i, s in enumerate(raw_states):
         sw = f"{where}, state {i}"
         _expect(s, dict, sw)
         _keys(s, {"name", "kind", "run"}, {"name"}, sw)
@@ -254,34 +288,42 @@ def automaton_from_dict(
     ]
     clf = _expect(d.get("classifier", {"type": "c45"}), dict, f"{where}: classifier")
     _keys(clf, {"type", "params"}, {"type"}, f"{where}: classifier")
-    spec = ClassifierSpec(
-        _expect(clf["type"], str, f"{where}: classifier type"),
-        _expect(clf.get("params", {}), dict, f"{where}: classifier params"),
-    )
+    hyper = _expect(clf.get("params", {}), dict, f"{where}: classifier params")
+    for k, v in hyper.items():
+        if isinstance(v, (int, float)) and not isinstance(v, bool):
+            _finite(v, f"{where}: classifier parameter {k!r}")
+    spec = ClassifierSpec(_expect(clf["type"], str, f"{where}: classifier type"), hyper)
     _probe(spec, where, check_classifier)
     examples: list[Example] = []
     raw_examples = _expect(d.get("examples", []), list, f"{where}: examples")
-    if len(raw_examples) > MAX_ITEMS:
-        raise FormatError(f"{where}: {len(raw_examples)} examples, the limit is {MAX_ITEMS}")
+    check_count(len(raw_examples), MAX_EXAMPLES, "examples", where)
     for i, e in enumerate(raw_examples):
         ew = f"{where}, example {i}"
         _expect(e, dict, ew)
         _keys(e, {"from", "to", "values", "provided"}, {"from", "to", "values"}, ew)
         provided = _expect(e.get("provided", True), bool, f"{ew}: provided")
         values = _expect(e["values"], dict, f"{ew}: values")
-        for k, v in values.items():
-            _expect(v, (int, float), f"{ew}: value of {k!r}")
-            if not math.isfinite(v):
-                raise FormatError(f"{ew}: value of {k!r} is not finite")
+        check_count(len(values), MAX_VALUES, "feature values", ew)
         examples.append(
             Example(
                 _expect(e["from"], str, f"{ew}: from"),
                 _expect(e["to"], str, f"{ew}: to"),
-                {str(k): float(v) for k, v in values.items()},
+                {str(k): _finite(v, f"{ew}: value of {k!r}") for k, v in values.items()},
                 provided,
             )
         )
     return Automaton(name, tuple(states), tuple(features), tuple(params), tuple(examples), spec)
+
+
+def _finite(value: Any, where: str) -> float:
+    _expect(value, (int, float), where)
+    try:
+        out = float(value)
+    except OverflowError:  # an integer beyond float range (documents not read by loads)
+        raise FormatError(f"{where} is beyond the range of a float") from None
+    if not math.isfinite(out):
+        raise FormatError(f"{where} is not finite")
+    return out
 
 
 SpecCheck = Callable[[ClassifierSpec], None]
@@ -348,8 +390,8 @@ def parse(
         raise FormatError(f"document is for world {wname!r}, expected {world!r}")
     main = _expect(doc["main"], str, "document: main")
     raw = _expect(doc["automata"], list, "document: automata")
-    if len(raw) > 10_000:
-        raise FormatError(f"document holds {len(raw)} automata, the limit is 10000")
+    if len(raw) > MAX_AUTOMATA:
+        raise FormatError(f"document holds {len(raw)} automata, the limit is {MAX_AUTOMATA}")
     automata = [
         automaton_from_dict(a, f"automata[{i}]", check_classifier=check_classifier)
         for i, a in enumerate(raw)
