@@ -30,16 +30,29 @@ err = Console(stderr=True, highlight=False)
 out = Console(highlight=False, soft_wrap=True)
 
 
+def _read_document(path: Path) -> bytes:
+    """The bytes of a document file, reading no more than the size limit (``/dev/zero``, a
+    pipe or a huge file would otherwise be read until memory runs out)."""
+    from hitab.model.document import MAX_DOCUMENT_BYTES
+
+    try:
+        with path.open("rb") as fh:
+            data = fh.read(MAX_DOCUMENT_BYTES + 1)
+    except OSError as e:
+        raise HitabError(f"cannot read {path}: {e.strerror or e}") from None
+    if len(data) > MAX_DOCUMENT_BYTES:
+        raise HitabError(
+            f"{path} holds more than {MAX_DOCUMENT_BYTES} bytes, the limit of a document"
+        )
+    return data
+
+
 def _load(path: Path) -> tuple[Automaton, Catalog, str]:
     from hitab.domains import get_world
     from hitab.learn import check_classifier
     from hitab.model.document import loads, parse, world_of
 
-    try:
-        data = path.read_bytes()
-    except OSError as e:
-        raise HitabError(f"cannot read {path}: {e.strerror or e}") from None
-    doc = loads(data)
+    doc = loads(_read_document(path))
     world_name = world_of(doc)
     world = get_world(world_name)
     main, catalog = parse(doc, world.VOCABULARY, check_classifier=check_classifier)
@@ -371,11 +384,7 @@ def import_(
     from hitab.training.library import Library
     from hitab.training.storage import Database
 
-    try:
-        data = file.read_bytes()
-    except OSError as e:
-        raise HitabError(f"cannot read {file}: {e.strerror or e}") from None
-    doc = loads(data)
+    doc = loads(_read_document(file))
     with Database(db) as database:
         done = Library(database, world_of(doc)).import_document(doc)
     for item in done:

@@ -107,3 +107,52 @@ def test_demo_smoke(tmp_path: Path) -> None:
     assert "from rest:" in r.stdout
     assert "agent-steps/s" in r.stdout
     assert hitab("check", str(out)).returncode == 0
+
+
+def _chain(n: int) -> str:
+    """A document of ``n`` automata, each running the one before."""
+    automata = [
+        {
+            "name": f"c{i}",
+            "states": [
+                {"name": "start", "kind": "start"},
+                {"name": "s", "run": f"c{i - 1}" if i else "rest"},
+            ],
+        }
+        for i in range(n)
+    ]
+    doc = {"format": "hitab.automaton/1", "world": "testbed", "main": f"c{n - 1}"}
+    return json.dumps({**doc, "automata": automata})
+
+
+def _big_integer(path: Path) -> str:
+    doc = json.loads(path.read_text())
+    doc["automata"][-1]["examples"][0]["values"]["energy"] = 12345
+    return json.dumps(doc).replace("12345", "9" * 401)
+
+
+@pytest.mark.parametrize("command", ["check", "show", "import"])
+@pytest.mark.parametrize(
+    ("name", "message"),
+    [
+        ("zero", "holds more than 33554432 bytes, the limit of a document"),
+        ("integer", "has 401 digits, the limit is 18"),
+        ("chain", "nested 33 deep, the limit is 32"),
+    ],
+)
+def test_hostile_files_are_one_line_errors(
+    automaton_file: Path, tmp_path: Path, command: str, name: str, message: str
+) -> None:
+    """``/dev/zero`` was read until memory ran out; the others were tracebacks."""
+    if name == "zero":
+        path = Path("/dev/zero")
+    else:
+        path = tmp_path / f"{name}.json"
+        path.write_text(_big_integer(automaton_file) if name == "integer" else _chain(1_000))
+    db = ["--db", str(tmp_path / "lib.sqlite")] if command == "import" else []
+    r = hitab(command, str(path), *db)
+    assert r.returncode == 1
+    assert "Traceback" not in r.stderr
+    assert r.stderr.startswith("error: ")
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert message in r.stderr
