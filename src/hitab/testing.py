@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -332,3 +333,24 @@ def controllers_for_testbed(level: int = 1) -> ControllerSpec:
 
 
 __all__ = ["RandomCase", "controllers_for_testbed", "random_library", "three_level_library"]
+
+
+def chain_document(n: int, world: str = "testbed", behavior: str = "rest") -> dict[str, Any]:
+    """A hostile ``hitab.automaton/1`` document: ``c0`` runs ``behavior``, each ``c{i}`` runs
+    ``c{i-1}``, so the main automaton ``c{n-1}`` nests ``n`` deep."""
+    automata = [
+        {
+            "name": f"c{i}",
+            "states": [
+                {"name": "start", "kind": "start"},
+                {"name": "s", "run": f"c{i - 1}" if i else behavior},
+            ],
+        }
+        for i in range(n)
+    ]
+    return {
+        "format": "hitab.automaton/1",
+        "world": world,
+        "main": f"c{n - 1}",
+        "automata": automata,
+    }

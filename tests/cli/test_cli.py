@@ -11,7 +11,7 @@ import pytest
 
 from hitab.domains.testbed.world import Testbed
 from hitab.model.document import dumps, to_document
-from hitab.testing import random_library
+from hitab.testing import chain_document, random_library
 
 
 def hitab(*args: str) -> subprocess.CompletedProcess[str]:
@@ -109,22 +109,6 @@ def test_demo_smoke(tmp_path: Path) -> None:
     assert hitab("check", str(out)).returncode == 0
 
 
-def _chain(n: int) -> str:
-    """A document of ``n`` automata, each running the one before."""
-    automata = [
-        {
-            "name": f"c{i}",
-            "states": [
-                {"name": "start", "kind": "start"},
-                {"name": "s", "run": f"c{i - 1}" if i else "rest"},
-            ],
-        }
-        for i in range(n)
-    ]
-    doc = {"format": "hitab.automaton/1", "world": "testbed", "main": f"c{n - 1}"}
-    return json.dumps({**doc, "automata": automata})
-
-
 def _big_integer(path: Path) -> str:
     doc = json.loads(path.read_text())
     doc["automata"][-1]["examples"][0]["values"]["energy"] = 12345
@@ -148,7 +132,9 @@ def test_hostile_files_are_one_line_errors(
         path = Path("/dev/zero")
     else:
         path = tmp_path / f"{name}.json"
-        path.write_text(_big_integer(automaton_file) if name == "integer" else _chain(1_000))
+        path.write_text(
+            _big_integer(automaton_file) if name == "integer" else json.dumps(chain_document(1_000))
+        )
     db = ["--db", str(tmp_path / "lib.sqlite")] if command == "import" else []
     r = hitab(command, str(path), *db)
     assert r.returncode == 1

@@ -34,6 +34,7 @@ from hitab.model.document import (
     parse_json,
 )
 from hitab.model.refs import MAX_REF_LENGTH, Ref, check_name
+from hitab.testing import chain_document
 
 S, B, A = StateKind.START, StateKind.BEHAVIOR, StateKind.AUTOMATON
 VOCAB = Testbed.VOCABULARY
@@ -114,25 +115,6 @@ def test_counts_are_capped_with_their_own_message(
     with pytest.raises(DefinitionError) as info:
         make()
     assert message in str(info.value)
-
-
-def chain_document(n: int) -> dict[str, Any]:
-    """``a0`` rests; ``a{i}`` runs ``a{i-1}``: ``n`` automata nested ``n`` deep."""
-    automata = []
-    for i in range(n):
-        run = f"a{i - 1}" if i else "rest"
-        automata.append(
-            {
-                "name": f"a{i}",
-                "states": [{"name": "start", "kind": "start"}, {"name": "s", "run": run}],
-            }
-        )
-    return {
-        "format": "hitab.automaton/1",
-        "world": "testbed",
-        "main": f"a{n - 1}",
-        "automata": automata,
-    }
 
 
 def test_nesting_is_capped() -> None:

@@ -19,6 +19,7 @@ from hitab.errors import HitabError
 from hitab.model.automaton import Automaton, Example, State, StateKind
 from hitab.model.document import MAX_DOCUMENT_BYTES, dumps
 from hitab.model.refs import Ref
+from hitab.testing import chain_document
 from hitab.training.library import Library
 from hitab.training.storage import Database
 
@@ -90,23 +91,6 @@ def setitem(target: Callable[[dict[str, Any]], Any], key: Any, value: Any) -> Ca
 
 def ident(d: dict[str, Any]) -> dict[str, Any]:
     return d
-
-
-def chain(n: int) -> str:
-    """``n`` automata, each running the one before: nested ``n`` deep."""
-    automata = [
-        {
-            "name": f"c{i}",
-            "states": [{"name": "start", "kind": "start"}, {"name": "s", "run": f"c{i - 1}"}],
-        }
-        for i in range(1, n)
-    ]
-    first = {
-        "name": "c0",
-        "states": [{"name": "start", "kind": "start"}, {"name": "s", "run": "rest"}],
-    }
-    doc = {"format": "hitab.automaton/1", "world": "testbed", "main": f"c{n - 1}"}
-    return json.dumps({**doc, "automata": [first, *automata]})
 
 
 HOSTILE: list[tuple[str, Callable[[], str | bytes], str]] = [
@@ -278,7 +262,11 @@ HOSTILE: list[tuple[str, Callable[[], str | bytes], str]] = [
         lambda: doc().replace("0.9", "9" * 401, 1),
         "has 401 digits, the limit is 18",
     ),
-    ("a chain of 1,000 automata", lambda: chain(1_000), "nested 33 deep, the limit is 32"),
+    (
+        "a chain of 1,000 automata",
+        lambda: json.dumps(chain_document(1_000)),
+        "nested 33 deep, the limit is 32",
+    ),
     (
         "a state name ending in a newline",
         lambda: doc(lambda d: errand(d)["states"][2].update(name="rest\n")),
