@@ -35,18 +35,19 @@ def _free_port() -> int:
 class LiveServer:
     """uvicorn serving the trainer in a background thread."""
 
-    def __init__(self, db: Path, token: str | None = None) -> None:
+    def __init__(
+        self, db: Path, token: str | None = None, allow_origins: tuple[str, ...] = ()
+    ) -> None:
         import uvicorn
 
-        from hitab.app.server import create_app
+        from hitab.app.server import create_app, uvicorn_config
         from hitab.app.trainer import Trainer
 
         self.db = db
         self.port = _free_port()
         self.token = token
-        app = create_app(Trainer(db), token=token)
-        config = uvicorn.Config(app, host="127.0.0.1", port=self.port, log_level="warning")
-        self.server = uvicorn.Server(config)
+        app = create_app(Trainer(db), token=token, port=self.port, allow_origins=allow_origins)
+        self.server = uvicorn.Server(uvicorn_config(app, "127.0.0.1", self.port))
         self.thread = threading.Thread(target=self.server.run, daemon=True)
 
     @property

@@ -18,11 +18,15 @@ from hitab.app.server import check_bind, create_app
 from hitab.app.trainer import Trainer
 from hitab.errors import HitabError
 
+BASE = "http://127.0.0.1:8765"
+"""The trainer's own address (create_app's defaults): requests must carry its Host."""
+WS = "ws://127.0.0.1:8765/ws"
+
 
 @pytest.fixture
 def client(tmp_path: Path) -> Iterator[TestClient]:
     trainer = Trainer(tmp_path / "t.sqlite")
-    with TestClient(create_app(trainer)) as c:
+    with TestClient(create_app(trainer), base_url=BASE) as c:
         yield c
 
 
@@ -45,7 +49,7 @@ NEW_SESSION = {
 
 
 def test_hello_and_a_demonstration(client: TestClient) -> None:
-    with client.websocket_connect("/ws") as ws:
+    with client.websocket_connect(WS) as ws:
         hello = ws.receive_json()
         assert hello["type"] == "hello"
         assert {w["name"] for w in hello["worlds"]} >= {"testbed", "servo"}
@@ -103,7 +107,7 @@ HOSTILE: list[Any] = [
 
 
 def test_hostile_messages_get_errors_and_leave_the_session_intact(client: TestClient) -> None:
-    with client.websocket_connect("/ws") as ws:
+    with client.websocket_connect(WS) as ws:
         receive_until(ws, "hello")
         ws.send_json(NEW_SESSION)
         receive_until(ws, "session")
@@ -115,7 +119,7 @@ def test_hostile_messages_get_errors_and_leave_the_session_intact(client: TestCl
             assert reply["message"], text
         ws.send_json({"type": "library"})
         receive_until(ws, "library")
-    with client.websocket_connect("/ws") as ws:
+    with client.websocket_connect(WS) as ws:
         after = receive_until(ws, "hello")["session"]
     assert after["examples"] == before["examples"]
     assert after["name"] == "seek"
@@ -123,13 +127,13 @@ def test_hostile_messages_get_errors_and_leave_the_session_intact(client: TestCl
 
 def test_restart_resumes_the_session(tmp_path: Path) -> None:
     db = tmp_path / "t.sqlite"
-    with TestClient(create_app(Trainer(db))) as c, c.websocket_connect("/ws") as ws:
+    with TestClient(create_app(Trainer(db)), base_url=BASE) as c, c.websocket_connect(WS) as ws:
         receive_until(ws, "hello")
         ws.send_json(NEW_SESSION)
         receive_until(ws, "session")
         ws.send_json({"type": "select_state", "state": "rest"})
         before = receive_until(ws, "session")["session"]
-    with TestClient(create_app(Trainer(db))) as c, c.websocket_connect("/ws") as ws:
+    with TestClient(create_app(Trainer(db)), base_url=BASE) as c, c.websocket_connect(WS) as ws:
         after = receive_until(ws, "hello")["session"]
     assert after["id"] == before["id"]
     assert after["examples"] == before["examples"]
@@ -138,17 +142,17 @@ def test_restart_resumes_the_session(tmp_path: Path) -> None:
 
 def test_token_required_when_set(tmp_path: Path) -> None:
     app = create_app(Trainer(tmp_path / "t.sqlite"), token="s3cret")
-    with TestClient(app) as c:
+    with TestClient(app, base_url=BASE) as c:
         assert c.get("/").status_code == 401
         assert c.get("/?token=wrong").status_code == 401
-        with pytest.raises(WebSocketDisconnect), c.websocket_connect("/ws") as ws:
+        with pytest.raises(WebSocketDisconnect), c.websocket_connect(WS) as ws:
             ws.receive_json()
-        with pytest.raises(WebSocketDisconnect), c.websocket_connect("/ws?token=nope") as ws:
+        with pytest.raises(WebSocketDisconnect), c.websocket_connect(f"{WS}?token=nope") as ws:
             ws.receive_json()
         assert c.get("/?token=s3cret").status_code == 200
         # The page got a cookie, so its script's requests need no token in the address.
         assert c.get("/static/app.js").status_code == 200
-        with c.websocket_connect("/ws?token=s3cret") as ws:
+        with c.websocket_connect(f"{WS}?token=s3cret") as ws:
             assert ws.receive_json()["type"] == "hello"
 
 

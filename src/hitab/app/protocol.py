@@ -2,7 +2,9 @@
 
 A client message is a JSON object with a ``type`` and that type's fields; anything else (unknown
 type, missing or extra field, wrong type, out-of-range number, oversized text) is answered with an
-``error`` message naming the problem, and the session is left as it was.
+``error`` message naming the problem, and the session is left as it was. The text is read as
+strictly as an automaton file (:func:`hitab.model.document.parse_json`): a duplicate key, NaN, an
+absurdly long integer or deep nesting is refused before the fields are looked at.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
 from hitab.errors import HitabError
+from hitab.model.document import MAX_DEPTH, parse_json
 
 MAX_MESSAGE_BYTES = 256 * 1024
 """Largest client message accepted (an imported automaton document is the biggest)."""
@@ -227,10 +230,24 @@ def parse_message(text: str | bytes) -> BaseModel:
     size = len(text.encode() if isinstance(text, str) else text)
     if size > MAX_MESSAGE_BYTES:
         raise ProtocolError(f"message is {size} bytes, the limit is {MAX_MESSAGE_BYTES}")
+    if isinstance(text, bytes):
+        try:
+            text = text.decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise ProtocolError(f"message is not UTF-8: {e}") from None
     try:
-        msg: BaseModel = _ADAPTER.validate_json(text)
+        # One level more than a document: an import message holds one.
+        data = parse_json(text, max_depth=MAX_DEPTH + 1)
+    except HitabError as e:
+        raise ProtocolError(f"invalid message: {e}") from None
+    try:
+        msg: BaseModel = _ADAPTER.validate_python(data)
     except ValidationError as e:
         first = e.errors()[0]
         where = ".".join(str(p) for p in first.get("loc", ())) or "message"
-        raise ProtocolError(f"invalid message: {where}: {first.get('msg', 'invalid')}") from None
+        # pydantic quotes the input (an unknown type's whole text): a reply is kept short.
+        why = str(first.get("msg", "invalid"))
+        if len(why) > 300:
+            why = why[:300] + "..."
+        raise ProtocolError(f"invalid message: {where[:100]}: {why}") from None
     return msg

@@ -4,12 +4,15 @@
   build step, no CDN).
 - ``/ws`` is the WebSocket. The server sends ``hello`` (worlds, library, the current session),
   then ``frame`` messages while the world runs (at most :data:`FRAME_HZ` a second) and
-  ``session`` messages whenever the session's structure or examples change. Client messages are
-  validated (:mod:`hitab.app.protocol`); an invalid one gets an ``error`` reply and changes
-  nothing.
-- Binding: ``127.0.0.1`` by default. Any other host requires an access token (``--token``),
-  checked on every request and on the WebSocket (``?token=``); :func:`check_bind` refuses to start
-  without one.
+  ``session`` messages whenever the session's structure or examples change. Every client message
+  is answered: it is validated (:mod:`hitab.app.protocol`), and an invalid one, a binary frame or
+  one whose handling fails gets an ``error`` reply and changes nothing (the handler's own bugs
+  are logged and reported the same way, never by dropping the connection).
+- Each page is sent to through its own queue (:mod:`hitab.app.outbox`): a page that stops
+  reading loses frames, then is closed, and never holds up the others.
+- Access (:mod:`hitab.app.access`): every request and the WebSocket are checked for a foreign
+  ``Host`` (DNS rebinding) and ``Origin`` (cross-site requests), then for the access token.
+  Binding: ``127.0.0.1`` by default; any other host requires a token (:func:`check_bind`).
 
 One :class:`~hitab.app.trainer.Trainer` holds the session; every connected page sees the same
 session, and a background task steps the world.
@@ -18,10 +21,10 @@ session, and a background task steps the world.
 from __future__ import annotations
 
 import asyncio
-import hmac
-import ipaddress
 import json
+import logging
 import time
+from collections.abc import Sequence
 from contextlib import asynccontextmanager, suppress
 from importlib import resources
 from pathlib import Path
@@ -30,38 +33,25 @@ from typing import Any
 from fastapi import FastAPI, Request, WebSocket, WebSocketDisconnect
 from fastapi.responses import HTMLResponse, JSONResponse, Response
 
-from hitab.app.protocol import MAX_MESSAGE_BYTES, ProtocolError, parse_message
+from hitab.app.access import (
+    CLOSE_FORBIDDEN,
+    CLOSE_UNAUTHORISED,
+    TOKEN_COOKIE,
+    Access,
+    check_bind,
+    is_local,
+)
+from hitab.app.outbox import Outbox
+from hitab.app.protocol import MAX_MESSAGE_BYTES, parse_message
 from hitab.app.trainer import Trainer
 from hitab.errors import HitabError
+
+__all__ = ["FRAME_HZ", "check_bind", "create_app", "is_local", "serve"]
 
 FRAME_HZ = 60.0
 """Most frames per second sent to a page."""
 
-LOCAL_HOSTS = {"localhost"}
-
-
-def is_local(host: str) -> bool:
-    """Whether ``host`` only accepts connections from this machine."""
-    if host in LOCAL_HOSTS:
-        return True
-    try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:
-        return False
-
-
-def check_bind(host: str, token: str | None) -> None:
-    """Refuse a non-local bind without an access token.
-
-    Raises:
-        HitabError: ``host`` is not a loopback address and no token was given.
-    """
-    if not is_local(host) and not token:
-        raise HitabError(
-            f"refusing to listen on {host!r} without an access token: anyone who can reach this "
-            "machine could drive the trainer. Pass --token SECRET (and open the page with "
-            "?token=SECRET), or bind to 127.0.0.1."
-        )
+log = logging.getLogger("hitab.app")
 
 
 def _static(name: str) -> bytes:
@@ -71,22 +61,58 @@ def _static(name: str) -> bytes:
 _TYPES = {".js": "text/javascript", ".css": "text/css", ".html": "text/html"}
 
 
-def create_app(trainer: Trainer, *, token: str | None = None) -> FastAPI:
-    """The ASGI app serving ``trainer``."""
-    clients: set[WebSocket] = set()
+Encoded = tuple[str, bool, str]
+"""``(scope, is_frame, text)``: a reply as :func:`answer` gives it (scope as in
+:data:`~hitab.app.trainer.Reply`; frames may be dropped for a slow page, nothing else is)."""
 
-    def authorised(supplied: str | None) -> bool:
-        if not token:
-            return True
-        return supplied is not None and hmac.compare_digest(supplied, token)
 
-    async def broadcast(message: dict[str, Any]) -> None:
+def _error(message: str) -> Encoded:
+    return "me", False, json.dumps({"type": "error", "message": message})
+
+
+def answer(trainer: Trainer, text: str) -> list[Encoded]:
+    """Handle one client message and encode the replies; a message that fails, however it
+    fails, is answered with an ``error`` reply."""
+    kind = "unreadable"
+    try:
+        msg = parse_message(text)
+        kind = getattr(msg, "type", kind)
+        return [
+            (scope, r.get("type") == "frame", json.dumps(r, allow_nan=False))
+            for scope, r in trainer.handle(msg)
+        ]
+    except HitabError as e:
+        return [_error(str(e))]
+    except Exception as e:  # a bug or an unforeseen input: the page hears of it, the server goes on
+        log.exception("handling a %r message failed", kind)
+        return [
+            _error(
+                f"internal error handling a {kind!r} message ({type(e).__name__}: "
+                f"{str(e)[:200]}); the server logged it"
+            )
+        ]
+
+
+def create_app(
+    trainer: Trainer,
+    *,
+    token: str | None = None,
+    host: str = "127.0.0.1",
+    port: int = 8765,
+    allow_origins: Sequence[str] = (),
+) -> FastAPI:
+    """The ASGI app serving ``trainer`` on ``host:port`` (the names requests must carry).
+
+    Raises:
+        HitabError: a malformed token or origin (see :class:`~hitab.app.access.Access`).
+    """
+    access = Access(host, port, token, tuple(allow_origins))
+    clients: set[Outbox] = set()
+
+    def broadcast(message: dict[str, Any]) -> None:
         text = json.dumps(message, allow_nan=False)
-        for ws in list(clients):
-            try:
-                await ws.send_text(text)
-            except Exception:
-                clients.discard(ws)
+        for box in list(clients):
+            box.reply(text)
 
     async def runner() -> None:
         """Step the world at the trainer's speed and stream frames."""
@@ -95,16 +121,25 @@ def create_app(trainer: Trainer, *, token: str | None = None) -> FastAPI:
         while True:
             now = time.perf_counter()
             dt, last = now - last, now
-            changed = trainer.tick(dt)
-            if changed:
-                await broadcast({"type": "session", "session": trainer.session_view()})
-            if (
-                clients
-                and (trainer.frame_dirty or now - last_frame > 0.5)
-                and (now - last_frame >= 1.0 / FRAME_HZ)
-            ):
-                last_frame = now
-                await broadcast(trainer.frame())
+            try:
+                if trainer.tick(dt):
+                    broadcast({"type": "session", "session": trainer.session_view()})
+                # A frame only for pages that would send it soon: a page that is not reading
+                # makes no work.
+                takers = [box for box in clients if box.wants_frame]
+                if (
+                    takers
+                    and (trainer.frame_dirty or now - last_frame > 0.5)
+                    and (now - last_frame >= 1.0 / FRAME_HZ)
+                ):
+                    last_frame = now
+                    text = json.dumps(trainer.frame(), allow_nan=False)
+                    for box in takers:
+                        box.frame(text)
+            except Exception as e:  # the world must not stop in silence
+                log.exception("stepping the world failed")
+                trainer.paused = True
+                broadcast({"type": "error", "message": f"the world stopped: {e}"})
             await asyncio.sleep(0.002 if not trainer.paused else 0.01)
 
     @asynccontextmanager
@@ -121,12 +156,14 @@ def create_app(trainer: Trainer, *, token: str | None = None) -> FastAPI:
     app = FastAPI(title="hitab trainer", lifespan=lifespan, docs_url=None, redoc_url=None)
 
     @app.middleware("http")
-    async def check_token(request: Request, call_next: Any) -> Response:
-        if not authorised(request.query_params.get("token") or request.cookies.get("hitab_token")):
-            return JSONResponse({"error": "missing or wrong access token"}, status_code=401)
+    async def check_access(request: Request, call_next: Any) -> Response:
+        refused = access.refusal(request.headers, request.query_params, request.cookies)
+        if refused is not None:
+            status, reason = refused
+            return JSONResponse({"error": reason}, status_code=status)
         response: Response = await call_next(request)
         if token and request.query_params.get("token"):
-            response.set_cookie("hitab_token", token, httponly=True, samesite="strict")
+            response.set_cookie(TOKEN_COOKIE, token, httponly=True, samesite="strict")
         return response
 
     @app.get("/")
@@ -143,39 +180,62 @@ def create_app(trainer: Trainer, *, token: str | None = None) -> FastAPI:
     async def api_state() -> dict[str, Any]:
         return {"session": trainer.session_view(), "library": trainer.library_items()}
 
+    async def read(ws: WebSocket, box: Outbox) -> None:
+        """Answer the page's messages until it leaves."""
+        while True:
+            await box.room()
+            event = await ws.receive()
+            if event["type"] == "websocket.disconnect":
+                return
+            text = event.get("text")
+            if text is None:
+                size = len(event.get("bytes") or b"")
+                replies = [_error(f"a binary frame ({size} bytes): send each message as JSON text")]
+            else:
+                replies = answer(trainer, text)
+            for scope, is_frame, reply in replies:
+                for to in list(clients) if scope == "all" else [box]:
+                    if is_frame:
+                        to.frame(reply)
+                    else:
+                        to.reply(reply)
+            await asyncio.sleep(0)  # let the writers send before the next message is handled
+
     @app.websocket("/ws")
     async def ws_endpoint(ws: WebSocket) -> None:
-        if not authorised(ws.query_params.get("token") or ws.cookies.get("hitab_token")):
-            await ws.close(code=4401)
-            return
+        refused = access.refusal(ws.headers, ws.query_params, ws.cookies)
         await ws.accept()
-        clients.add(ws)
+        if refused is not None:
+            # Accepted only to close with a reason a page can read (a refused handshake shows
+            # it nothing); nothing else is sent.
+            status, reason = refused
+            await ws.close(CLOSE_FORBIDDEN if status == 403 else CLOSE_UNAUTHORISED, reason[:120])
+            return
+        box = Outbox(ws)
+        clients.add(box)
+        box.reply(json.dumps(trainer.hello(), allow_nan=False))
+        box.frame(json.dumps(trainer.frame(), allow_nan=False))
+        reader = asyncio.create_task(read(ws, box))
+        writer = asyncio.create_task(box.run())
         try:
-            await ws.send_text(json.dumps(trainer.hello(), allow_nan=False))
-            await ws.send_text(json.dumps(trainer.frame(), allow_nan=False))
-            while True:
-                text = await ws.receive_text()
-                try:
-                    if len(text) > MAX_MESSAGE_BYTES:
-                        raise ProtocolError(
-                            f"message is {len(text)} bytes, the limit is {MAX_MESSAGE_BYTES}"
-                        )
-                    msg = parse_message(text)
-                    replies = trainer.handle(msg)
-                except HitabError as e:
-                    await ws.send_text(json.dumps({"type": "error", "message": str(e)}))
-                    continue
-                for scope, reply in replies:
-                    if scope == "all":
-                        await broadcast(reply)
-                    else:
-                        await ws.send_text(json.dumps(reply, allow_nan=False))
-        except WebSocketDisconnect:
-            pass
+            await asyncio.wait({reader, writer}, return_when=asyncio.FIRST_COMPLETED)
         finally:
-            clients.discard(ws)
+            clients.discard(box)
+            for task in (reader, writer):
+                task.cancel()
+                with suppress(asyncio.CancelledError, WebSocketDisconnect, RuntimeError, OSError):
+                    await task
 
     return app
+
+
+def uvicorn_config(app: FastAPI, host: str, port: int) -> Any:
+    """The uvicorn configuration the trainer runs with (the tests serve it the same way)."""
+    import uvicorn
+
+    return uvicorn.Config(
+        app, host=host, port=port, log_level="warning", ws_max_size=MAX_MESSAGE_BYTES + 1024
+    )
 
 
 def serve(
@@ -185,13 +245,13 @@ def serve(
     port: int = 8765,
     token: str | None = None,
     world: str = "testbed",
+    allow_origins: Sequence[str] = (),
 ) -> None:
     """Run the trainer until interrupted (``hitab serve``)."""
     import uvicorn
 
     check_bind(host, token)
+    Access(host, port, token, tuple(allow_origins))  # refuse bad options before opening the db
     trainer = Trainer(db, default_world=world)
-    app = create_app(trainer, token=token)
-    uvicorn.run(
-        app, host=host, port=port, log_level="warning", ws_max_size=MAX_MESSAGE_BYTES + 1024
-    )
+    app = create_app(trainer, token=token, host=host, port=port, allow_origins=allow_origins)
+    uvicorn.Server(uvicorn_config(app, host, port)).run()
