@@ -101,12 +101,50 @@ def demo(
     run_demo(agents=agents, steps=steps, seed=seed, save=save, console=out)
 
 
+def _token(token: str | None, token_file: Path | None) -> tuple[str | None, str]:
+    """The access token of ``hitab serve`` and where it came from (for the banner)."""
+    import os
+
+    from hitab.app.access import check_token
+
+    from_env = token is not None and os.environ.get("HITAB_TOKEN") == token
+    if token is not None and token_file is not None and not from_env:
+        raise HitabError("give the access token once: --token or --token-file")
+    if token_file is not None:  # it wins over HITAB_TOKEN, as a command line option would
+        try:
+            lines = token_file.read_text(encoding="utf-8").splitlines()
+        except (OSError, UnicodeDecodeError) as e:
+            raise HitabError(f"cannot read the token file {token_file}: {e}") from None
+        if not lines or not lines[0].strip():
+            raise HitabError(f"the token file {token_file} is empty (its first line is the token)")
+        return check_token(lines[0].strip()), f"the token in {token_file}"
+    if token is None:
+        return None, ""
+    return check_token(token), f"the token from {'HITAB_TOKEN' if from_env else '--token'}"
+
+
 @app.command()
 def serve(
     host: Annotated[str, typer.Option(help="address to listen on")] = "127.0.0.1",
     port: Annotated[int, typer.Option(help="port to listen on")] = 8765,
     token: Annotated[
-        str | None, typer.Option(help="access token; required to listen beyond this machine")
+        str | None,
+        typer.Option(
+            envvar="HITAB_TOKEN",
+            show_envvar=True,
+            help="access token, required to listen beyond this machine (HITAB_TOKEN or "
+            "--token-file keep it out of the process list)",
+        ),
+    ] = None,
+    token_file: Annotated[
+        Path | None, typer.Option(help="read the access token from the first line of this file")
+    ] = None,
+    allow_origin: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="also let pages from this origin use the trainer, e.g. "
+            "https://trainer.example.org (repeatable; the trainer's own names need none)"
+        ),
     ] = None,
     db: Annotated[
         Path, typer.Option(envvar="HITAB_DB", help="SQLite database of sessions and library")
@@ -114,13 +152,20 @@ def serve(
     world: Annotated[str, typer.Option(help="world of the first session")] = "testbed",
 ) -> None:
     """Run the web trainer at http://HOST:PORT (train, test, correct and save behaviors)."""
+    from hitab.app.access import Access
     from hitab.app.server import check_bind
     from hitab.app.server import serve as run_server
 
-    check_bind(host, token)
-    suffix = f"/?token={token}" if token else "/"
-    out.print(f"hitab trainer on http://{host}:{port}{suffix}  (database: {db})", markup=False)
-    run_server(db=db, host=host, port=port, token=token, world=world)
+    secret, where = _token(token, token_file)
+    origins = tuple(allow_origin or ())
+    check_bind(host, secret)
+    Access(host, port, secret, origins)  # a bad --allow-origin fails before anything starts
+    url = f"http://{'[' + host + ']' if ':' in host else host}:{port}/"
+    out.print(f"hitab trainer on {url}  (database: {db})", markup=False)
+    if secret:
+        # The token itself is never printed: terminals and logs keep what they show.
+        out.print(f"access token required: open {url}?token=... with {where}", markup=False)
+    run_server(db=db, host=host, port=port, token=secret, world=world, allow_origins=origins)
 
 
 DbOption = Annotated[

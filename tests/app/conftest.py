@@ -14,6 +14,7 @@ from typing import Any
 import pytest
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+REBOUND = "rebound.hitab-attacker.test"
 CHROMIUM_ARGS = [
     "--no-sandbox",
     "--disable-gpu",
@@ -22,11 +23,13 @@ CHROMIUM_ARGS = [
     "--disable-background-networking",
     "--disable-component-update",
     "--disable-sync",
+    # A name that resolves to this machine, as an attacker's does after DNS rebinding.
+    f"--host-resolver-rules=MAP {REBOUND} 127.0.0.1",
 ]
 DOCS_IMAGES = Path(__file__).resolve().parents[2] / "docs" / "images"
 
 
-def _free_port() -> int:
+def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return int(s.getsockname()[1])
@@ -36,7 +39,11 @@ class LiveServer:
     """uvicorn serving the trainer in a background thread."""
 
     def __init__(
-        self, db: Path, token: str | None = None, allow_origins: tuple[str, ...] = ()
+        self,
+        db: Path,
+        token: str | None = None,
+        allow_origins: tuple[str, ...] = (),
+        port: int | None = None,
     ) -> None:
         import uvicorn
 
@@ -44,7 +51,7 @@ class LiveServer:
         from hitab.app.trainer import Trainer
 
         self.db = db
-        self.port = _free_port()
+        self.port = port or free_port()
         self.token = token
         app = create_app(Trainer(db), token=token, port=self.port, allow_origins=allow_origins)
         self.server = uvicorn.Server(uvicorn_config(app, "127.0.0.1", self.port))

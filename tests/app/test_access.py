@@ -136,9 +136,11 @@ def test_a_non_ascii_token_or_cookie_is_simply_wrong(tmp_path: Path) -> None:
 
 def test_a_non_ascii_token_on_the_websocket_is_refused_with_a_reason(tmp_path: Path) -> None:
     with LiveServer(tmp_path / "t.sqlite", token="s3cret") as s:
-        closed = refused_on_the_websocket(s.port, cookie="hitab_token=\xe9")
+        closed = refused_on_the_websocket(s.port, cookie=f"hitab_token_{s.port}=\xe9")
         assert (closed.code, closed.reason) == (4401, "missing or wrong access token")
-        assert http_get(s.port, "/", cookie="hitab_token=s3cr\xe9t")[0] == 401
+        # The cookie of this trainer's port, and the one name older trainers used.
+        cookie = f"hitab_token=s3cr\xe9t; hitab_token_{s.port}=s3cr\xe9t"
+        assert http_get(s.port, "/", cookie=cookie)[0] == 401
         assert http_get(s.port, "/?token=%C3%A9")[0] == 401
         _, ws = websocket(s.port, path="/ws?token=s3cret")
         assert ws.message()["type"] == "hello"

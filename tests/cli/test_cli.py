@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 import json
+import os
+import socket
 import subprocess
 import sys
+import time
+import urllib.error
+import urllib.request
 from pathlib import Path
 
 import pytest
@@ -141,4 +146,82 @@ def test_hostile_files_are_one_line_errors(
     assert "Traceback" not in r.stderr
     assert r.stderr.startswith("error: ")
     assert len(r.stderr.strip().splitlines()) == 1
+    assert message in r.stderr
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _get(url: str, **headers: str) -> int:
+    try:
+        with urllib.request.urlopen(urllib.request.Request(url, headers=headers), timeout=10) as r:
+            return int(r.status)
+    except urllib.error.HTTPError as e:
+        return e.code
+
+
+def _serve(
+    tmp_path: Path, *args: str, env: dict[str, str] | None = None
+) -> tuple[str, tuple[int, int]]:
+    """Start ``hitab serve``, check it answers, stop it: its output, and the status of ``/``
+    with the token it was given (``secret-token-1``) and without."""
+    port = _free_port()
+    cmd = [sys.executable, "-m", "hitab.cli", "serve", "--port", str(port)]
+    cmd += ["--db", str(tmp_path / "t.sqlite"), *args]
+    full_env = {**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})}
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=full_env)
+    try:
+        url = f"http://127.0.0.1:{port}/"
+        deadline = time.monotonic() + 60
+        without = 0  # the server never answered
+        while True:
+            try:
+                without = _get(url)
+                break
+            except OSError:
+                if proc.poll() is not None or time.monotonic() > deadline:
+                    break
+                time.sleep(0.2)
+        with_token = _get(url + "?token=secret-token-1") if proc.poll() is None else 0
+    finally:
+        proc.terminate()
+        output, _ = proc.communicate(timeout=30)
+    return output.decode(), (with_token, without)
+
+
+@pytest.mark.parametrize("source", ["env", "file"])
+def test_serve_takes_the_token_from_the_environment_or_a_file_and_never_prints_it(
+    tmp_path: Path, source: str
+) -> None:
+    if source == "env":
+        output, statuses = _serve(tmp_path, env={"HITAB_TOKEN": "secret-token-1"})
+        where = "with the token from HITAB_TOKEN"
+    else:
+        token_file = tmp_path / "token"
+        token_file.write_text("secret-token-1\n")
+        output, statuses = _serve(tmp_path, "--token-file", str(token_file))
+        where = f"with the token in {token_file}"
+    assert statuses == (200, 401), output
+    assert "secret-token-1" not in output
+    assert "access token required: open http://127.0.0.1:" in output
+    assert where in output
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--token", "two words"], "letters, digits and - _ . ~ only"),
+        (["--token", "a", "--token-file", "/etc/hostname"], "give the access token once"),
+        (["--token-file", "/nonexistent/token"], "cannot read the token file /nonexistent/token"),
+        (["--allow-origin", "evil.example"], "is not an origin: expected scheme://host[:port]"),
+    ],
+)
+def test_serve_option_errors_are_one_line(tmp_path: Path, args: list[str], message: str) -> None:
+    r = hitab("serve", "--port", str(_free_port()), "--db", str(tmp_path / "t.sqlite"), *args)
+    assert r.returncode == 1, r.stdout
+    assert "Traceback" not in r.stderr
+    assert r.stderr.startswith("error: ")
     assert message in r.stderr

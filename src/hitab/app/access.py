@@ -38,7 +38,6 @@ TOKEN_PATTERN = re.compile(r"[A-Za-z0-9._~-]+")
 """Characters of an access token: the URL-safe ones (``secrets.token_urlsafe`` makes such
 tokens), so that it goes into an address and a cookie unchanged."""
 
-TOKEN_COOKIE = "hitab_token"
 CLOSE_UNAUTHORISED = 4401
 """WebSocket close code: missing or wrong access token."""
 CLOSE_FORBIDDEN = 4403
@@ -162,6 +161,12 @@ class Access:
         object.__setattr__(self, "_names", frozenset(names))
 
     @property
+    def cookie(self) -> str:
+        """The name of the cookie that keeps the token: one per port, since cookies ignore
+        ports and two trainers on one machine must not overwrite each other's."""
+        return f"hitab_token_{self.port}"
+
+    @property
     def names(self) -> list[str]:
         """The ``Host`` values this trainer answers to (for messages), sorted."""
         return sorted(f"{_url_host(n)}:{p}" for n, p in self._names)
@@ -221,7 +226,7 @@ class Access:
         why = self.host_refusal(host) or self.origin_refusal(headers.get("origin"), host)
         if why is not None:
             return 403, why
-        if not self.token_ok(query.get("token") or cookies.get(TOKEN_COOKIE)):
+        if not self.token_ok(query.get("token") or cookies.get(self.cookie)):
             return 401, "missing or wrong access token"
         return None
 

@@ -36,7 +36,6 @@ from fastapi.responses import HTMLResponse, JSONResponse, Response
 from hitab.app.access import (
     CLOSE_FORBIDDEN,
     CLOSE_UNAUTHORISED,
-    TOKEN_COOKIE,
     Access,
     check_bind,
     is_local,
@@ -163,7 +162,7 @@ def create_app(
             return JSONResponse({"error": reason}, status_code=status)
         response: Response = await call_next(request)
         if token and request.query_params.get("token"):
-            response.set_cookie(TOKEN_COOKIE, token, httponly=True, samesite="strict")
+            response.set_cookie(access.cookie, token, httponly=True, samesite="strict")
         return response
 
     @app.get("/")

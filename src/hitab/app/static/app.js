@@ -5,7 +5,13 @@
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
-const token = params.get("token") || "";
+if (params.has("token")) {
+  // The server answered this address with a cookie holding the token: take the token out of the
+  // address bar and the history, so that a copied link or a screenshot does not carry it.
+  params.delete("token");
+  const query = params.toString();
+  history.replaceState(null, "", location.pathname + (query ? "?" + query : "") + location.hash);
+}
 const stats = { framesDrawn: 0, fps: 0, latencies: [], lastFrame: null, session: null, errors: [] };
 window.hitabStats = stats;
 
@@ -21,9 +27,12 @@ const PALETTE = ["#888", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", 
 
 function connect() {
   const proto = location.protocol === "https:" ? "wss" : "ws";
-  ws = new WebSocket(`${proto}://${location.host}/ws${token ? "?token=" + encodeURIComponent(token) : ""}`);
+  ws = new WebSocket(`${proto}://${location.host}/ws`);  // the token travels in the cookie
   ws.onmessage = (ev) => handle(JSON.parse(ev.data));
-  ws.onclose = () => { status("disconnected, retrying...", true); setTimeout(connect, 1000); };
+  ws.onclose = (ev) => {
+    status(`disconnected${ev.reason ? ": " + ev.reason : ""}, retrying...`, true);
+    setTimeout(connect, 1000);
+  };
   ws.onopen = () => status("connected");
 }
 
