@@ -3,15 +3,25 @@
 from __future__ import annotations
 
 import dataclasses
+import io
 import json
 from pathlib import Path
+from typing import Any
 
 import pytest
+from rich.console import Console
 
 from hitab.domains.foraging.training import ForagingBehaviors
 from hitab.errors import HitabError
 from hitab.experiments import foraging
-from hitab.experiments.foraging import SETUPS, RunTask, execute, execute_stored, make_tasks
+from hitab.experiments.foraging import (
+    SETUPS,
+    RunTask,
+    execute,
+    execute_stored,
+    make_tasks,
+    run_setup,
+)
 from hitab.experiments.runstore import RunStore, code_digest, digest, run_key
 
 
@@ -113,3 +123,72 @@ def test_interrupted_experiment_resumes(
     assert loaded == 3
     assert len(ran) == len(tasks) - 3
     assert _timeless(results) == _timeless(execute(tasks))
+
+
+def _damage(results: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """Stored results (by key) damaged in every way the issue found, one way per run."""
+    keys = sorted(results)
+    a = results[keys[0]]
+    return {
+        keys[0]: {**a, "collected": [float("nan")] * len(a["collected"])},
+        keys[1]: a,  # another run's result under this run's key
+        keys[2]: {**results[keys[2]], "seed": str(results[keys[2]]["seed"])},
+        keys[3]: {k: v for k, v in results[keys[3]].items() if k != "by_need"},
+        keys[4]: {**results[keys[4]], "collected": [0, 2, 1]},
+        keys[5]: {**results[keys[5]], "seconds": True},
+        keys[6]: {**results[keys[6]], "times": [0, 1]},
+    }
+
+
+def test_damaged_runs_are_refused_and_run_again(trained: ForagingBehaviors, tmp_path: Path) -> None:
+    """``RunResult(**stored)`` took anything: NaN curves and swapped runs reached the report,
+    wrong types made every resume fail with a traceback."""
+    tasks = _tasks(trained, runs=4)
+    path = tmp_path / "runs.jsonl"
+    fresh, _ = execute_stored(tasks, RunStore(path))
+    stored = {
+        json.loads(line)["key"]: json.loads(line)["result"]
+        for line in path.read_text().splitlines()
+    }
+    damaged = _damage(stored)
+    path.write_text(
+        "".join(
+            json.dumps({"key": k, "result": damaged.get(k, r)}) + "\n" for k, r in stored.items()
+        )
+    )
+    store = RunStore(path)
+    results, loaded = execute_stored(tasks, store)
+    assert loaded == len(tasks) - len(damaged)
+    assert _timeless(results) == _timeless(fresh)
+    assert store.refused == len(damaged)
+    reasons = "\n".join(store.refusals)
+    for why in (
+        "collected[0] is float nan, expected int",
+        "seed is str",
+        "'by_need'] are missing",
+        "collected is not a count by each sample time",
+        "seconds is bool True, expected a number",
+        "times is [0, 1], expected [0, 20, 40]",
+    ):
+        assert why in reasons, reasons
+    assert reasons.count("(another run's result?)") == 2  # the times, and the swapped run
+
+
+def test_the_experiment_says_how_many_runs_it_refused(
+    trained: ForagingBehaviors, tmp_path: Path
+) -> None:
+    behaviors = tmp_path / "behaviors.json"
+    behaviors.write_text(json.dumps(trained.to_dict()))
+    store = tmp_path / "runs.jsonl"
+    args = {"runs": 1, "steps": 40, "workers": 1, "out": tmp_path, "sample_every": 20}
+    run_setup("exp1", behaviors_file=behaviors, store=store, **args)
+    line = json.loads(store.read_text().splitlines()[0])
+    line["result"]["collected"] = [float("nan")] * len(line["result"]["collected"])
+    store.write_text(json.dumps(line) + "\n" + "\n".join(store.read_text().splitlines()[1:]))
+    out = io.StringIO()
+    report = run_setup(
+        "exp1", behaviors_file=behaviors, store=store, console=Console(file=out, width=300), **args
+    )
+    assert "refused 1 stored run(s) that did not check, and ran them again" in out.getvalue()
+    text = report.read_text() + (tmp_path / "foraging" / "exp1.json").read_text()
+    assert "nan" not in text.lower()

@@ -21,13 +21,14 @@ Welch t-tests at the final step beside the dissertation's conclusions.
 
 from __future__ import annotations
 
-import contextlib
 import csv
+import functools
+import itertools
 import json
 import math
 import os
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -43,7 +44,7 @@ from hitab.domains.foraging.training import (
 )
 from hitab.domains.foraging.world import Foraging
 from hitab.errors import HitabError
-from hitab.experiments.runstore import RunStore, digest, run_key
+from hitab.experiments.runstore import RunStore, digest, run_key, typed
 from hitab.teams.hierarchy import parse_structure
 
 T = TypeVar("T")
@@ -408,6 +409,21 @@ def task_key(task: RunTask) -> str:
     )
 
 
+def stored_run(stored: Mapping[str, Any], task: RunTask) -> RunResult:
+    """A stored result of ``task``, refused (:class:`HitabError`) unless it is one: the types,
+    the task's own fields and sample times, and a curve of boxes that never goes down."""
+    se = task.sample_every
+    times = [0, *range(se, task.steps + 1, se)] + ([task.steps] if task.steps % se else [])
+    fields = ("setup", "treatment", "run", "seed", "steps")
+    r = typed(RunResult, stored, {**{f: getattr(task, f) for f in fields}, "times": times})
+    c = r.collected
+    if len(c) != len(times) or c[0] != 0 or any(b < a for a, b in itertools.pairwise(c)):
+        raise HitabError(f"collected is not a count by each sample time: {str(c)[:60]}")
+    if sum(r.by_need.values()) != c[-1] or r.seconds < 0:
+        raise HitabError(f"by_need {r.by_need} or seconds {r.seconds} disagree with the run")
+    return r
+
+
 def execute_stored(
     tasks: Sequence[RunTask],
     store: RunStore,
@@ -428,12 +444,12 @@ def execute_stored(
     """
     keys = [task_key(t) for t in tasks]
     loaded: dict[int, RunResult] = {}
-    for i, key in enumerate(keys):
-        stored = store.get(key) if resume else None
-        # A result written by another version of RunResult does not load: it runs again.
-        if stored is not None:
-            with contextlib.suppress(TypeError):
-                loaded[i] = RunResult(**stored)
+    for i, (key, task) in enumerate(zip(keys, tasks, strict=True)):
+        # A result that does not check (another version of RunResult, a damaged or edited
+        # file) is refused and runs again.
+        run = store.load(key, functools.partial(stored_run, task=task)) if resume else None
+        if run is not None:
+            loaded[i] = run
     todo = [i for i in range(len(tasks)) if i not in loaded]
     key_of = {(tasks[i].setup, tasks[i].treatment, tasks[i].run): keys[i] for i in todo}
 
@@ -866,6 +882,12 @@ def run_setup(
         bar.advance(job, loaded)
     if loaded:
         con.print(f"{loaded} of {len(tasks)} runs loaded from {run_store.path}", markup=False)
+    if run_store.refused:
+        con.print(
+            f"run store {run_store.path}: refused {run_store.refused} stored run(s) that did "
+            f"not check, and ran them again ({run_store.refusals[0]})",
+            markup=False,
+        )
     seconds = time.perf_counter() - t0
     write_setup(
         setup, results, out, behaviors=behaviors, workers=where, seconds=seconds, loaded=loaded

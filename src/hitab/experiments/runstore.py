@@ -16,20 +16,35 @@ gives (setup, treatment, seed, steps, sampling, a digest of the trained behavior
 code, as a digest of every source file of the ``hitab`` package. Changing any code therefore
 makes earlier runs stale: they stay in the file but are never reused. That is deliberately
 conservative; a resumed experiment is always what a fresh one would compute.
+
+A file can still be damaged or edited by hand, so a stored run is used only once it checks
+(:meth:`RunStore.load`, :func:`typed`): every field of the declared type, every number finite,
+and the content matching the run its key names. What fails is counted in
+:attr:`RunStore.refused` and run again; it never reaches a report.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
+import math
 import os
-from collections.abc import Mapping
+import types
+import typing
+from collections.abc import Callable, Mapping
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import hitab
 from hitab.errors import HitabError
+
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
+T = TypeVar("T")
+D = TypeVar("D", bound="DataclassInstance")
 
 
 @lru_cache(maxsize=1)
@@ -64,11 +79,15 @@ class RunStore:
 
     Attributes:
         skipped: lines of the file that could not be read (a torn last line after a crash).
+        refused: stored runs that were read but failed their checks (:meth:`load`).
+        refusals: why, one line per refused run.
     """
 
     def __init__(self, path: Path) -> None:
         self.path = path
         self.skipped = 0
+        self.refused = 0
+        self.refusals: list[str] = []
         self._results: dict[str, dict[str, Any]] = {}
         if path.exists():
             if not path.is_file():
@@ -101,6 +120,19 @@ class RunStore:
         """The stored result of the run ``key``, or None."""
         return self._results.get(key)
 
+    def load(self, key: str, check: Callable[[Mapping[str, Any]], T]) -> T | None:
+        """The stored run ``key`` as ``check`` builds it, or None: none is stored, or ``check``
+        refused it (raised :class:`HitabError`; counted in :attr:`refused`, to be run again)."""
+        stored = self._results.get(key)
+        if stored is None:
+            return None
+        try:
+            return check(stored)
+        except HitabError as e:
+            self.refused += 1
+            self.refusals.append(f"run {key[:12]}: {e}")
+            return None
+
     def touch(self) -> None:
         """Create the file (and its folder) if missing: a path that cannot be written fails now,
         before hours of runs, not at the first result."""
@@ -111,7 +143,7 @@ class RunStore:
     def put(self, key: str, result: Mapping[str, Any]) -> None:
         """Append one finished run and flush it to disk."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        line = json.dumps({"key": key, "result": dict(result)}, sort_keys=True)
+        line = json.dumps({"key": key, "result": dict(result)}, sort_keys=True, allow_nan=False)
         with self.path.open("a+b") as fh:
             fh.seek(0, os.SEEK_END)
             if fh.tell():  # after a torn last line, start on a fresh one
@@ -124,4 +156,68 @@ class RunStore:
         self._results[key] = dict(result)
 
 
-__all__ = ["RunStore", "code_digest", "digest", "run_key"]
+def typed(cls: type[D], record: Mapping[str, Any], expect: Mapping[str, Any] | None = None) -> D:
+    """``cls(**record)`` for a dataclass ``cls``, once ``record`` checks: exactly its fields,
+    each of its declared type (``int``, ``float``, ``str``, ``bool``, ``list[X]``,
+    ``dict[K, V]``, ``X | None``), every float finite, and the fields named in ``expect``
+    equal to those values (a run stored under another run's key has other ones).
+
+    Raises:
+        HitabError: the first problem, naming the field.
+    """
+    hints = typing.get_type_hints(cls)
+    names = [f.name for f in dataclasses.fields(cls)]
+    extra = sorted(set(record) - set(names))
+    missing = [n for n in names if n not in record]
+    if extra or missing:
+        raise HitabError(f"fields {missing or extra} are {'missing' if missing else 'unknown'}")
+    for name in names:
+        _check(record[name], hints[name], name)
+    for name, value in (expect or {}).items():
+        if record[name] != value:
+            got, want = repr(record[name])[:60], repr(value)[:60]
+            raise HitabError(f"{name} is {got}, expected {want} (another run's result?)")
+    return cls(**record)
+
+
+def _check(value: Any, hint: Any, where: str) -> None:
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (types.UnionType, typing.Union):
+        if not any(_fits(value, a) for a in args):
+            raise HitabError(f"{where} is {_kind(value)}, expected {hint}")
+    elif origin is list:
+        if not isinstance(value, list):
+            raise HitabError(f"{where} is {_kind(value)}, expected a list")
+        for i, v in enumerate(value):
+            _check(v, args[0], f"{where}[{i}]")
+    elif origin is dict:
+        if not isinstance(value, dict):
+            raise HitabError(f"{where} is {_kind(value)}, expected an object")
+        for k, v in value.items():
+            _check(k, args[0], f"{where} key")
+            _check(v, args[1], f"{where}[{k!r}]")
+    elif hint is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise HitabError(f"{where} is {_kind(value)}, expected a number")
+        if not math.isfinite(value):
+            raise HitabError(f"{where} is {value}, expected a finite number")
+    elif hint in (int, str, bool):
+        if not isinstance(value, hint) or (hint is int and isinstance(value, bool)):
+            raise HitabError(f"{where} is {_kind(value)}, expected {hint.__name__}")
+    elif hint is not Any:
+        raise TypeError(f"typed() cannot check {hint!r} (field {where})")
+
+
+def _fits(value: Any, hint: Any) -> bool:
+    try:
+        _check(value, hint, "")
+    except HitabError:
+        return False
+    return True
+
+
+def _kind(value: Any) -> str:
+    return "null" if value is None else f"{type(value).__name__} {str(value)[:40]}"
+
+
+__all__ = ["RunStore", "code_digest", "digest", "run_key", "typed"]
