@@ -6,6 +6,7 @@ with exit code 1, never as a traceback.
 
 from __future__ import annotations
 
+import importlib.util
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -13,6 +14,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.console import Console
 
+from hitab.domains import get_world
 from hitab.errors import HitabError
 
 if TYPE_CHECKING:
@@ -28,6 +30,23 @@ app = typer.Typer(
 )
 err = Console(stderr=True, highlight=False)
 out = Console(highlight=False, soft_wrap=True)
+
+
+def _installed(module: str) -> bool:
+    try:
+        return importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):  # a broken or half-removed installation
+        return False
+
+
+def _needs(extra: str, *modules: str) -> None:
+    """Refuse a command whose optional dependencies are missing, naming the extra to install."""
+    missing = [m for m in modules if not _installed(m)]
+    if missing:
+        raise HitabError(
+            f"this command needs hitab's {extra!r} extra ({', '.join(missing)} not installed): "
+            f"pip install 'hitab[{extra}]'"
+        )
 
 
 def _read_document(path: Path) -> bytes:
@@ -48,14 +67,13 @@ def _read_document(path: Path) -> bytes:
 
 
 def _load(path: Path) -> tuple[Automaton, Catalog, str]:
-    from hitab.domains import get_world
-    from hitab.learn import check_classifier
+    from hitab.learn import check_spec
     from hitab.model.document import loads, parse, world_of
 
     doc = loads(_read_document(path))
     world_name = world_of(doc)
     world = get_world(world_name)
-    main, catalog = parse(doc, world.VOCABULARY, check_classifier=check_classifier)
+    main, catalog = parse(doc, world.VOCABULARY, check_spec=check_spec)
     return main, catalog, world_name
 
 
@@ -152,6 +170,7 @@ def serve(
     world: Annotated[str, typer.Option(help="world of the first session")] = "testbed",
 ) -> None:
     """Run the web trainer at http://HOST:PORT (train, test, correct and save behaviors)."""
+    _needs("app", "fastapi", "uvicorn", "websockets")
     from hitab.app.access import Access
     from hitab.app.server import check_bind
     from hitab.app.server import serve as run_server
@@ -191,7 +210,7 @@ def train_servo(
     from hitab.training.storage import Database
 
     with Database(db) as database, Progress(console=err, transient=True) as bar:
-        library = Library(database, "servo")
+        library = Library(database, get_world("servo"))
         task = bar.add_task("training", total=len(TASKS))
         done = 0
 
@@ -211,13 +230,39 @@ def train_servo(
         )
 
 
+@train_app.command("foraging")
+def train_foraging(
+    seed: Annotated[int, typer.Option(help="seed of the scenes and teachers", min=0)] = 0,
+    out_file: Annotated[
+        Path, typer.Option("--out", help="where to write the trained behaviors (JSON)")
+    ] = Path("hitab-results/foraging/behaviors.json"),
+) -> None:
+    """Train every box-foraging behavior (section 7.4) with its teacher; write behaviors.json."""
+    import json
+
+    from hitab.domains.foraging.training import sample_counts_table, train_behaviors
+
+    err.print(f"training the foraging behaviors (seed {seed}) ...", markup=False)
+    behaviors = train_behaviors(seed)
+    out_file.parent.mkdir(parents=True, exist_ok=True)
+    out_file.write_text(json.dumps(behaviors.to_dict()) + "\n")
+    for name, provided, total in sample_counts_table(behaviors):
+        out.print(f"  {name}: {total} samples, {provided} provided", markup=False)
+    out.print(f"wrote {out_file}", markup=False)
+
+
 @experiment_app.command("servo")
 def experiment_servo(
     db: DbOption = Path("hitab.sqlite"),
-    seed: Annotated[int, typer.Option(help="training seed")] = 0,
-    trials: Annotated[int, typer.Option(help="test trials per starting position")] = 10,
-    sweep: Annotated[int, typer.Option(help="extra training seeds to report")] = 9,
-    report: Annotated[Path, typer.Option(help="folder of the report")] = Path("docs/results"),
+    seed: Annotated[int, typer.Option(help="training seed", min=0)] = 0,
+    trials: Annotated[int, typer.Option(help="test trials per starting position", min=1)] = 10,
+    sweep: Annotated[int, typer.Option(help="extra training seeds to report", min=0)] = 9,
+    report: Annotated[
+        Path,
+        typer.Option(
+            "--out", "--report", help="folder of the report (the repository's: docs/results)"
+        ),
+    ] = Path("hitab-results/servo"),
 ) -> None:
     """Train the servo behaviors into the library, test them, and write the report."""
     import json
@@ -236,7 +281,11 @@ def experiment_servo(
             bar.update(task, description=label, advance=1)
 
         result = run(
-            Library(database, "servo"), seed=seed, trials=trials, sweep=sweep, progress=step
+            Library(database, get_world("servo")),
+            seed=seed,
+            trials=trials,
+            sweep=sweep,
+            progress=step,
         )
     for path in write_report(result, report):
         out.print(f"wrote {path}", markup=False)
@@ -257,18 +306,19 @@ def experiment_unlearning(ctx: typer.Context) -> None:
 
 @experiment_app.command("foraging")
 def experiment_foraging(
+    ctx: typer.Context,
     setup: Annotated[str, typer.Option(help="exp1, exp2 or exp3 (section 7.4)")] = "exp1",
-    runs: Annotated[int, typer.Option(help="runs per treatment")] = 100,
-    steps: Annotated[int, typer.Option(help="timesteps per run")] = 100_000,
-    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)")] = 0,
+    runs: Annotated[int, typer.Option(help="runs per treatment", min=1)] = 100,
+    steps: Annotated[int, typer.Option(help="timesteps per run", min=1)] = 100_000,
+    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)] = 0,
     dask: Annotated[
         str | None, typer.Option(help="scheduler address of a Dask cluster, tcp://host:port")
     ] = None,
-    out_dir: Annotated[Path, typer.Option("--out", help="folder of the report")] = Path(
-        "docs/results"
-    ),
-    seed: Annotated[int, typer.Option(help="world seed of the first run")] = 0,
-    train_seed: Annotated[int, typer.Option(help="seed of the scripted teachers")] = 0,
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
+    ] = Path("hitab-results/foraging"),
+    seed: Annotated[int, typer.Option(help="world seed of the first run", min=0)] = 0,
+    train_seed: Annotated[int, typer.Option(help="seed of the scripted teachers", min=0)] = 0,
     behaviors: Annotated[
         Path | None, typer.Option(help="trained behaviors saved by an earlier run (no training)")
     ] = None,
@@ -283,58 +333,38 @@ def experiment_foraging(
     """Box foraging with agent hierarchies (Figures 7.7-7.9): run a setup, write the report."""
     from hitab.experiments.foraging import run_setup
 
-    report = run_setup(
-        setup,
-        runs=runs,
-        steps=steps,
-        workers=workers,
-        dask=dask,
-        out=out_dir,
-        seed=seed,
-        train_seed=train_seed,
-        behaviors_file=behaviors,
-        store=store,
-        resume=resume,
-        console=err,
-    )
-    out.print(f"wrote {report}", markup=False)
+    # The options are run_setup's parameters, by name: one list, in the signature above.
+    out.print(f"wrote {run_setup(**ctx.params, console=err)}", markup=False)
 
 
 @experiment_app.command("foraging-diagnostics")
 def experiment_foraging_diagnostics(
+    ctx: typer.Context,
     behaviors: Annotated[
         Path, typer.Option(help="trained behaviors (behaviors.json of a foraging run)")
     ] = Path("docs/results/foraging/behaviors.json"),
-    occupancy_steps: Annotated[int, typer.Option(help="steps of each occupancy run")] = 20_000,
+    occupancy_steps: Annotated[
+        int, typer.Option(help="steps of each occupancy run", min=1)
+    ] = 20_000,
     swap_setup: Annotated[str, typer.Option(help="setup of the swaps")] = "exp1",
     swap_structure: Annotated[str, typer.Option(help="structure of the swaps")] = "flat",
-    swap_steps: Annotated[int, typer.Option(help="steps of each swap run")] = 20_000,
-    seeds: Annotated[int, typer.Option(help="world seeds per swap")] = 5,
-    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)")] = 0,
-    out_dir: Annotated[Path, typer.Option("--out", help="folder of the report")] = Path(
-        "docs/results"
-    ),
+    swap_steps: Annotated[int, typer.Option(help="steps of each swap run", min=1)] = 20_000,
+    seeds: Annotated[int, typer.Option(help="world seeds per swap", min=1)] = 5,
+    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)] = 0,
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
+    ] = Path("hitab-results/foraging"),
 ) -> None:
     """Why the foraging results come out as they do: occupancy of the third setup, swaps."""
     from hitab.experiments.foraging import SETUPS
-    from hitab.experiments.foraging_diagnostics import run_diagnostics
+    from hitab.experiments.foraging.diagnostics import run_diagnostics
 
     if swap_setup not in SETUPS:
         raise HitabError(f"unknown setup {swap_setup!r}, expected one of: {', '.join(SETUPS)}")
     if not behaviors.exists():
         raise HitabError(f"no trained behaviors at {behaviors} (run hitab experiment foraging)")
-    report = run_diagnostics(
-        behaviors_file=behaviors,
-        out=out_dir,
-        occupancy_steps=occupancy_steps,
-        swap_setup=swap_setup,
-        swap_structure=swap_structure,
-        swap_steps=swap_steps,
-        seeds=seeds,
-        workers=workers,
-        console=err,
-    )
-    out.print(f"wrote {report}", markup=False)
+    # The options are run_diagnostics' parameters, by name.
+    out.print(f"wrote {run_diagnostics(**ctx.params, console=err)}", markup=False)
 
 
 def _existing(db: Path) -> Database:
@@ -376,7 +406,7 @@ def library_list(
         table = Table("world", "automaton", "version", "samples", "provided", "states", "uses")
         n = 0
         for w in worlds:
-            for e in Library(database, w).entries():
+            for e in Library(database, get_world(w)).entries():
                 n += 1
                 table.add_row(
                     w,
@@ -408,7 +438,7 @@ def export(
 
     with _existing(db) as database:
         w = _world_of_name(database, name, world)
-        text = Library(database, w).export_text(name, version)
+        text = Library(database, get_world(w)).export_text(name, version)
     if output is None:
         sys.stdout.write(text)
         return
@@ -431,7 +461,7 @@ def import_(
 
     doc = loads(_read_document(file))
     with Database(db) as database:
-        done = Library(database, world_of(doc)).import_document(doc)
+        done = Library(database, get_world(world_of(doc))).import_document(doc)
     for item in done:
         what = "imported as" if item.stored else "unchanged,"
         out.print(f"{item.name}: {what} version {item.version}", markup=False)

@@ -11,7 +11,7 @@ from typing import Any
 import pytest
 from rich.console import Console
 
-from hitab.domains.foraging.training import ForagingBehaviors
+from hitab.domains.foraging.teams import ForagingBehaviors
 from hitab.errors import HitabError
 from hitab.experiments import foraging
 from hitab.experiments.foraging import (
@@ -21,6 +21,7 @@ from hitab.experiments.foraging import (
     execute_stored,
     make_tasks,
     run_setup,
+    runs,
 )
 from hitab.experiments.runstore import RunStore, code_digest, digest, run_key
 
@@ -103,7 +104,7 @@ def test_interrupted_experiment_resumes(
 ) -> None:
     """The runs finished before a crash are kept; the rerun runs only the others."""
     tasks = _tasks(trained)
-    real = foraging.run_task
+    real = runs.run_task
     calls: list[RunTask] = []
 
     def crashing(task: RunTask) -> foraging.RunResult:
@@ -112,12 +113,12 @@ def test_interrupted_experiment_resumes(
         calls.append(task)
         return real(task)
 
-    monkeypatch.setattr(foraging, "run_task", crashing)
+    monkeypatch.setattr(runs, "run_task", crashing)
     store = RunStore(tmp_path / "runs.jsonl")
     with pytest.raises(KeyboardInterrupt):
         execute_stored(tasks, store)
     assert len(RunStore(store.path)) == 3
-    monkeypatch.setattr(foraging, "run_task", real)
+    monkeypatch.setattr(runs, "run_task", real)
     ran: list[foraging.RunResult] = []
     results, loaded = execute_stored(tasks, RunStore(store.path), on_result=ran.append)
     assert loaded == 3
@@ -180,14 +181,14 @@ def test_the_experiment_says_how_many_runs_it_refused(
     behaviors = tmp_path / "behaviors.json"
     behaviors.write_text(json.dumps(trained.to_dict()))
     store = tmp_path / "runs.jsonl"
-    args = {"runs": 1, "steps": 40, "workers": 1, "out": tmp_path, "sample_every": 20}
-    run_setup("exp1", behaviors_file=behaviors, store=store, **args)
+    args = {"runs": 1, "steps": 40, "workers": 1, "out_dir": tmp_path, "sample_every": 20}
+    run_setup("exp1", behaviors=behaviors, store=store, **args)
     line = json.loads(store.read_text().splitlines()[0])
     line["result"]["collected"] = [float("nan")] * len(line["result"]["collected"])
     store.write_text(json.dumps(line) + "\n" + "\n".join(store.read_text().splitlines()[1:]))
     out = io.StringIO()
     report = run_setup(
-        "exp1", behaviors_file=behaviors, store=store, console=Console(file=out, width=300), **args
+        "exp1", behaviors=behaviors, store=store, console=Console(file=out, width=300), **args
     )
     assert "refused 1 stored run(s) that did not check, and ran them again" in out.getvalue()
     text = report.read_text() + (tmp_path / "foraging" / "exp1.json").read_text()

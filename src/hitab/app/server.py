@@ -23,6 +23,7 @@ from __future__ import annotations
 import asyncio
 import json
 import logging
+import sys
 import time
 from collections.abc import Sequence
 from contextlib import asynccontextmanager, suppress
@@ -252,5 +253,10 @@ def serve(
     check_bind(host, token)
     Access(host, port, token, tuple(allow_origins))  # refuse bad options before opening the db
     trainer = Trainer(db, default_world=world)
+    for notice in trainer.notices:
+        print(f"note: {notice}", file=sys.stderr)
     app = create_app(trainer, token=token, host=host, port=port, allow_origins=allow_origins)
-    uvicorn.Server(uvicorn_config(app, host, port)).run()
+    try:
+        uvicorn.Server(uvicorn_config(app, host, port)).run()
+    finally:
+        trainer.close()

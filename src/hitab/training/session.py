@@ -28,8 +28,7 @@ A :class:`TrainingSession` follows design section 4 and section 4.1 of the disse
 
 from __future__ import annotations
 
-import itertools
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import TYPE_CHECKING, Any
@@ -38,16 +37,25 @@ import numpy as np
 
 from hitab.errors import DefinitionError, FormatError, HitabError
 from hitab.learn.base import TransitionClassifier
-from hitab.learn.fitting import check_classifier, fit_transitions
-from hitab.model.automaton import START, Automaton, Catalog, Example, State, StateKind
+from hitab.learn.fitting import check_spec, fit_transitions
+from hitab.model.automaton import (
+    START,
+    Automaton,
+    Catalog,
+    Example,
+    State,
+    StateKind,
+    builtin_domain,
+)
 from hitab.model.document import automaton_from_dict, automaton_to_dict
 from hitab.model.features import IntArray
 from hitab.model.refs import Ref
 from hitab.model.world import World
-from hitab.runtime.base import Hook, StepRecord
+from hitab.runtime.base import Hook, Runtime, StepRecord
 from hitab.runtime.vectorised import VectorisedRuntime
 from hitab.training.library import Library, SampleCounts
 from hitab.training.storage import Database
+from hitab.training.trim import TrimResult, available_features, one_shot, trim
 
 if TYPE_CHECKING:
     from hitab.training.unlearn import UnlearningResult
@@ -78,23 +86,6 @@ class Recorded:
 
 
 @dataclass(frozen=True)
-class TrimResult:
-    """What :func:`trim` removed.
-
-    Attributes:
-        automaton: the trimmed automaton.
-        states: names of the states removed.
-        features: the features removed, as reference text.
-        params: the parameters removed (nothing was bound to them any more).
-    """
-
-    automaton: Automaton
-    states: tuple[str, ...]
-    features: tuple[str, ...]
-    params: tuple[str, ...]
-
-
-@dataclass(frozen=True)
 class Saved:
     """The result of :meth:`TrainingSession.save`.
 
@@ -115,111 +106,6 @@ class Saved:
 class _Action:
     kind: str  # "record" or "delete"
     items: list[Recorded]
-
-
-def available_features(catalog: Catalog, draft: Automaton) -> list[Ref]:
-    """Every feature reference the trainee of ``draft`` can read, in a stable order.
-
-    World features are bound in every way their parameters can be bound: to each world target
-    and to each parameter of ``draft``. Built-ins: ``counter`` always; ``done``, ``failed``,
-    ``child-counter`` and ``flag(x)`` (for every flag of a child automaton) when a state runs an
-    automaton.
-    """
-    vocab = catalog.vocabulary
-    names = sorted(vocab.targets) + list(draft.params)
-    out: list[Ref] = []
-    for spec in vocab.features.values():
-        for args in itertools.product(names, repeat=len(spec.params)):
-            out.append(Ref(spec.name, tuple(args)))
-    out.append(Ref("counter"))
-    children = [
-        catalog[s.run.name]
-        for s in draft.states
-        if s.kind is StateKind.AUTOMATON and s.run is not None
-    ]
-    if children:
-        out += [Ref("done"), Ref("failed"), Ref("child-counter")]
-        flags = sorted({f for c in children for f in c.flags})
-        out += [Ref("flag", (f,)) for f in flags]
-    return out
-
-
-def one_shot(catalog: Catalog, automaton: Automaton, state: str) -> bool:
-    """Whether entering ``state`` is a one-shot event, which gets no default example.
-
-    One-shot: flag states (they return to ``start`` at once), counter states, and states running
-    a basic behavior declared one-shot.
-    """
-    s = automaton.state(state)
-    if s.kind is StateKind.FLAG or s.one_shot_kind:
-        return True
-    if s.kind is StateKind.BEHAVIOR and s.run is not None:
-        return catalog.vocabulary.behaviors[s.run.name].one_shot
-    return False
-
-
-def _used_columns(clf: TransitionClassifier, n_features: int) -> set[int]:
-    """Columns a fitted classifier reads: a decision tree's split columns; all for the others."""
-    tree = getattr(clf, "tree_", None)
-    feature = getattr(tree, "feature", None)
-    if feature is not None:
-        return {int(j) for j in np.asarray(feature) if j >= 0}
-    return set(range(n_features))
-
-
-def _renders(a: Automaton, catalog: Catalog) -> dict[str, str]:
-    learned = fit_transitions(catalog, a)
-    names = list(a.state_names)
-    return {s: clf.render(names) for s, clf in learned.items()}
-
-
-def trim(automaton: Automaton, catalog: Catalog) -> TrimResult:
-    """Remove the states and features the learned automaton never uses (dissertation 4.1).
-
-    A state is kept if it is ``start``, a flag state (flags are what a parent reads), or named by
-    an example. A feature is kept if a learned classifier reads it: a C4.5 tree reads the
-    features it splits on, K-NN and SVM read all. C4.5 compares gains across the features it is
-    offered, so dropping an unread feature could in principle change a tree; each candidate
-    removal is therefore kept only if every state's learned rules stay exactly the same.
-    Parameters nothing is bound to any more are removed too. The examples are kept whole.
-
-    Args:
-        automaton: the automaton with its examples.
-        catalog: resolves what its states run.
-    """
-    used = {START} | {e.from_state for e in automaton.examples}
-    used |= {e.to_state for e in automaton.examples}
-    states = tuple(s for s in automaton.states if s.name in used or s.kind is StateKind.FLAG)
-    removed_states = tuple(s.name for s in automaton.states if s not in states)
-    bound = {arg for s in states if s.run for arg in s.run.args}
-
-    def without_unbound(x: Automaton) -> Automaton:
-        params = tuple(p for p in x.params if p in bound or any(p in f.args for f in x.features))
-        return x if params == x.params else x.replace(params=params)
-
-    a = without_unbound(automaton.replace(states=states))
-    reference = _renders(a, catalog)
-    read: set[int] = set()
-    for clf in fit_transitions(catalog, a).values():
-        read |= _used_columns(clf, len(a.features))
-    candidate = a.replace(features=tuple(f for j, f in enumerate(a.features) if j in read))
-    if _renders(candidate, catalog) != reference:
-        # Fall back to removing unread features one at a time, keeping each removal only if
-        # the rules stay the same.
-        candidate = a
-        for j, f in enumerate(a.features):
-            if j not in read:
-                trial = candidate.replace(features=tuple(g for g in candidate.features if g != f))
-                if _renders(trial, catalog) == reference:
-                    candidate = trial
-    candidate = without_unbound(candidate)
-    kept = {str(f) for f in candidate.features}
-    return TrimResult(
-        candidate,
-        removed_states,
-        tuple(str(f) for f in automaton.features if str(f) not in kept),
-        tuple(p for p in automaton.params if p not in candidate.params),
-    )
 
 
 class TrainingSession:
@@ -298,6 +184,8 @@ class TrainingSession:
         self._learned: dict[str, TransitionClassifier] = {}
         self._mode = Mode.TRAINING
         self._selected = START
+        self._held: np.ndarray | None = None
+        self._record_when: Callable[[TrainingSession], bool] | None = None
         db = library.db
         if session_id is not None:
             self.id = db.session(session_id).id
@@ -393,7 +281,7 @@ class TrainingSession:
             )
         try:
             draft = automaton_from_dict(
-                dict(row.draft), f"session {session_id} draft", check_classifier=check_classifier
+                dict(row.draft), f"session {session_id} draft", check_spec=check_spec
             )
         except HitabError as e:
             raise FormatError(f"session {session_id}: stored draft is malformed: {e}") from None
@@ -455,23 +343,14 @@ class TrainingSession:
         """The value of every available feature for the trainee now, keyed by reference text."""
         rt, agent = self._rt, self.trainee
         idx = np.array([agent])
-        root = rt.program.nodes[0]
-        cur = int(rt.stacks()[agent, 0])
-        child = root.children.get(cur)
         out: dict[str, float] = {}
         for ref in self._features:
-            text = str(ref)
-            if ref.name == "counter":
-                out[text] = float(rt.counter[0, agent])
-            elif ref.name == "child-counter":
-                out[text] = float(rt.counter[child, agent]) if child is not None else 0.0
-            elif ref.name in ("done", "failed") and not ref.args:
-                out[text] = float(rt.child_flag(ref.name)[agent])
-            elif ref.name == "flag":
-                out[text] = float(rt.child_flag(ref.args[0])[agent])
+            if builtin_domain(ref) is not None:
+                value = rt.builtin_feature(ref)[agent]
             else:
                 args = tuple(self.bindings.get(a, a) for a in ref.args)
-                out[text] = float(self.world.feature(Ref(ref.name, args), idx)[0])
+                value = self.world.feature(Ref(ref.name, args), idx)[0]
+            out[str(ref)] = float(value)
         return out
 
     @property
@@ -492,6 +371,23 @@ class TrainingSession:
     def counts(self) -> SampleCounts:
         """Sample counts of the session's examples (Table 4.3's two columns)."""
         return SampleCounts.of(self.automaton)
+
+    def dead_ends(self) -> list[str]:
+        """States the trainee can reach but never leave, by the examples so far.
+
+        A state is reachable if it is ``start`` or an example goes to it; it is a dead end if no
+        example leaves it (flag states return to ``start`` by themselves). Entering one, the
+        trainee stays there for ever: right for a final "stay" behavior, a trap for a counter
+        state or a behavior meant to end. The trainer warns about each.
+        """
+        a = self.automaton
+        leaving = {e.from_state for e in a.examples}
+        reached = {START} | {e.to_state for e in a.examples}
+        return [
+            s.name
+            for s in a.states
+            if s.name in reached and s.name not in leaving and s.kind is not StateKind.FLAG
+        ]
 
     def one_shot(self, state: str) -> bool:
         """Whether ``state`` is one-shot (no default example is recorded on entering it)."""
@@ -542,6 +438,9 @@ class TrainingSession:
         cur = self._selected
         if target == cur:
             return []
+        if not self._recording():  # the demonstrator drives, but the moment is not relevant
+            self._selected = target
+            return []
         values = self.features()
         examples = [Example(cur, target, values, True)]
         if not self.one_shot(target):
@@ -550,10 +449,13 @@ class TrainingSession:
         self._selected = target
         return ids
 
-    def keep_doing(self) -> int:
-        """Record an explicit "keep doing this" example ``<S_t, f_t, S_t>``; return its id."""
+    def keep_doing(self) -> int | None:
+        """Record an explicit "keep doing this" example ``<S_t, f_t, S_t>``; return its id (None
+        when :attr:`record_when` says this is not a moment to record)."""
         self._require_training("keep_doing")
         cur = self._selected
+        if not self._recording():
+            return None
         return self._record([Example(cur, cur, self.features(), True)])[0]
 
     def delete(self, example_id: int) -> None:
@@ -685,10 +587,12 @@ class TrainingSession:
         Args:
             hold: optional boolean array of shape (n_agents,): agents kept in the start state
                 this step (idle), e.g. the rest of a team while only the trainee is trained. The
-                trainee is never held in training mode.
+                trainee is never held in training mode. Default: :attr:`held`.
         """
         n = self.world.n_agents
         forced = np.full(n, -1, dtype=np.intp)
+        if hold is None:
+            hold = self.held
         if hold is not None:
             mask = np.asarray(hold, dtype=bool)
             if mask.shape != (n,):
@@ -701,12 +605,75 @@ class TrainingSession:
             self._selected = self._runtime_state()  # a flag state returns to start at once
         return record
 
+    @property
+    def held(self) -> np.ndarray | None:
+        """Agents every :meth:`step` keeps in ``start`` unless told otherwise: boolean array of
+        shape (n_agents,), or None (nobody). Behavior bootstrapping's first round holds the
+        trainee's teammates this way (:mod:`hitab.teams.bootstrap`)."""
+        return self._held
+
+    @held.setter
+    def held(self, mask: np.ndarray | None) -> None:
+        if mask is not None:
+            mask = np.asarray(mask, dtype=bool)
+            if mask.shape != (self.world.n_agents,):
+                raise HitabError(f"held must have shape ({self.world.n_agents},), got {mask.shape}")
+        self._held = mask
+
+    @property
+    def record_when(self) -> Callable[[TrainingSession], bool] | None:
+        """The demonstrator's recording condition, or None (always record).
+
+        While it is false, :meth:`select` still changes the trainee's state but records no
+        example, and :meth:`keep_doing` records nothing: behavior bootstrapping waits for the
+        other agents to be in a relevant state before collecting an example (dissertation
+        section 6.1), so that the features describe the coordination being taught.
+        """
+        return self._record_when
+
+    @record_when.setter
+    def record_when(self, condition: Callable[[TrainingSession], bool] | None) -> None:
+        self._record_when = condition
+
+    def _recording(self) -> bool:
+        return self._record_when is None or bool(self._record_when(self))
+
     def set_trainee(self, agent: int) -> None:
         """Train another agent of the world from now on (its current state is kept)."""
         if not 0 <= agent < self.world.n_agents:
             raise HitabError(f"trainee must be in [0, {self.world.n_agents}), got {agent}")
         self.trainee = agent
         self._selected = self._runtime_state()
+
+    @property
+    def level(self) -> int:
+        """The trainee's level: 0 for an agent, ``k`` for a level-``k`` controller."""
+        return 0
+
+    @property
+    def base_world(self) -> World:
+        """The world the agents live in (for a controller, the world under its team)."""
+        return self.world
+
+    @property
+    def agents_runtime(self) -> Runtime:
+        """The runtime of the world's agents (for a controller, the bottom of its team)."""
+        return self._rt
+
+    def trainee_agents(self) -> IntArray:
+        """The agents of :attr:`base_world` the trainee is or commands: array of indices."""
+        return np.array([self.trainee], dtype=np.intp)
+
+    def member_of(self, agent: int) -> int:
+        """The member of the trainee's level that agent ``agent`` of :attr:`base_world` is or
+        is commanded by (what a click on that agent selects).
+
+        Raises:
+            HitabError: no such agent.
+        """
+        if not 0 <= agent < self.base_world.n_agents:
+            raise HitabError(f"agent index must be in [0, {self.base_world.n_agents}), got {agent}")
+        return agent
 
     def reset_world(self, world: World) -> None:
         """Replace the world (e.g. a fresh one with another seed); every agent restarts.
@@ -754,8 +721,17 @@ class TrainingSession:
 
         Returns:
             the stored automaton, its version, what was trimmed and its sample counts.
+
+        Raises:
+            HitabError: no example leaves the start state (the automaton would idle in
+                ``start`` for ever: there is nothing to save yet).
         """
         a = self.automaton
+        if not any(e.from_state == START for e in a.examples):
+            raise HitabError(
+                f"nothing to save: no example of {a.name!r} leaves 'start', so it would idle "
+                "there for ever; demonstrate first (choose a state in training mode)"
+            )
         if name is not None and name != a.name:
             a = a.replace(name=name)
         result = trim(a, self.catalog)
