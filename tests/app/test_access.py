@@ -43,6 +43,7 @@ FOREIGN = [
     {"origin": "null"},
     {"origin": "http://127.0.0.1:1"},  # another port of this machine: another site
     {"origin": "http://localhost.evil.example"},
+    {"origin": "http://" + "\xe9" * 60 + ".example"},  # headers are latin-1, not ASCII
     {"host": "evil.example:PORT"},  # DNS rebinding: the name now points at 127.0.0.1
     {"host": "evil.example:PORT", "origin": "http://evil.example:PORT"},
     {"host": "127.0.0.1:1"},

@@ -40,6 +40,12 @@ CLOSE_TOO_SLOW = 4408
 log = logging.getLogger("hitab.app")
 
 
+def close_reason(text: str) -> str:
+    """``text`` as a WebSocket close reason: ASCII (it may quote a header an attacker chose)
+    and at most the 123 bytes a close frame holds."""
+    return text.encode("ascii", "backslashreplace")[:123].decode("ascii")
+
+
 class Outbox:
     """What waits to be sent to one page (see the module docstring).
 
@@ -77,7 +83,10 @@ class Outbox:
         """Send ``text`` (a reply: never dropped; too many waiting close the page)."""
         if self.closing is not None:
             return
-        if len(self._replies) >= MAX_QUEUED or self._reply_bytes + len(text) > MAX_QUEUED_BYTES:
+        too_many = len(self._replies) >= MAX_QUEUED
+        # One reply larger than the bound alone (a very large session) still goes.
+        too_big = bool(self._replies) and self._reply_bytes + len(text) > MAX_QUEUED_BYTES
+        if too_many or too_big:
             self.close(
                 CLOSE_TOO_SLOW,
                 f"too slow: {len(self._replies)} messages ({self._reply_bytes} bytes) were "
@@ -136,6 +145,6 @@ class Outbox:
         code, reason = self.closing
         # Once the page reads again it gets the reason; if it never does, give up.
         try:
-            await asyncio.wait_for(self.ws.close(code, reason[:120]), CLOSE_TIMEOUT)
+            await asyncio.wait_for(self.ws.close(code, close_reason(reason)), CLOSE_TIMEOUT)
         except TimeoutError:
             log.warning("a page that stopped reading did not take its close frame")

@@ -41,7 +41,7 @@ from hitab.app.access import (
     check_bind,
     is_local,
 )
-from hitab.app.outbox import Outbox
+from hitab.app.outbox import Outbox, close_reason
 from hitab.app.protocol import MAX_MESSAGE_BYTES, parse_message
 from hitab.app.trainer import Trainer
 from hitab.errors import HitabError
@@ -209,7 +209,8 @@ def create_app(
             # Accepted only to close with a reason a page can read (a refused handshake shows
             # it nothing); nothing else is sent.
             status, reason = refused
-            await ws.close(CLOSE_FORBIDDEN if status == 403 else CLOSE_UNAUTHORISED, reason[:120])
+            code = CLOSE_FORBIDDEN if status == 403 else CLOSE_UNAUTHORISED
+            await ws.close(code, close_reason(reason))
             return
         box = Outbox(ws)
         clients.add(box)
