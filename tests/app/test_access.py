@@ -64,7 +64,9 @@ def test_a_foreign_origin_or_host_is_refused_on_the_websocket(
 ) -> None:
     closed = refused_on_the_websocket(server.port, **_headers(case, server.port))
     assert closed.code == 4403
-    assert "may not use this trainer" in closed.reason or "not one of" in closed.reason
+    assert closed.reason.startswith(
+        ("a page of another site may not use this trainer", "not one of this trainer's names")
+    )
 
 
 @pytest.mark.parametrize("path", ["/", "/api/state", "/static/app.js"])

@@ -91,7 +91,8 @@ def test_a_page_of_another_site_cannot_open_the_websocket(
     with attacker_site(free_port()) as url:
         page.goto(url)
         result = attack(page, f"ws://127.0.0.1:{live_server.port}/ws")
-    assert_refused(result, f"Origin {url.rstrip('/')!r} may not use this trainer")
+    why = f"a page of another site may not use this trainer: Origin {url.rstrip('/')!r}"
+    assert_refused(result, why)
 
 
 def test_a_page_with_an_opaque_origin_cannot_open_the_websocket(
@@ -102,7 +103,7 @@ def test_a_page_with_an_opaque_origin_cannot_open_the_websocket(
         frame = page.frames[1]
         frame.wait_for_function("() => typeof attack === 'function'")
         result = attack(frame, f"ws://127.0.0.1:{live_server.port}/ws")
-    assert_refused(result, "Origin 'null' may not use this trainer")
+    assert_refused(result, "a page of another site may not use this trainer: Origin 'null'")
 
 
 def test_a_rebound_name_cannot_read_or_drive_the_trainer(tmp_path: Path, page: Any) -> None:
@@ -114,7 +115,7 @@ def test_a_rebound_name_cannot_read_or_drive_the_trainer(tmp_path: Path, page: A
         result = attack(page, f"ws://{REBOUND}:{port}/ws", f"http://{REBOUND}:{port}/api/state")
     assert result["fetch"]["status"] == 403, result["fetch"]
     assert "session" not in result["fetch"]["body"]
-    assert_refused(result, f"Host '{REBOUND}:{port}' is not one of this trainer's names")
+    assert_refused(result, f"not one of this trainer's names: Host '{REBOUND}:{port}'")
 
 
 def test_the_token_leaves_the_address_bar_and_the_cookie_keeps_the_page_working(

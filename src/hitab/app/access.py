@@ -183,9 +183,10 @@ class Access:
             # An address literal cannot be rebound: only a page served from it sends it.
             if port == self.port and ip is not None and (ip.is_loopback or not is_local(self.host)):
                 return None
+        # What is wrong first: a close frame's reason keeps only 123 bytes.
         return (
-            f"Host {(host or '')[:100]!r} is not one of this trainer's names "
-            f"({', '.join(self.names)}); to serve it under another name, start it with "
+            f"not one of this trainer's names: Host {(host or '')[:60]!a} (its names: "
+            f"{', '.join(self.names)}); to serve it under another name, start it with "
             "--allow-origin http://NAME:PORT"
         )
 
@@ -202,8 +203,8 @@ class Access:
             if own is not None and parsed == ("http", own[0], own[1] or 80):
                 return None
         return (
-            f"Origin {origin[:100]!r} may not use this trainer (a page of another site); "
-            "to allow it, start the trainer with --allow-origin ORIGIN"
+            f"a page of another site may not use this trainer: Origin {origin[:60]!a}; to "
+            "allow it, start the trainer with --allow-origin ORIGIN"
         )
 
     def token_ok(self, supplied: str | None) -> bool:
