@@ -435,18 +435,17 @@ class Catalog:
     def add_all(self, automata: Iterable[Automaton]) -> None:
         """Add several automata in any order, resolving dependencies among them."""
         pending = {a.name: a for a in automata}
+        # Each automaton's children, found once (not once per pass over every state).
+        runs = {
+            a.name: {
+                s.run.name
+                for s in a.states
+                if s.kind is StateKind.AUTOMATON and s.run is not None and s.run.name != a.name
+            }
+            for a in pending.values()
+        }
         while pending:
-            ready = [
-                a
-                for a in pending.values()
-                if all(
-                    s.run is None
-                    or s.kind is not StateKind.AUTOMATON
-                    or s.run.name not in pending
-                    or s.run.name == a.name
-                    for s in a.states
-                )
-            ]
+            ready = [a for a in pending.values() if runs[a.name].isdisjoint(pending)]
             if not ready:
                 raise DefinitionError(
                     f"recursion: these automata contain each other: {_cycle(pending)}"
