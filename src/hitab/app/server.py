@@ -4,10 +4,11 @@
   build step, no CDN).
 - ``/ws`` is the WebSocket. The server sends ``hello`` (worlds, library, the current session),
   then ``frame`` messages while the world runs (at most :data:`FRAME_HZ` a second) and
-  ``session`` messages whenever the session's structure or examples change. Every client message
-  is answered: it is validated (:mod:`hitab.app.protocol`), and an invalid one, a binary frame or
-  one whose handling fails gets an ``error`` reply and changes nothing (the handler's own bugs
-  are logged and reported the same way, never by dropping the connection).
+  ``session`` messages whenever the session's structure or examples change. Client messages are
+  validated (:mod:`hitab.app.protocol`); an invalid one, a binary frame or one whose handling
+  fails gets an ``error`` reply and changes nothing (the handler's own bugs are logged and
+  reported the same way, never by dropping the connection). The others are answered by what they
+  change (``resume`` and ``speed`` by the frames that follow).
 - Each page is sent to through its own queue (:mod:`hitab.app.outbox`): a page that stops
   reading loses frames, then is closed, and never holds up the others.
 - Access (:mod:`hitab.app.access`): every request and the WebSocket are checked for a foreign
