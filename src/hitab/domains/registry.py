@@ -66,10 +66,11 @@ def _built_in() -> dict[str, DomainSpec]:
     if not _BUILT_IN:
         # Imported here: each domain package imports this module for DomainSpec.
         from hitab.domains.foraging import DOMAIN as FORAGING
+        from hitab.domains.keepaway import DOMAIN as KEEPAWAY
         from hitab.domains.servo import DOMAIN as SERVO
         from hitab.domains.testbed import DOMAIN as TESTBED
 
-        for spec in (FORAGING, SERVO, TESTBED):
+        for spec in (FORAGING, KEEPAWAY, SERVO, TESTBED):
             _BUILT_IN[spec.name] = spec
     return _BUILT_IN
 
