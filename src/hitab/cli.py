@@ -130,7 +130,8 @@ def _token(token: str | None, token_file: Path | None) -> tuple[str | None, str]
         raise HitabError("give the access token once: --token or --token-file")
     if token_file is not None:  # it wins over HITAB_TOKEN, as a command line option would
         try:
-            lines = token_file.read_text(encoding="utf-8").splitlines()
+            with token_file.open("rb") as fh:  # the first line only (never all of /dev/zero)
+                lines = fh.read(4096).decode("utf-8").splitlines()
         except (OSError, UnicodeDecodeError) as e:
             raise HitabError(f"cannot read the token file {token_file}: {e}") from None
         if not lines or not lines[0].strip():

@@ -236,6 +236,7 @@ def test_serve_takes_the_token_from_the_environment_or_a_file_and_never_prints_i
         (["--token", "two words"], "letters, digits and - _ . ~ only"),
         (["--token", "a", "--token-file", "/etc/hostname"], "give the access token once"),
         (["--token-file", "/nonexistent/token"], "cannot read the token file /nonexistent/token"),
+        (["--token-file", "/dev/zero"], "letters, digits and - _ . ~ only"),  # read 4 KiB only
         (["--allow-origin", "evil.example"], "is not an origin: expected scheme://host[:port]"),
     ],
 )
