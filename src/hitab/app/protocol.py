@@ -85,6 +85,15 @@ class SelectState(_Msg):
     state: Name
 
 
+class TakeOver(_Msg):
+    """Testing mode: correct the trainee now, in one key. The trainer switches to training,
+    chooses ``state`` (recorded like any choice), steps once in it and switches back to testing
+    (which learns again)."""
+
+    type: Literal["take_over"]
+    state: Name
+
+
 class KeepDoing(_Msg):
     """Record an explicit "keep doing this" example for the current state."""
 
@@ -125,7 +134,8 @@ class NewSession(_Msg):
     type: Literal["new_session"]
     world: Name
     name: Name
-    states: list[StateDef] = Field(min_length=1, max_length=64)
+    # An empty list is refused by the trainer, with a message saying what to write.
+    states: list[StateDef] = Field(max_length=64)
     features: list[RefText] = Field(default_factory=list, max_length=64)
     params: list[Name] = Field(default_factory=list, max_length=8)
     agents: int = Field(1, ge=1, le=5_000)
@@ -147,6 +157,28 @@ class Continue(_Msg):
     type: Literal["continue"]
     name: Name
     agents: int = Field(1, ge=1, le=5_000)
+
+
+class OpenSession(_Msg):
+    """Return to a stored session (as it was: its examples, its team's size and structure)."""
+
+    type: Literal["open_session"]
+    id: int = Field(ge=1, le=2**62)
+
+
+class ListSessions(_Msg):
+    """Ask for the list of stored sessions."""
+
+    type: Literal["sessions"]
+
+
+class Palette(_Msg):
+    """Ask what the trainee of a new session of ``world`` at ``level`` may use (for the form)."""
+
+    type: Literal["palette"]
+    world: Name
+    structure: str = Field("flat", max_length=40, pattern=r"^(flat|[0-9]+(x[0-9]+)*)$")
+    level: int = Field(0, ge=0, le=16)
 
 
 class Save(_Msg):
@@ -198,6 +230,7 @@ ClientMessage = Annotated[
     | SelectAgent
     | Drag
     | SelectState
+    | TakeOver
     | KeepDoing
     | Undo
     | DeleteExample
@@ -205,6 +238,9 @@ ClientMessage = Annotated[
     | NewSession
     | SetFeatures
     | Continue
+    | OpenSession
+    | ListSessions
+    | Palette
     | Save
     | ListLibrary
     | Export

@@ -1,7 +1,7 @@
 """The trainer's web server: FastAPI over uvicorn, one WebSocket for the live stream.
 
-- ``GET /`` serves the page, ``/static/*`` its script and style (shipped inside the package: no
-  build step, no CDN).
+- ``GET /`` serves the page, ``/static/*`` its script modules and style (shipped inside the
+  package: no build step, no CDN).
 - ``/ws`` is the WebSocket. The server sends ``hello`` (worlds, library, the current session),
   then ``frame`` messages while the world runs (at most :data:`FRAME_HZ` a second) and
   ``session`` messages whenever the session's structure or examples change. Client messages are
@@ -60,6 +60,13 @@ def _static(name: str) -> bytes:
 
 
 _TYPES = {".js": "text/javascript", ".css": "text/css", ".html": "text/html"}
+
+_STATIC = frozenset(
+    f.name
+    for f in (resources.files("hitab.app") / "static").iterdir()
+    if f.is_file() and Path(f.name).suffix in _TYPES
+)
+"""The page's files (its script is split into modules): nothing else is served from there."""
 
 
 Encoded = tuple[str, bool, str]
@@ -173,7 +180,7 @@ def create_app(
 
     @app.get("/static/{name}")
     async def static(name: str) -> Response:
-        if name not in ("app.js", "style.css", "index.html"):
+        if name not in _STATIC:
             return JSONResponse({"error": "not found"}, status_code=404)
         return Response(_static(name), media_type=_TYPES[Path(name).suffix])
 

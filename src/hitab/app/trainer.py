@@ -17,6 +17,10 @@ resumes the last session with its examples.
 - Every session trains the top level of a team (:class:`~hitab.teams.session.TeamSession`):
   the agents themselves when the structure is flat. What a world offers, how it is drawn and
   which teams it has come from its domain (:mod:`hitab.domains`): nothing here is per world.
+- The world's speed lives here, not in the page: ``hello`` and every frame carry it, so a page
+  that reloads shows the speed the world runs at.
+- *Take over* (testing mode) is the demonstrator's correction in one key: training mode, the
+  state chosen (recorded as any choice is), one step in it, testing mode again (learned anew).
 """
 
 from __future__ import annotations
@@ -24,7 +28,6 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -32,11 +35,21 @@ import numpy as np
 from pydantic import BaseModel
 
 from hitab.app import protocol as p
-from hitab.domains import DomainSpec, all_domains, get_domain
+from hitab.app.settings import MAX_AGENTS, SETTINGS_KEY, TEAMS_KEY, Settings, Team, Teams
+from hitab.app.views import (
+    colouring,
+    controllers_only,
+    palette,
+    rounded,
+    sessions_list,
+    world_info,
+)
+from hitab.domains import all_domains, get_domain
 from hitab.errors import HitabError
 from hitab.learn.fitting import fit_transitions
-from hitab.learn.render import graph_lines
+from hitab.learn.render import edge_counts, graph_lines, rule_lines
 from hitab.model.automaton import (
+    START,
     Automaton,
     ClassifierSpec,
     State,
@@ -51,114 +64,16 @@ from hitab.training.library import Library
 from hitab.training.session import Mode
 from hitab.training.storage import Database, DatabaseLock
 
+__all__ = ["MAX_AGENTS", "SETTINGS_KEY", "STEP_SLICE", "Reply", "Settings", "Trainer"]
+
 Reply = tuple[str, dict[str, Any]]
 """``("all" | "me", message)``: broadcast to every page, or answer the sender only."""
 
-MAX_AGENTS = 5_000
 STEP_SLICE = 0.008
 """Longest a single tick may spend stepping the world, in seconds (see :meth:`Trainer.tick`)."""
 
-
-def _rounded(obj: Any) -> Any:
-    """Snapshots with floats rounded to 3 decimals: a quarter of the bytes on the wire."""
-    if isinstance(obj, float):
-        return round(obj, 3) if math.isfinite(obj) else None
-    if isinstance(obj, list):
-        return [_rounded(v) for v in obj]
-    if isinstance(obj, dict):
-        return {k: _rounded(v) for k, v in obj.items()}
-    return obj
-
-
-def world_info(spec: DomainSpec) -> dict[str, Any]:
-    """What the page needs to offer a domain: its vocabulary, its drawing, its draft."""
-    v = spec.vocabulary
-
-    def ref(name: str, params: tuple[str, ...]) -> str:
-        return f"{name}({', '.join(params)})" if params else name
-
-    draft = spec.default_draft()
-    return {
-        "name": spec.name,
-        "summary": spec.summary,
-        "behaviors": [ref(b.name, b.params) for b in v.behaviors.values()],
-        "features": [ref(f.name, f.params) for f in v.features.values()],
-        "targets": sorted(v.targets),
-        "drawing": spec.world.drawing.to_dict(),
-        "controllers": spec.team is not None,
-        "draft": {
-            "states": [
-                {"name": st.name, "run": str(st.run) if st.run else None, "kind": st.kind.value}
-                for st in draft.states
-                if st.name != "start"
-            ],
-            "features": [str(f) for f in draft.features],
-        },
-    }
-
-
-SETTINGS_KEY = "trainer"
-"""The key of the trainer's settings in the database's ``settings`` table."""
-
-
-@dataclass(frozen=True)
-class Settings:
-    """The page's settings a restart needs to rebuild the same team (not part of any example).
-
-    Attributes:
-        session: the session to reopen.
-        agents: agents in the team.
-        seed: the world's seed.
-        structure: the controller structure (``()``: a flat team).
-    """
-
-    session: int | None = None
-    agents: int = 1
-    seed: int = 0
-    structure: tuple[int, ...] = ()
-
-    @classmethod
-    def parse(cls, raw: Any) -> Settings:
-        """Validate stored settings.
-
-        Raises:
-            HitabError: a key of the wrong type or out of range (the message names it).
-        """
-        if not isinstance(raw, dict):
-            raise HitabError(f"expected an object, got {type(raw).__name__}")
-
-        def whole(key: str, low: int, high: int, default: int) -> int:
-            value = raw.get(key, default)
-            if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-                raise HitabError(
-                    f"{key!r} must be a whole number in [{low}, {high}], got {value!r}"
-                )
-            return value
-
-        session = raw.get("session")
-        if session is not None:
-            session = whole("session", 1, 2**62, 1)
-        structure = raw.get("structure", [])
-        if not isinstance(structure, list) or not all(
-            isinstance(b, int) and not isinstance(b, bool) and 1 <= b <= MAX_AGENTS
-            for b in structure
-        ):
-            raise HitabError(f"'structure' must be a list of branching factors, got {structure!r}")
-        return cls(
-            session,
-            whole("agents", 1, MAX_AGENTS, 1),
-            whole("seed", 0, 2**32 - 1, 0),
-            tuple(structure),
-        )
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-able form, as stored."""
-        return {
-            "session": self.session,
-            "agents": self.agents,
-            "seed": self.seed,
-            "structure": list(self.structure),
-        }
+MAX_LISTED_SESSIONS = 50
+"""Sessions the page's list shows (the newest)."""
 
 
 class Trainer:
@@ -191,6 +106,7 @@ class Trainer:
         self.seed = 0
         self.session: TeamSession | None = None
         self.structure: tuple[int, ...] = ()
+        self._teams = self._load_teams()
         self._resume_or_start(default_world)
 
     # -- set-up ---------------------------------------------------------------------------------
@@ -240,16 +156,16 @@ class Trainer:
             agents, self.seed, structure, lambda k, v: self._saved(world, k, v)
         )
 
-    def _saved(self, world: str, level: int, vocab: Vocabulary) -> list[Automaton]:
-        """The latest version of every automaton the user saved for ``level`` of ``world``.
-
-        Read afresh: sessions save through their own :class:`Library` objects.
-        """
+    def _library(self, world: str, level: int, vocab: Vocabulary) -> Library:
+        """The library of ``level`` of ``world`` (0: the agents'), read afresh: sessions save
+        through their own :class:`Library` objects."""
         if level == 0:
-            library = Library(self.db, get_domain(world).world)
-        else:
-            library = Library(self.db, f"{world}:L{level}", vocabulary=vocab)
-        return list(library.catalog().automata.values())
+            return Library(self.db, get_domain(world).world)
+        return Library(self.db, f"{world}:L{level}", vocabulary=vocab)
+
+    def _saved(self, world: str, level: int, vocab: Vocabulary) -> list[Automaton]:
+        """The latest version of every automaton the user saved for ``level`` of ``world``."""
+        return list(self._library(world, level, vocab).catalog().automata.values())
 
     def close(self) -> None:
         """Release the database and its lock."""
@@ -283,13 +199,26 @@ class Trainer:
             self.notices.append(f"ignored the trainer's settings in {origin}: {e}")
             return Settings()
 
+    def _load_teams(self) -> Teams:
+        """Each session's team, as recorded; records that do not validate are reported and
+        ignored (the sessions then reopen as flat teams of one agent, or say they cannot)."""
+        try:
+            raw = self.db.get_setting(TEAMS_KEY)
+            return Teams() if raw is None else Teams.parse(raw)
+        except HitabError as e:
+            self.notices.append(f"ignored the sessions' teams in the database: {e}")
+            return Teams()
+
     def _save_settings(self) -> None:
         if self.session is None:
             return
-        settings = Settings(
-            self.session.id, self.base_world().n_agents, self.seed, tuple(self.structure)
-        )
+        agents = self.base_world().n_agents
+        settings = Settings(self.session.id, agents, self.seed, tuple(self.structure))
         self.db.set_setting(SETTINGS_KEY, settings.to_dict())
+        team = Team(agents, tuple(self.structure))
+        if self._teams.get(self.session.id) != team:
+            self._teams = self._teams.with_team(self.session.id, team)
+            self.db.set_setting(TEAMS_KEY, self._teams.to_dict())
 
     # -- views ----------------------------------------------------------------------------------
 
@@ -315,6 +244,8 @@ class Trainer:
             "worlds": [world_info(spec) for _, spec in sorted(all_domains().items())],
             "session": self.session_view(),
             "library": self.library_items(),
+            "sessions": self.sessions_items(),
+            "speed": self.speed,
         }
 
     def library_items(self) -> list[dict[str, Any]]:
@@ -332,6 +263,29 @@ class Trainer:
             for e in self.session.library.entries()
         ]
 
+    def sessions_items(self) -> list[dict[str, Any]]:
+        """The stored sessions to return to, newest first (at most :data:`MAX_LISTED_SESSIONS`)."""
+        rows = self.db.sessions()[-MAX_LISTED_SESSIONS:]
+        live = {r.id: len(self.db.examples(r.id)) for r in rows}
+        current = self.session.id if self.session is not None else None
+        return sessions_list(rows, live, current, set(all_domains()))
+
+    def _palette(self, world: str, team: Hierarchy) -> dict[str, Any]:
+        level = team.n_levels
+        saved = [
+            {
+                e.name: e.version
+                for e in self._library(world, j, team.catalogs[j].vocabulary).entries()
+            }
+            for j in range(level)
+        ]
+        structure = "x".join(map(str, team.branching)) or "flat"
+        out = palette(team, team_library(self.db, team), saved, world=world, structure=structure)
+        if not level:
+            mine = [e.name for e in Library(self.db, get_domain(world).world).entries()]
+            out["controllers_only"] = controllers_only(get_domain(world), mine)
+        return out
+
     def session_view(self) -> dict[str, Any] | None:
         """The session's structure, examples, graph and rules."""
         s = self.session
@@ -340,16 +294,7 @@ class Trainer:
         a = s.automaton
         rules = ""
         if s.mode is Mode.TESTING:
-            lines = []
-            learned = fit_transitions(s.catalog, a)
-            names = list(a.state_names)
-            for st in a.states:
-                clf = learned.get(st.name)
-                if clf is not None:
-                    lines.append(f"from {st.name}:")
-                    lines += [f"  {r}" for r in clf.render(names).splitlines()]
-            rules = "\n".join(lines)
-        edges = sorted({(e.from_state, e.to_state) for e in a.examples})
+            rules = "\n".join(rule_lines(a, fit_transitions(s.catalog, a)))
         counts = s.counts
         return {
             "id": s.id,
@@ -362,7 +307,12 @@ class Trainer:
             "trainee": s.trainee,
             "bootstrap": self.bootstrap,
             "states": [
-                {"name": st.name, "kind": st.kind.value, "run": str(st.run) if st.run else None}
+                {
+                    "name": st.name,
+                    "kind": st.kind.value,
+                    "run": str(st.run) if st.run else None,
+                    "one_shot": st.name != START and s.one_shot(st.name),
+                }
                 for st in a.states
             ],
             "features": [str(f) for f in a.features],
@@ -378,7 +328,10 @@ class Trainer:
                 for r in s.examples
             ],
             "counts": {"total": counts.total, "provided": counts.provided},
-            "graph": {"edges": [list(e) for e in edges], "text": graph_lines(a)},
+            "graph": {
+                "edges": [list(e) for e in edge_counts(a)],
+                "text": graph_lines(a),
+            },
             "warnings": [
                 f"no example leaves {name!r}: once there, the trainee stays for ever"
                 for name in s.dead_ends()
@@ -387,28 +340,29 @@ class Trainer:
         }
 
     def frame(self) -> dict[str, Any]:
-        """The live picture: world snapshot, the trainee's state, stack and features."""
+        """The live picture: world snapshot, the trainee's state, stack and features, and what
+        each agent is coloured by (:func:`~hitab.app.views.colouring`)."""
         self.frame_dirty = False
         s = self.session
         if s is None:
-            return {"type": "frame", "t": 0, "world": None}
+            return {"type": "frame", "t": 0, "world": None, "speed": self.speed}
         world = self.base_world()
-        top = s.agents_runtime.stacks()[:, 0]
         leaves = s.trainee_agents()
         group = leaves.tolist() if s.level and len(leaves) <= 125 else []
         return {
             "type": "frame",
             "t": world.t,
-            "world": _rounded(world.scene()),
+            "world": rounded(world.scene()),
             "group": group,
             "state": s.state,
             "stack": s.stack,
             "features": s.features(),
             "mode": str(s.mode),
             "paused": self.paused,
+            "speed": self.speed,
             "trainee": s.trainee,
             "level": self.level,
-            "top": top.tolist(),
+            "colours": colouring(s),
         }
 
     # -- time -----------------------------------------------------------------------------------
@@ -463,6 +417,19 @@ class Trainer:
         self.frame_dirty = True
         return [("all", {"type": "session", "session": self.session_view()}), ("all", self.frame())]
 
+    def _library_reply(self) -> list[Reply]:
+        """The library changed: its listing (the page asks for its palette again)."""
+        return [("all", {"type": "library", "items": self.library_items()})]
+
+    def _new_session_reply(self) -> list[Reply]:
+        """What every page needs when the session is another one: its library and the list of
+        sessions follow it."""
+        return [
+            *self._session_reply(),
+            *self._library_reply(),
+            ("all", {"type": "sessions", "items": self.sessions_items()}),
+        ]
+
     def _on_pause(self, msg: p.Pause) -> list[Reply]:
         self.paused = True
         self.frame_dirty = True
@@ -480,6 +447,7 @@ class Trainer:
 
     def _on_speed(self, msg: p.Speed) -> list[Reply]:
         self.speed = msg.steps_per_second
+        self.frame_dirty = True  # every page's slider follows
         return []
 
     def _on_reset(self, msg: p.Reset) -> list[Reply]:
@@ -511,12 +479,37 @@ class Trainer:
 
     def _on_select_state(self, msg: p.SelectState) -> list[Reply]:
         s = self._require()
+        if s.mode is Mode.TESTING:
+            raise HitabError(
+                f"testing mode: the learned automaton chooses the state; take over to correct "
+                f"it to {msg.state!r}, or switch to training (T)"
+            )
         s.select(msg.state)
         if self.paused:
             # Paused, the choice would only show at the next step; take it now so the
             # demonstrator sees the agent act (examples are recorded at the selection).
             self._step()
         return self._session_reply()
+
+    def _on_take_over(self, msg: p.TakeOver) -> list[Reply]:
+        s = self._require()
+        if s.mode is not Mode.TESTING:
+            raise HitabError(
+                "take over corrects the learned automaton in testing mode; in training mode "
+                "choose the state itself"
+            )
+        was = s.state
+        s.mode = Mode.TRAINING  # the demonstrator takes over from the state the automaton chose
+        try:
+            ids = s.select(msg.state)
+            # One step in the chosen state, so the correction shows whether or not the world
+            # runs, and testing goes on from there.
+            self._step()
+        finally:
+            s.mode = Mode.TESTING  # learns again, with the correction
+        what = f"{len(ids)} example(s) recorded" if ids else "nothing recorded (same state)"
+        info = f"took over: {was} -> {msg.state}, {what}; testing goes on (Ctrl+Z undoes it)"
+        return [*self._session_reply(), ("me", {"type": "info", "message": info})]
 
     def _on_keep_doing(self, msg: p.KeepDoing) -> list[Reply]:
         self._require().keep_doing()
@@ -539,6 +532,10 @@ class Trainer:
         return self._session_reply()
 
     def _on_new_session(self, msg: p.NewSession) -> list[Reply]:
+        if not msg.states:
+            raise HitabError(
+                "list at least one state, one per line: 'name: behavior' (or 'name: flag')"
+            )
         structure = parse_structure(msg.structure)
         if msg.level != len(structure):
             raise HitabError(
@@ -546,13 +543,17 @@ class Trainer:
                 f"{len(structure)} controller level(s), so level must be {len(structure)}, "
                 f"got {msg.level}"
             )
+        for sd in msg.states:
+            if sd.name == START:
+                raise HitabError(
+                    "a state cannot be called 'start': every automaton has its own start state "
+                    "(it idles there until a transition leaves it); choose another name"
+                )
         team = self._team(msg.world, msg.agents, structure)
         library = team_library(self.db, team)
-        states = [State("start", StateKind.START)]
+        states = [State(START, StateKind.START)]
         lib = library.catalog()
         for sd in msg.states:
-            if sd.name == "start":
-                continue
             if sd.kind is not None:
                 states.append(State(sd.name, StateKind(sd.kind)))
             elif sd.run is not None:
@@ -571,7 +572,7 @@ class Trainer:
         self.structure = structure
         self.distributed = False
         self._save_settings()
-        return self._session_reply()
+        return self._new_session_reply()
 
     def _on_continue(self, msg: p.Continue) -> list[Reply]:
         s = self._require()
@@ -587,7 +588,53 @@ class Trainer:
         )
         self.distributed = False
         self._save_settings()
-        return self._session_reply()
+        return self._new_session_reply()
+
+    def _on_open_session(self, msg: p.OpenSession) -> list[Reply]:
+        row = self.db.session(msg.id)  # a missing id: an error naming it
+        world, _, level = row.world.partition(":L")
+        if world not in all_domains():
+            raise HitabError(
+                f"session {msg.id} trains in world {world!r}, which this trainer does not "
+                f"offer (known: {', '.join(sorted(all_domains()))})"
+            )
+        team = self._teams.get(msg.id)
+        if team is None:
+            if level:
+                raise HitabError(
+                    f"session {msg.id} trains a level-{level} controller, but its team's "
+                    "structure was not recorded (an older trainer made it); start a new "
+                    "session with that structure instead"
+                )
+            team = Team(1, ())
+        session = self._reopen(msg.id, row.world, team.agents, team.structure)
+        self.session = session
+        self.distributed = False
+        self._save_settings()
+        return self._new_session_reply()
+
+    def _on_sessions(self, msg: p.ListSessions) -> list[Reply]:
+        return [("me", {"type": "sessions", "items": self.sessions_items()})]
+
+    def _on_palette(self, msg: p.Palette) -> list[Reply]:
+        structure = parse_structure(msg.structure)
+        if msg.level != len(structure):
+            raise HitabError(
+                f"structure {msg.structure!r} has {len(structure)} controller level(s), so "
+                f"level must be {len(structure)}, got {msg.level}"
+            )
+        # The smallest team of that structure: what the trainee may use does not depend on
+        # the team's size.
+        agents = math.prod(structure)
+        if agents > MAX_AGENTS:
+            raise HitabError(
+                f"structure {msg.structure!r} needs at least {agents} agents, the limit is "
+                f"{MAX_AGENTS}"
+            )
+        team = get_domain(msg.world).new_team(
+            agents, 0, structure, lambda k, v: self._saved(msg.world, k, v)
+        )
+        return [("me", {"type": "palette", "palette": self._palette(msg.world, team)})]
 
     def _on_save(self, msg: p.Save) -> list[Reply]:
         saved = self._require().save(msg.name)
@@ -595,10 +642,7 @@ class Trainer:
             f"saved {saved.automaton.name} v{saved.version} ({saved.counts.total} examples, "
             f"{saved.counts.provided} provided)"
         )
-        return [
-            ("all", {"type": "library", "items": self.library_items()}),
-            ("me", {"type": "info", "message": info}),
-        ]
+        return [*self._library_reply(), ("me", {"type": "info", "message": info})]
 
     def _on_library(self, msg: p.ListLibrary) -> list[Reply]:
         return [("me", {"type": "library", "items": self.library_items()})]
@@ -610,10 +654,7 @@ class Trainer:
     def _on_import(self, msg: p.Import) -> list[Reply]:
         done = self._require().library.import_document(msg.document)
         names = ", ".join(f"{i.name} v{i.version}" for i in done) or "nothing new"
-        return [
-            ("all", {"type": "library", "items": self.library_items()}),
-            ("me", {"type": "info", "message": f"imported {names}"}),
-        ]
+        return [*self._library_reply(), ("me", {"type": "info", "message": f"imported {names}"})]
 
     def _on_distribute(self, msg: p.Distribute) -> list[Reply]:
         s = self._require()
