@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import socket
@@ -53,7 +54,9 @@ class LiveServer:
         self.db = db
         self.port = port or free_port()
         self.token = token
-        app = create_app(Trainer(db), token=token, port=self.port, allow_origins=allow_origins)
+        self.trainer = Trainer(db)
+        """The server's trainer (the tests read what the server holds, e.g. its speed)."""
+        app = create_app(self.trainer, token=token, port=self.port, allow_origins=allow_origins)
         self.server = uvicorn.Server(uvicorn_config(app, "127.0.0.1", self.port))
         self.thread = threading.Thread(target=self.server.run, daemon=True)
 
@@ -110,3 +113,58 @@ def page(browser: Any) -> Iterator[Any]:
     pg = context.new_page()
     yield pg
     context.close()
+
+
+# -- driving the page as a demonstrator does -------------------------------------------------------
+
+
+def stats(page: Any) -> dict[str, Any]:
+    """What the page drew and measured (``window.hitabStats``), as plain data."""
+    out: dict[str, Any] = page.evaluate("() => JSON.parse(JSON.stringify(window.hitabStats))")
+    return out
+
+
+def wait_for(page: Any, predicate: str, timeout: float = 15_000) -> None:
+    page.wait_for_function(predicate, timeout=timeout)
+
+
+def open_trainer(page: Any, server: LiveServer) -> None:
+    """Load the page and wait for its session."""
+    page.goto(server.url)
+    wait_for(page, "() => window.hitabStats && window.hitabStats.session !== null")
+
+
+def new_behavior(
+    page: Any,
+    world: str,
+    name: str,
+    states: str,
+    features: str,
+    agents: int = 1,
+    structure: str | None = None,
+) -> None:
+    """Start a session through the *New behavior* form and wait for it."""
+    if not page.evaluate("() => document.getElementById('newbox').open"):
+        page.click("#newbox summary")
+    page.select_option("#nworld", world)
+    page.fill("#nname", name)
+    if structure is not None:
+        page.fill("#nstructure", structure)
+    page.fill("#nagents", str(agents))
+    page.fill("#nstates", states)
+    page.fill("#nfeatures", features)
+    page.click("#create")
+    session = "window.hitabStats.session"
+    wait_for(page, f"() => {session} && {session}.name === {json.dumps(name)}")
+
+
+def press_state(page: Any, key: str, state: str) -> None:
+    """Press a state's key and wait for the frame that shows the trainee in it."""
+    page.keyboard.press(key)
+    wait_for(page, f"() => window.hitabStats.lastFrame.state === {json.dumps(state)}")
+
+
+def step_once(page: Any) -> None:
+    t = stats(page)["lastFrame"]["t"]
+    page.keyboard.press(".")
+    wait_for(page, f"() => window.hitabStats.lastFrame.t > {t}")

@@ -12,41 +12,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from conftest import LiveServer
-
-
-def stats(page: Any) -> dict[str, Any]:
-    out: dict[str, Any] = page.evaluate("() => JSON.parse(JSON.stringify(window.hitabStats))")
-    return out
-
-
-def wait_for(page: Any, predicate: str, timeout: float = 15_000) -> None:
-    page.wait_for_function(predicate, timeout=timeout)
-
-
-def new_behavior(
-    page: Any, world: str, name: str, states: str, features: str, agents: int = 1
-) -> None:
-    page.click("#newbox summary")
-    page.select_option("#nworld", world)
-    page.fill("#nname", name)
-    page.fill("#nagents", str(agents))
-    page.fill("#nstates", states)
-    page.fill("#nfeatures", features)
-    page.click("#create")
-    session = "window.hitabStats.session"
-    wait_for(page, f"() => {session} && {session}.name === {json.dumps(name)}")
-
-
-def step_once(page: Any) -> None:
-    t = stats(page)["lastFrame"]["t"]
-    page.keyboard.press(".")
-    wait_for(page, f"() => window.hitabStats.lastFrame.t > {t}")
-
-
-def press_state(page: Any, key: str, state: str) -> None:
-    page.keyboard.press(key)
-    wait_for(page, f"() => window.hitabStats.lastFrame.state === {json.dumps(state)}")
+from conftest import LiveServer, new_behavior, press_state, stats, step_once, wait_for
 
 
 def save_and_reload(page: Any, name: str) -> None:
