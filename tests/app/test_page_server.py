@@ -88,9 +88,12 @@ def test_sessions_are_listed_and_reopened_with_their_team(tmp_path: Path) -> Non
     replies = send(t, **boss)
     assert {m["type"] for _, m in replies} >= {"session", "library", "sessions"}
     levels = of_type(replies, "frame")["colours"]["levels"]
-    assert len(levels) == 2  # each agent's controller's state, at each level
+    assert len(levels) == 2  # each controller's state, at each level
     assert levels[1]["states"] == ["start", "go"]
-    assert len(levels[0]["agent"]) == 25
+    assert len(levels[0]["current"]) == 5  # five level-1 controllers
+    controllers = of_type(replies, "team")["team"]["controllers_of"]
+    assert controllers[0] == [i // 5 for i in range(25)]
+    assert controllers[1] == [0] * 25
     items = of_type(replies, "sessions")["items"]
     assert [(i["name"], i["level"], i["current"]) for i in items] == [
         ("boss", 2, True),

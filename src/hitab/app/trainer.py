@@ -38,6 +38,7 @@ from hitab.app import protocol as p
 from hitab.app.settings import MAX_AGENTS, SETTINGS_KEY, TEAMS_KEY, Settings, Team, Teams
 from hitab.app.views import (
     colouring,
+    controllers_of,
     controllers_only,
     palette,
     rounded,
@@ -243,6 +244,7 @@ class Trainer:
             "notices": list(self.notices),
             "worlds": [world_info(spec) for _, spec in sorted(all_domains().items())],
             "session": self.session_view(),
+            "team": self.team_view(),
             "library": self.library_items(),
             "sessions": self.sessions_items(),
             "speed": self.speed,
@@ -421,10 +423,18 @@ class Trainer:
         """The library changed: its listing (the page asks for its palette again)."""
         return [("all", {"type": "library", "items": self.library_items()})]
 
+    def team_view(self) -> dict[str, Any] | None:
+        """The session's team, which stays as it is all session long: per controller level,
+        each agent's controller (sent once, not with every session message)."""
+        if self.session is None:
+            return None
+        return {"session": self.session.id, "controllers_of": controllers_of(self.session.team)}
+
     def _new_session_reply(self) -> list[Reply]:
-        """What every page needs when the session is another one: its library and the list of
-        sessions follow it."""
+        """What every page needs when the session is another one: its team, its library and
+        the list of sessions follow it."""
         return [
+            ("all", {"type": "team", "team": self.team_view()}),
             *self._session_reply(),
             *self._library_reply(),
             ("all", {"type": "sessions", "items": self.sessions_items()}),

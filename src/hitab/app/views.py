@@ -193,28 +193,33 @@ def _stack_paths(session: TeamSession) -> tuple[list[list[str]], list[int]]:
 
 
 def colouring(session: TeamSession) -> dict[str, Any]:
-    """What the canvas colours each agent of the session's world by.
+    """What the canvas colours each agent of the session's world by (in every frame).
 
     Returns:
         ``paths``: the distinct state stacks of the agents (names from the root down: the last
         is the agent's leaf state); ``agent``: per agent, the index of its stack in ``paths``;
         ``levels``: per controller level (1 first), ``states`` (the level's root states) and
-        ``agent`` (per agent, its controller's current state at that level, an index into
-        ``states``).
+        ``current`` (per controller, its state: an index into ``states``). Which controller
+        each agent has is the same all session long: :func:`controllers_of`.
     """
     paths, agent = _stack_paths(session)
     team = session.team
-    n = session.base_world.n_agents
     levels = []
-    for k, layer in enumerate(team.layers, start=1):
+    for k in range(1, team.n_levels + 1):
         rt = team.runtimes[k]
         root = rt.program.nodes[0].automaton
-        current = rt.stacks()[:, 0]
-        of_agent = np.zeros(n, dtype=np.intp)
-        leaves = layer.leaves
-        of_agent[leaves] = current[:, None]
-        levels.append({"states": list(root.state_names), "agent": of_agent.tolist()})
+        levels.append({"states": list(root.state_names), "current": rt.stacks()[:, 0].tolist()})
     return {"paths": paths, "agent": agent, "levels": levels}
+
+
+def controllers_of(team: Hierarchy) -> list[list[int]]:
+    """Per controller level (1 first), per agent of the world: the index of its controller."""
+    out = []
+    for layer in team.layers:
+        of_agent = np.zeros(team.world.n_agents, dtype=np.intp)
+        of_agent[layer.leaves] = np.arange(layer.leaves.shape[0])[:, None]
+        out.append(of_agent.tolist())
+    return out
 
 
 def sessions_list(

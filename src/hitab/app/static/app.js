@@ -92,6 +92,7 @@ function handle(msg) {
   switch (msg.type) {
     case "hello":
       worlds = msg.worlds;
+      view.team = msg.team;
       form.fillWorlds(worlds, msg.session && msg.session.world);
       if (msg.session) showSession(msg.session);
       showLibrary($("library"), msg.library || [], libraryActions);
@@ -107,6 +108,7 @@ function handle(msg) {
       succeeded();
       break;
     case "frame": onFrame(msg); break;
+    case "team": view.team = msg.team; break;
     case "library":
       showLibrary($("library"), msg.items, libraryActions);
       form.askPalette();
@@ -208,7 +210,7 @@ function showSpeed(speed, force = false) {
   if (!force && performance.now() < speedHeld) return;
   const slider = $("speed");
   if (+slider.value !== speed) slider.value = Math.min(+slider.max, Math.max(+slider.min, speed));
-  $("speedv").textContent = String(+speed.toFixed(1));
+  text($("speedv"), String(+speed.toFixed(1)));
 }
 
 function measureRate(msg) {
@@ -220,12 +222,19 @@ function measureRate(msg) {
   if (now - t0 < 500) return;
   const rate = ((msg.t - s0) * 1000) / (now - t0);
   stats.rate = rate;
+  // Twice a second: text changed in the header every frame costs the page a layout each time.
+  if (now - (stats.rateShown || 0) < 500) return;
+  stats.rateShown = now;
   $("rate").textContent = `runs ${rate.toFixed(0)}/s`;
 }
+
+/** Set an element's text only when it changes (a write costs a layout even when equal). */
+function text(el, value) { if (el.textContent !== value) el.textContent = value; }
 
 function onFrame(msg) {
   frame = msg;
   dirty = true;
+  stats.framesReceived = (stats.framesReceived || 0) + 1;
   stats.lastFrame = {
     t: msg.t, state: msg.state, mode: msg.mode, paused: msg.paused, features: msg.features,
     stack: msg.stack, speed: msg.speed, agent: msg.world && msg.world.agents
@@ -237,8 +246,8 @@ function onFrame(msg) {
   }
   showSpeed(msg.speed);
   measureRate(msg);
-  $("pause").textContent = msg.paused ? "resume" : "pause";
-  $("stack").textContent = (msg.stack || []).join("  >  ") || "(idle)";
+  text($("pause"), msg.paused ? "resume" : "pause");
+  text($("stack"), (msg.stack || []).join("  >  ") || "(idle)");
   showFeatures($("features"), msg.features, session ? session.features : []);
   highlightState(msg.state);
 }
@@ -263,12 +272,16 @@ setInterval(() => {
 
 // ---- layout: the canvas takes what the right panel leaves, from 1024 x 700 up ---------------
 
+const MAX_SIDE = 720;
+
 function layout() {
   const W = document.documentElement.clientWidth, H = window.innerHeight;
   const right = W >= 1500 ? 560 : W >= 1200 ? 440 : 390;
   const above = $("top").offsetHeight + $("status").offsetHeight;
   const below = $("legend").offsetHeight + $("hint").offsetHeight;
-  const side = Math.floor(Math.max(240, Math.min(W - right - 28, H - above - below - 20)));
+  // At most 720 pixels: a software-rendered canvas costs its pixels every frame (781 agents
+  // drew 15 % fewer frames at 760), and a wide window gives the panels two columns instead.
+  const side = Math.floor(Math.max(240, Math.min(MAX_SIDE, W - right - 28, H - above - below - 20)));
   if (side !== view.side) {
     view.resize(side);
     $("left").style.width = `${side + 2}px`;   // the legend wraps under the canvas

@@ -14,8 +14,13 @@ function boundary(node, dx, dy) {
   return [node.x + dx * t, node.y + dy * t];
 }
 
+let lastCounts = { nodes: 0, edges: 0, loops: 0 };
+const measured = new Map();   // label -> {shown, width}: measuring forces a layout
+
 function label(svgEl, text) {
   // Cut a label to fit MAX_RX, measuring it as drawn.
+  const known = measured.get(text);
+  if (known) return known;
   const probe = svg("text", { class: "label" }, text);
   svgEl.append(probe);
   let shown = text;
@@ -26,7 +31,9 @@ function label(svgEl, text) {
     width = probe.getComputedTextLength();
   }
   probe.remove();
-  return { shown: shown === text ? text : shown + "…", width };
+  const out = { shown: shown === text ? text : shown + "…", width };
+  if (width > 0) measured.set(text, out);   // (0: not laid out yet, measure again next time)
+  return out;
 }
 
 /**
@@ -34,13 +41,17 @@ function label(svgEl, text) {
  * @returns {{nodes: number, edges: number, loops: number}}
  */
 export function drawGraph(svgEl, session) {
+  const W = Math.max(300, (svgEl.parentElement && svgEl.parentElement.clientWidth) || 440);
+  // Redrawn only when it changes: a session message comes with every choice of state.
+  const key = session ? JSON.stringify([W, session.states, session.graph.edges]) : "";
+  if (key && key === svgEl.dataset.key) return lastCounts;
+  svgEl.dataset.key = key;
   svgEl.replaceChildren(svg("defs", {},
     svg("marker", { id: "arrow", viewBox: "0 0 10 10", refX: 10, refY: 5, markerWidth: 8,
       markerHeight: 8, markerUnits: "userSpaceOnUse", orient: "auto" },
     svg("path", { d: "M0,0L10,5L0,10z", fill: "#666" }))));
   if (!session) return { nodes: 0, edges: 0, loops: 0 };
   const states = session.states;
-  const W = Math.max(300, (svgEl.parentElement && svgEl.parentElement.clientWidth) || 440);
   const H = Math.min(420, Math.max(220, 170 + 16 * states.length));
   svgEl.setAttribute("viewBox", `0 0 ${W} ${H}`);
   svgEl.setAttribute("width", W);
@@ -107,5 +118,6 @@ export function drawGraph(svgEl, session) {
       svg("title", {}, `${n.st.name}: ${run}${n.st.one_shot ? " (one-shot)" : ""}`)));
   }
   svgEl.append(counts);
-  return { nodes: states.length, edges: edges.length, loops };
+  lastCounts = { nodes: states.length, edges: edges.length, loops };
+  return lastCounts;
 }

@@ -16,8 +16,9 @@ export function showFeatures(table, features, selected) {
   }
   rows.forEach(([k, v], i) => {
     const row = table.rows[i];
+    const value = typeof v === "number" ? fmt(v) : String(v);
     if (row.cells[0].textContent !== k) row.cells[0].textContent = k;
-    row.cells[1].textContent = typeof v === "number" ? fmt(v) : String(v);
+    if (row.cells[1].textContent !== value) row.cells[1].textContent = value;
     row.classList.toggle("selected", selected.includes(k));
   });
 }

@@ -56,4 +56,11 @@ export class Colours {
     }
     return c;
   }
+
+  /** The order labels were first coloured in (idle first). */
+  rank(label) {
+    if (label === "start" || label === "idle") return -1;
+    const i = [...this.map.keys()].indexOf(label);
+    return i < 0 ? this.map.size : i;
+  }
 }

@@ -9,7 +9,7 @@ import { h, Colours, IDLE } from "./util.js";
 const MAX_CONES = 40;      // past this many agents only the trainee's cones are drawn
 const PICK_PX = 12;        // a click this close to an agent picks it
 const BIN_PX = 4;          // agents whose positions round to the same 4-px cell overlap
-const BIG_TEAM = 100;      // past this many agents only piles of 4 and more get a count
+const BIG_TEAM = 100;      // past this many agents: no outlines, and only piles of 4 get a count
 
 export class WorldView {
   /**
@@ -28,10 +28,12 @@ export class WorldView {
     this.frame = null;
     this.drawing = {};
     this.session = null;
+    this.team = null;              // each agent's controller at each level (the "team" message)
     this.pos = { x: [], y: [] };   // canvas positions of the agents as last drawn
     this.drag = null;
     this.lastPick = null;          // {x, y, index}: a second click there picks the next agent
     this.legendKey = "";
+    this.countsShown = 0;
     this.stats = {};
     canvas.addEventListener("mousedown", (ev) => this.mousedown(ev));
     canvas.addEventListener("mousemove", () => { if (this.drag) this.drag.moved = true; });
@@ -105,9 +107,11 @@ export class WorldView {
     const out = new Array(n).fill("idle");
     if (!c) return out;
     const m = /^level(\d+)$/.exec(this.colourBy);
-    if (m && c.levels[+m[1] - 1]) {
+    const team = this.team && this.session && this.team.session === this.session.id ? this.team : null;
+    const of = m && team ? team.controllers_of[+m[1] - 1] : null;
+    if (m && c.levels[+m[1] - 1] && of) {
       const lv = c.levels[+m[1] - 1];
-      for (let i = 0; i < n; i++) out[i] = lv.states[lv.agent[i]] ?? "idle";
+      for (let i = 0; i < n; i++) out[i] = lv.states[lv.current[of[i]]] ?? "idle";
       return out;
     }
     const pick = this.colourBy === "top" ? (p) => p[0] : (p) => p[p.length - 1];
@@ -148,28 +152,30 @@ export class WorldView {
       const list = byLabel.get(labels[i]);
       if (list) list.push(i); else byLabel.set(labels[i], [i]);
     }
-    // One path per colour, filled once, then one outline for all: a few calls a frame, not two
-    // per agent (781 agents are drawn 30+ times a second on a software-rendered canvas).
-    const outline = new Path2D();
+    // One path and one fill per agent, by colour: on a software-rendered canvas a path of
+    // hundreds of darts fills slower than the darts one by one. Outlines, which tell agents on
+    // one spot apart, cost as much again: a big team gets counts on its piles instead.
+    const outline = n <= BIG_TEAM;
     const counts = new Map();
-    for (const [label, idx] of byLabel) {
-      counts.set(label, idx.length);
-      const path = new Path2D();
-      for (const i of idx) this.agentPath(path, xs[i], ys[i], hs.length ? hs[i] : null, size);
-      ctx.fillStyle = this.colours.of(label);
-      ctx.fill(path);
-      outline.addPath(path);
-    }
     ctx.strokeStyle = "rgba(0,0,0,0.7)";
     ctx.lineWidth = 1;
-    ctx.stroke(outline);
+    for (const [label, idx] of byLabel) {
+      counts.set(label, idx.length);
+      ctx.fillStyle = this.colours.of(label);
+      for (const i of idx) {
+        ctx.beginPath();
+        this.agentPath(ctx, xs[i], ys[i], hs.length ? hs[i] : null, size);
+        ctx.fill();
+        if (outline) ctx.stroke();
+      }
+    }
     // The trainee's agents once more, on top: another agent on the same spot must not hide it.
     for (const i of mine) {
-      const path = new Path2D();
-      this.agentPath(path, xs[i], ys[i], hs.length ? hs[i] : null, size);
+      ctx.beginPath();
+      this.agentPath(ctx, xs[i], ys[i], hs.length ? hs[i] : null, size);
       ctx.fillStyle = this.colours.of(labels[i]);
-      ctx.fill(path);
-      ctx.stroke(path);
+      ctx.fill();
+      ctx.stroke();
     }
     const success = this.drawSuccess(a.success, xs, ys, size);
     const badges = this.drawOverlaps(xs, ys, size);
@@ -249,8 +255,8 @@ export class WorldView {
     return mine.length;
   }
 
-  /** An agent: a dart pointing along its heading (a disc when the world gives none), outlined
-   * so that agents drawn over one another keep their edges. */
+  /** An agent's outline, added to `path` (a canvas context or a Path2D): a dart pointing along
+   * its heading, or a disc when the world gives no heading. */
   agentPath(path, x, y, heading, size) {
     if (heading === null) {
       path.moveTo(x + size / 2, y);
@@ -263,7 +269,7 @@ export class WorldView {
     path.lineTo(x - L * c - W * s, y - L * s + W * c);       // left tail
     path.lineTo(x - 0.45 * L * c, y - 0.45 * L * s);         // notch
     path.lineTo(x - L * c + W * s, y - L * s - W * c);       // right tail
-    path.closePath();
+    path.lineTo(x + L * c, y + L * s);                       // back to the nose (closes it)
   }
 
   drawSuccess(success, xs, ys, size) {
@@ -310,9 +316,12 @@ export class WorldView {
     return badges;
   }
 
+  /** The legend: rebuilt when what it lists changes, else only its counts are rewritten (a
+   * big team changes its counts every frame, and rebuilding costs a layout each time). */
   writeLegend(counts, facts) {
     const d = this.drawing;
-    const entries = [...counts.entries()].sort((p, q) => q[1] - p[1] || (p[0] < q[0] ? -1 : 1));
+    // In colour order, so entries keep their places while their counts change.
+    const labels = [...counts.keys()].sort((p, q) => this.colours.rank(p) - this.colours.rank(q));
     const extra = [];
     if (facts.mine.length) {
       extra.push(["halo", this.frame.level
@@ -330,15 +339,25 @@ export class WorldView {
       const what = this.leastBadge > 2 ? `${this.leastBadge} or more agents` : "agents";
       extra.push(["badge", `${what} on one spot (click again to pick the next)`]);
     }
-    const key = JSON.stringify([this.colourBy, entries, extra, this.colourOptions()]);
-    if (key === this.legendKey) return;
+    const key = JSON.stringify([this.colourBy, labels, extra, this.colourOptions()]);
+    if (key === this.legendKey) {
+      // Counts at most four times a second: each rewrite costs the page a layout.
+      const now = performance.now();
+      if (now - this.countsShown < 250) return;
+      this.countsShown = now;
+      for (const el of this.legend.querySelectorAll(".entry[data-label] .count")) {
+        const text = String(counts.get(el.parentElement.dataset.label));
+        if (el.textContent !== text) el.textContent = text;
+      }
+      return;
+    }
     this.legendKey = key;
     const menu = h("select", { id: "colourby", title: "what the agents' colour shows",
       onchange: (ev) => { this.colourBy = ev.target.value; this.draw(this.frame); } },
     this.colourOptions().map(([v, text]) => h("option", { value: v, selected: v === this.colourBy }, text)));
-    const items = entries.map(([label, n]) => h("span", { class: "entry", dataset: { label } },
+    const items = labels.map((label) => h("span", { class: "entry", dataset: { label } },
       h("i", { class: "swatch", style: `background:${label === "idle" ? IDLE : this.colours.of(label)}` }),
-      `${label} `, h("span", { class: "count" }, String(n))));
+      `${label} `, h("span", { class: "count" }, String(counts.get(label)))));
     const symbols = extra.map(([kind, text]) => h("span", { class: `entry symbol ${kind}` }, h("i", { class: `mark ${kind}` }), text));
     this.legend.replaceChildren(h("label", {}, "colour: ", menu), ...items, h("br"), ...symbols);
   }
