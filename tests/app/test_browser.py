@@ -87,10 +87,12 @@ def goto_choice(f: dict[str, float]) -> str:
 def test_train_a_foraging_behavior_through_the_page(
     live_server: LiveServer, page: Any, screenshots: Path
 ) -> None:
+    """One agent of ten is trained (the others wait in start), then the team runs what it
+    learned, and the palette of a controller over it lists the saved behavior."""
     page.goto(live_server.url)
     wait_for(page, "() => window.hitabStats.session !== null")
-    new_behavior(page, "foraging", "to-deposit", GOTO_STATES, "direction-to(deposit)")
-    page.click("#world")
+    new_behavior(page, "foraging", "to-deposit", GOTO_STATES, "direction-to(deposit)", agents=10)
+    page.focus("#world")
     state = "start"
     for _ in range(80):
         want = goto_choice(stats(page)["lastFrame"]["features"])
@@ -110,8 +112,24 @@ def test_train_a_foraging_behavior_through_the_page(
     page.keyboard.press(" ")
     after = stats(page)["lastFrame"]["features"]["distance-to(deposit)"]
     assert after < before - 3, f"distance to the deposit went from {before:.1f} to {after:.1f}"
+    page.fill("#savename", "to-deposit")
+    page.click("#save")
+    page.wait_for_selector("#library td:text-is('to-deposit')")
+    # The whole team runs it; a level-1 controller could command it, as its palette says.
+    page.click("#distribute")
+    t0 = stats(page)["lastFrame"]["t"]
+    page.keyboard.press(" ")
+    wait_for(page, f"() => window.hitabStats.lastFrame.t > {t0 + 30}")
+    page.keyboard.press(" ")
+    page.click("#newbox summary")
+    page.fill("#nstructure", "5")
+    page.fill("#nstates", "deliver: to-deposit\nlook: wander")
+    page.fill("#nfeatures", "someone-is-finished")
+    wait_for(page, "() => document.getElementById('palette').textContent.includes('level-1')")
+    page.wait_for_selector("#palette .chip[data-insert='to-deposit']")
     page.screenshot(path=str(screenshots / "trainer-foraging.png"))
-    save_and_reload(page, "to-deposit")
+    page.reload()
+    page.wait_for_selector("#library td:text-is('to-deposit')")
 
 
 def test_four_level_team_frame_rate_and_button_latency(
@@ -166,6 +184,9 @@ def test_four_level_team_frame_rate_and_button_latency(
             }
         )
     )
+    # The picture: agents coloured by what their level-1 controllers command.
+    page.select_option("#colourby", "level1")
+    page.wait_for_timeout(300)
     page.screenshot(path=str(screenshots / "trainer-hierarchy.png"))
     assert t_moved > 30, "the team did not run"
     assert fps >= 30, f"the page drew {fps:.1f} frames per second"

@@ -328,7 +328,8 @@ export class WorldView {
         ? `the trainee's ${facts.mine.length} agents (level-${this.frame.level} controller ${this.frame.trainee})`
         : `the trainee (agent ${this.frame.trainee}); click an agent to train it`]);
     } else if (this.frame.level) {
-      extra.push(["halo", `the trainee: level-${this.frame.level} controller ${this.frame.trainee} (over more agents than are ringed)`]);
+      const under = (this.session && this.session.structure || "").split("x").reduce((p, q) => p * (+q || 1), 1);
+      extra.push(["halo", `the trainee: level-${this.frame.level} controller ${this.frame.trainee}, over ${under} agents (too many to ring)`]);
     }
     if (facts.cones) {
       const deg = Math.round((d.camera.fov * 180) / Math.PI);
