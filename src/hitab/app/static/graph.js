@@ -52,7 +52,8 @@ export function drawGraph(svgEl, session) {
     svg("path", { d: "M0,0L10,5L0,10z", fill: "#666" }))));
   if (!session) return { nodes: 0, edges: 0, loops: 0 };
   const states = session.states;
-  const H = Math.min(420, Math.max(220, 170 + 16 * states.length));
+  // Taller with more states, and with narrower room, so that the nodes keep apart.
+  const H = Math.min(480, Math.max(220, 150 + 30 * states.length * Math.max(1, 440 / W)));
   svgEl.setAttribute("viewBox", `0 0 ${W} ${H}`);
   svgEl.setAttribute("width", W);
   svgEl.setAttribute("height", H);

@@ -39,8 +39,7 @@ export function showExamples(list, s, onDelete) {
     return h("li", { class: e.provided ? "provided" : "default", dataset: { id: e.id },
       title: e.provided ? "your choice" : "default: \"keep doing this\", recorded with the choice above it" },
     h("span", { class: "num" }, String(i + 1)),
-    h("span", { class: "what" }, `${e.from} → ${e.to}`),
-    h("span", { class: "vals" }, vals),
+    h("span", { class: "text" }, h("span", { class: "what" }, `${e.from} → ${e.to}`), "  ", h("span", { class: "vals" }, vals)),
     h("button", { type: "button", class: "del", title: "delete this example (Ctrl+Z undoes it)", onclick: () => onDelete(e.id) }, "delete"));
   }));
   if (s.examples.length > before && atBottom) list.scrollTop = list.scrollHeight;
