@@ -2,7 +2,9 @@
 
 A client message is a JSON object with a ``type`` and that type's fields; anything else (unknown
 type, missing or extra field, wrong type, out-of-range number, oversized text) is answered with an
-``error`` message naming the problem, and the session is left as it was.
+``error`` message naming the problem, and the session is left as it was. The text is read as
+strictly as an automaton file (:func:`hitab.model.document.parse_json`): a duplicate key, NaN, an
+absurdly long integer or deep nesting is refused before the fields are looked at.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
 from hitab.errors import HitabError
+from hitab.model.document import MAX_DEPTH, parse_json
 
 MAX_MESSAGE_BYTES = 256 * 1024
 """Largest client message accepted (an imported automaton document is the biggest)."""
@@ -82,6 +85,15 @@ class SelectState(_Msg):
     state: Name
 
 
+class TakeOver(_Msg):
+    """Testing mode: correct the trainee now, in one key. The trainer switches to training,
+    chooses ``state`` (recorded like any choice), steps once in it and switches back to testing
+    (which learns again)."""
+
+    type: Literal["take_over"]
+    state: Name
+
+
 class KeepDoing(_Msg):
     """Record an explicit "keep doing this" example for the current state."""
 
@@ -122,7 +134,8 @@ class NewSession(_Msg):
     type: Literal["new_session"]
     world: Name
     name: Name
-    states: list[StateDef] = Field(min_length=1, max_length=64)
+    # An empty list is refused by the trainer, with a message saying what to write.
+    states: list[StateDef] = Field(max_length=64)
     features: list[RefText] = Field(default_factory=list, max_length=64)
     params: list[Name] = Field(default_factory=list, max_length=8)
     agents: int = Field(1, ge=1, le=5_000)
@@ -144,6 +157,28 @@ class Continue(_Msg):
     type: Literal["continue"]
     name: Name
     agents: int = Field(1, ge=1, le=5_000)
+
+
+class OpenSession(_Msg):
+    """Return to a stored session (as it was: its examples, its team's size and structure)."""
+
+    type: Literal["open_session"]
+    id: int = Field(ge=1, le=2**62)
+
+
+class ListSessions(_Msg):
+    """Ask for the list of stored sessions."""
+
+    type: Literal["sessions"]
+
+
+class Palette(_Msg):
+    """Ask what the trainee of a new session of ``world`` at ``level`` may use (for the form)."""
+
+    type: Literal["palette"]
+    world: Name
+    structure: str = Field("flat", max_length=40, pattern=r"^(flat|[0-9]+(x[0-9]+)*)$")
+    level: int = Field(0, ge=0, le=16)
 
 
 class Save(_Msg):
@@ -195,6 +230,7 @@ ClientMessage = Annotated[
     | SelectAgent
     | Drag
     | SelectState
+    | TakeOver
     | KeepDoing
     | Undo
     | DeleteExample
@@ -202,6 +238,9 @@ ClientMessage = Annotated[
     | NewSession
     | SetFeatures
     | Continue
+    | OpenSession
+    | ListSessions
+    | Palette
     | Save
     | ListLibrary
     | Export
@@ -227,10 +266,24 @@ def parse_message(text: str | bytes) -> BaseModel:
     size = len(text.encode() if isinstance(text, str) else text)
     if size > MAX_MESSAGE_BYTES:
         raise ProtocolError(f"message is {size} bytes, the limit is {MAX_MESSAGE_BYTES}")
+    if isinstance(text, bytes):
+        try:
+            text = text.decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise ProtocolError(f"message is not UTF-8: {e}") from None
     try:
-        msg: BaseModel = _ADAPTER.validate_json(text)
+        # One level more than a document: an import message holds one.
+        data = parse_json(text, max_depth=MAX_DEPTH + 1)
+    except HitabError as e:
+        raise ProtocolError(f"invalid message: {e}") from None
+    try:
+        msg: BaseModel = _ADAPTER.validate_python(data)
     except ValidationError as e:
         first = e.errors()[0]
         where = ".".join(str(p) for p in first.get("loc", ())) or "message"
-        raise ProtocolError(f"invalid message: {where}: {first.get('msg', 'invalid')}") from None
+        # pydantic quotes the input (an unknown type's whole text): a reply is kept short.
+        why = str(first.get("msg", "invalid"))
+        if len(why) > 300:
+            why = why[:300] + "..."
+        raise ProtocolError(f"invalid message: {where[:100]}: {why}") from None
     return msg

@@ -153,6 +153,12 @@ def run_setup(
         bar.advance(job, loaded)
     if loaded:
         con.print(f"{loaded} of {len(tasks)} runs loaded from {run_store.path}", markup=False)
+    if run_store.refused:
+        con.print(
+            f"run store {run_store.path}: refused {run_store.refused} stored run(s) that did "
+            f"not check, and ran them again ({run_store.refusals[0]})",
+            markup=False,
+        )
     seconds = time.perf_counter() - t0
     written = write_setup(
         the_setup, results, out, behaviors=trained, workers=where, seconds=seconds, loaded=loaded
