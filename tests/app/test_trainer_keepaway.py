@@ -94,3 +94,35 @@ def test_bootstrapping_one_agent_is_refused(tmp_path: Path) -> None:
         assert t.bootstrap is False
     finally:
         t.close()
+
+
+def test_another_session_is_bootstrapped_from_its_own_round_zero(trainer: Trainer) -> None:
+    """Opening a stored session with the checkbox on bootstraps that session (not the old
+    one); a session whose team has one agent turns the checkbox off and says so."""
+    _new_keeper(trainer)
+    first_id = trainer.session.id  # type: ignore[union-attr]
+    send(trainer, type="bootstrap", on=True)
+    send(trainer, type="distribute")  # round 1 of the first session
+    _new_keeper(trainer)  # a second session, bootstrapped from round 0
+    second = trainer.session
+    assert second is not None
+    assert second.held is not None
+    assert second.held.tolist() == [i != second.trainee for i in range(3)]
+    send(trainer, type="open_session", id=first_id)
+    again = trainer.session
+    assert again is not None
+    assert again.id == first_id
+    assert again.held is not None  # round 0 again: its teammates idle
+    assert again.held.tolist() == [i != again.trainee for i in range(3)]
+    send(trainer, type="distribute")
+    assert again.held is None  # the bootstrap is this session's, not the second one's
+    replies = send(
+        trainer,
+        type="new_session",
+        world="testbed",
+        name="alone",
+        agents=1,
+        states=[{"name": "go", "run": "forward"}],
+    )
+    assert trainer.bootstrap is False
+    assert any("bootstrapping is off" in msg.get("message", "") for _, msg in replies)

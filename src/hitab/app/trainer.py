@@ -37,6 +37,7 @@ import numpy as np
 from pydantic import BaseModel
 
 from hitab.app import protocol as p
+from hitab.app.drafts import draft_from
 from hitab.app.settings import MAX_AGENTS, SETTINGS_KEY, TEAMS_KEY, Settings, Team, Teams
 from hitab.app.views import (
     colouring,
@@ -54,12 +55,8 @@ from hitab.learn.render import edge_counts, graph_lines, rule_lines
 from hitab.model.automaton import (
     START,
     Automaton,
-    ClassifierSpec,
-    State,
-    StateKind,
     Vocabulary,
 )
-from hitab.model.refs import Ref
 from hitab.model.world import World
 from hitab.teams.bootstrap import Bootstrap
 from hitab.teams.hierarchy import Hierarchy, parse_structure
@@ -78,6 +75,18 @@ STEP_SLICE = 0.008
 
 MAX_LISTED_SESSIONS = 50
 """Sessions the page's list shows (the newest)."""
+
+
+def _structure(text: str, level: int) -> tuple[int, ...]:
+    """The structure ``text`` names, whose top level must be ``level``."""
+    structure = parse_structure(text)
+    if level != len(structure):
+        raise HitabError(
+            f"the trainer trains the top level of a team: structure {text!r} has "
+            f"{len(structure)} controller level(s), so level must be {len(structure)}, "
+            f"got {level}"
+        )
+    return structure
 
 
 class Trainer:
@@ -552,48 +561,12 @@ class Trainer:
         return self._session_reply()
 
     def _on_new_session(self, msg: p.NewSession) -> list[Reply]:
-        if not msg.states:
-            raise HitabError(
-                "list at least one state, one per line: 'name: behavior' (or 'name: flag')"
-            )
-        structure = parse_structure(msg.structure)
-        if msg.level != len(structure):
-            raise HitabError(
-                f"the trainer trains the top level of a team: structure {msg.structure!r} has "
-                f"{len(structure)} controller level(s), so level must be {len(structure)}, "
-                f"got {msg.level}"
-            )
-        for sd in msg.states:
-            if sd.name == START:
-                raise HitabError(
-                    "a state cannot be called 'start': every automaton has its own start state "
-                    "(it idles there until a transition leaves it); choose another name"
-                )
+        structure = _structure(msg.structure, msg.level)
         team = self._team(msg.world, msg.agents, structure)
         library = team_library(self.db, team)
-        states = [State(START, StateKind.START)]
-        lib = library.catalog()
-        for sd in msg.states:
-            if sd.kind is not None:
-                states.append(State(sd.name, StateKind(sd.kind)))
-            elif sd.run is not None:
-                ref = Ref.parse(sd.run)
-                states.append(State(sd.name, lib.resolve_run(ref), ref))
-            else:
-                raise HitabError(f"state {sd.name!r} needs 'run' or 'kind'")
-        draft = Automaton(
-            msg.name,
-            tuple(states),
-            tuple(Ref.parse(f) for f in msg.features),
-            tuple(msg.params),
-            classifier=ClassifierSpec(msg.classifier),
-        )
-        self.session = TeamSession(team, draft, library=library)
+        draft = draft_from(msg, library.catalog())
         self.structure = structure
-        self.distributed = False
-        self._start_bootstrap()
-        self._save_settings()
-        return self._new_session_reply()
+        return self._use_session(TeamSession(team, draft, library=library))
 
     def _on_continue(self, msg: p.Continue) -> list[Reply]:
         s = self._require()
@@ -601,16 +574,10 @@ class Trainer:
         agents = world.n_agents if self.structure else msg.agents
         team = self._team(world.name, agents, self.structure)
         library = team_library(self.db, team)
-        self.session = TeamSession(
-            team,
-            library.get(msg.name),
-            library=library,
-            base_version=library.latest_version(msg.name),
+        version = library.latest_version(msg.name)
+        return self._use_session(
+            TeamSession(team, library.get(msg.name), library=library, base_version=version)
         )
-        self.distributed = False
-        self._start_bootstrap()
-        self._save_settings()
-        return self._new_session_reply()
 
     def _on_open_session(self, msg: p.OpenSession) -> list[Reply]:
         row = self.db.session(msg.id)  # a missing id: an error naming it
@@ -629,22 +596,13 @@ class Trainer:
                     "session with that structure instead"
                 )
             team = Team(1, ())
-        session = self._reopen(msg.id, row.world, team.agents, team.structure)
-        self.session = session
-        self.distributed = False
-        self._save_settings()
-        return self._new_session_reply()
+        return self._use_session(self._reopen(msg.id, row.world, team.agents, team.structure))
 
     def _on_sessions(self, msg: p.ListSessions) -> list[Reply]:
         return [("me", {"type": "sessions", "items": self.sessions_items()})]
 
     def _on_palette(self, msg: p.Palette) -> list[Reply]:
-        structure = parse_structure(msg.structure)
-        if msg.level != len(structure):
-            raise HitabError(
-                f"structure {msg.structure!r} has {len(structure)} controller level(s), so "
-                f"level must be {len(structure)}, got {msg.level}"
-            )
+        structure = _structure(msg.structure, msg.level)
         # The smallest team of that structure: what the trainee may use does not depend on
         # the team's size.
         agents = math.prod(structure)
@@ -691,6 +649,21 @@ class Trainer:
         s.learn()
         self.distributed = True
         return [("me", {"type": "info", "message": f"all {s.world.n_agents} {who} run it"})]
+
+    def _use_session(self, session: TeamSession) -> list[Reply]:
+        """Train ``session`` from now on: not distributed, bootstrapped from round 0 if the
+        checkbox is on (a team of one agent turns it off, and the demonstrator is told)."""
+        self.session = session
+        self.distributed = False
+        off = self.bootstrap and session.world.n_agents < 2
+        self.bootstrap = self.bootstrap and not off
+        self._start_bootstrap()
+        self._save_settings()
+        replies = self._new_session_reply()
+        if off:
+            info = "bootstrapping is off: this team has one agent"
+            replies.append(("me", {"type": "info", "message": info}))
+        return replies
 
     def _start_bootstrap(self) -> None:
         """Bootstrap the current session if the checkbox is on (round 0), else stop."""
