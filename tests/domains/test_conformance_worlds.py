@@ -19,8 +19,12 @@ from hitab.model.world import World
 def test_world_conforms(name: str) -> None:
     spec = all_domains()[name]
     check_world(lambda n, seed: spec.world(n, seed))
-    # The world the trainer builds for a team (e.g. another field for large teams) too.
-    check_world(lambda n, seed: spec.new_world(n, seed))
+    # The world the trainer builds for a team (e.g. another field for large teams) too. It may
+    # round the team up (keepaway: whole fields of three keepers), never down, and keeps a
+    # rounded size as it is, so it is checked at the size it builds for 7.
+    n = spec.new_world(7, 0).n_agents
+    assert n >= 7
+    check_world(lambda k, seed: spec.new_world(k, seed), n_agents=n)
 
 
 def test_registry_is_complete() -> None:

@@ -32,7 +32,8 @@ class DomainSpec:
         world: the world class (its ``name`` is the domain's name).
         summary: one line for humans.
         make: ``make(n_agents, seed)``, the world the trainer builds for a team of that size;
-            default ``world(n_agents, seed)``.
+            default ``world(n_agents, seed)``. It may round the team up (keepaway builds whole
+            fields of three keepers), never down, and a rounded size is kept as it is.
         team: builds teams under at least one level of controllers (:data:`TeamFn`); None when
             the domain offers no controllers (flat teams of agents are always possible).
         draft: the structure a new behavior starts from in the trainer; default: the first four
