@@ -331,6 +331,14 @@ def experiment_keepaway(
         int,
         typer.Option("--long", help="episodes per treatment of the long version (0: none)", min=0),
     ] = 10_000,
+    long_quarter: Annotated[
+        int | None,
+        typer.Option(
+            help="episodes per treatment of the long version with the takers at 1/4 speed "
+            "(default: --long; 0: none)",
+            min=0,
+        ),
+    ] = None,
     seeds: Annotated[int, typer.Option(help="training seeds (the spread is reported)", min=1)] = 5,
     train_seed: Annotated[int, typer.Option(help="training seed of the main results", min=0)] = 0,
     test_seed: Annotated[int, typer.Option(help="seed of the test worlds", min=0)] = 421,
@@ -349,6 +357,7 @@ def experiment_keepaway(
     run_experiment(
         episodes=episodes,
         long_episodes=long_episodes,
+        long_quarter=long_quarter,
         seeds=seeds,
         train_seed=train_seed,
         test_seed=test_seed,
@@ -356,8 +365,10 @@ def experiment_keepaway(
         behaviors=behaviors,
         out_dir=out_dir,
         command=(
-            f"hitab experiment keepaway --episodes {episodes} --long {long_episodes} --seeds "
-            f"{seeds} --train-seed {train_seed} --test-seed {test_seed} --workers {workers}"
+            f"hitab experiment keepaway --episodes {episodes} --long {long_episodes}"
+            + (f" --long-quarter {long_quarter}" if long_quarter is not None else "")
+            + f" --seeds {seeds} --train-seed {train_seed} --test-seed {test_seed} "
+            f"--workers {workers}"
             + (f" --behaviors {behaviors}" if behaviors is not None else "")
             + f" --out {out_dir}"
         ),

@@ -13,7 +13,14 @@ from typer.testing import CliRunner
 
 from hitab.cli import app
 from hitab.experiments.keepaway import Behaviors, plan, train_all
-from hitab.experiments.keepaway.design import MAIN, PASS_SPEEDS, PUBLISHED_A, SPEEDS
+from hitab.experiments.keepaway.design import (
+    FULL,
+    MAIN,
+    PASS_SPEEDS,
+    PUBLISHED_A,
+    QUARTER,
+    SPEEDS,
+)
 from hitab.training.library import Library
 from hitab.training.storage import Database
 
@@ -30,7 +37,7 @@ def behaviors_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_the_plan_covers_every_treatment_at_both_speeds(behaviors_file: Path) -> None:
     behaviors = Behaviors.from_dict(json.loads(behaviors_file.read_text()))
-    cells = [c for c, _ in plan(behaviors, long=True)]
+    cells = [c for c, _ in plan(behaviors, long=SPEEDS)]
     keys = [c.key for c in cells]
     assert len(keys) == len(set(keys))
     for group in ("main", "long"):
@@ -47,8 +54,9 @@ def test_the_plan_covers_every_treatment_at_both_speeds(behaviors_file: Path) ->
 
 def test_the_command_writes_the_report_and_its_data(behaviors_file: Path, tmp_path: Path) -> None:
     out = tmp_path / "results"
-    args = ["experiment", "keepaway", "--episodes", "2", "--long", "3", "--seeds", "2"]
-    args += ["--workers", "1", "--behaviors", str(behaviors_file), "--out", str(out)]
+    args = ["experiment", "keepaway", "--episodes", "2", "--long", "3", "--long-quarter", "4"]
+    args += ["--seeds", "2", "--workers", "1", "--behaviors", str(behaviors_file)]
+    args += ["--out", str(out)]
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 0, result.output
     report = (out / "keepaway.md").read_text()
@@ -69,7 +77,9 @@ def test_the_command_writes_the_report_and_its_data(behaviors_file: Path, tmp_pa
     summary = json.loads((out / "keepaway" / "summary.json").read_text())
     assert len(summary["tests"]) == 14
     cells = summary["cells"]
-    assert {c["n"] for c in cells if c["group"] == "long"} == {3}
+    long = {(c["taker_speed"], c["n"]) for c in cells if c["group"] == "long"}
+    assert long == {(FULL, 3), (QUARTER, 4)}
+    assert "3 episodes per treatment at full speed, 4 episodes per treatment at 1/4" in report
     assert {c["n"] for c in cells if c["group"] != "long"} == {2}
     assert summary["counts"]["A"]["keepaway-a"]["total"] > 0
     with gzip.open(out / "keepaway" / "episodes.csv.gz", "rt") as fh:
@@ -100,3 +110,21 @@ def test_train_keepaway_stores_the_decomposition_in_the_library(tmp_path: Path) 
 
         names = {e.name for e in Library(database, Keepaway).entries()}
     assert names == {"approach-ball", "goto-ball", "control-ball", "keepaway-a"}
+
+
+def test_the_long_version_can_leave_out_the_slow_takers(
+    behaviors_file: Path, tmp_path: Path
+) -> None:
+    out = tmp_path / "results"
+    args = ["experiment", "keepaway", "--episodes", "2", "--long", "3", "--long-quarter", "0"]
+    args += ["--seeds", "1", "--workers", "1", "--behaviors", str(behaviors_file)]
+    result = CliRunner().invoke(app, [*args, "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    report = (out / "keepaway.md").read_text()
+    long = report.split("## The long version")[1].split("## ")[0]
+    assert "Not run with the takers at 1/4 speed" in long
+    assert "1/4 speed: possession" not in long
+    assert "full speed: possession" in long
+    summary = json.loads((out / "keepaway" / "summary.json").read_text())
+    assert {c["taker_speed"] for c in summary["cells"] if c["group"] == "long"} == {FULL}
+    assert "--long-quarter 0" in summary["settings"]["command"]

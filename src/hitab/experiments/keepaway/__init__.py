@@ -24,7 +24,13 @@ from pathlib import Path
 from typing import Any
 
 from hitab.errors import HitabError
-from hitab.experiments.keepaway.design import EPISODES, LONG_EPISODES, TEST_SEED
+from hitab.experiments.keepaway.design import (
+    EPISODES,
+    FULL,
+    LONG_EPISODES,
+    QUARTER,
+    TEST_SEED,
+)
 from hitab.experiments.keepaway.report import report_markdown, write_report
 from hitab.experiments.keepaway.run import (
     Behaviors,
@@ -40,6 +46,7 @@ def run_experiment(
     *,
     episodes: int = EPISODES,
     long_episodes: int = LONG_EPISODES,
+    long_quarter: int | None = None,
     seeds: int = 5,
     train_seed: int = 0,
     test_seed: int = TEST_SEED,
@@ -54,6 +61,8 @@ def run_experiment(
     Args:
         episodes: test episodes per cell.
         long_episodes: episodes per cell of the long version (0: none).
+        long_quarter: episodes per cell of the long version with the takers at 1/4 speed,
+            where episodes are about ten times as long (None: ``long_episodes``; 0: none).
         seeds: training seeds (``train_seed`` and the next ones; the others are measured
             as a spread).
         train_seed: the training seed of the main results.
@@ -70,11 +79,13 @@ def run_experiment(
     """
     from rich.console import Console
 
-    if episodes < 2 or long_episodes < 0 or seeds < 1 or workers < 1:
+    quarter = long_episodes if long_quarter is None else long_quarter
+    if episodes < 2 or min(long_episodes, quarter) < 0 or seeds < 1 or workers < 1:
         raise HitabError(
-            f"need episodes >= 2, long_episodes >= 0, seeds >= 1 and workers >= 1, got "
-            f"{episodes}, {long_episodes}, {seeds}, {workers}"
+            f"need episodes >= 2, long_episodes and long_quarter >= 0, seeds >= 1 and "
+            f"workers >= 1, got {episodes}, {long_episodes}, {quarter}, {seeds}, {workers}"
         )
+    long = {s: n for s, n in ((FULL, long_episodes), (QUARTER, quarter)) if n > 0}
     con = console if console is not None else Console(stderr=True)
     t0 = time.perf_counter()
     if behaviors is not None:
@@ -86,7 +97,7 @@ def run_experiment(
     else:
         con.print(f"training (seeds {train_seed}-{train_seed + seeds - 1}) ...", markup=False)
         trained = train_all(train_seed, seeds, progress=lambda s: con.print(s, markup=False))
-    cells = plan(trained, long=long_episodes > 0)
+    cells = plan(trained, long=long)
 
     def done(m: Measured, i: int, n: int) -> None:
         c = m.cell
@@ -100,7 +111,7 @@ def run_experiment(
     measured = measure_all(
         cells,
         episodes=episodes,
-        long_episodes=long_episodes,
+        long_episodes=long,
         workers=workers,
         seed=test_seed,
         done=done,
@@ -109,6 +120,7 @@ def run_experiment(
         "command": command,
         "episodes": episodes,
         "long_episodes": long_episodes,
+        "long_quarter": quarter,
         "seeds": seeds,
         "train_seed": train_seed,
         "test_seed": test_seed,

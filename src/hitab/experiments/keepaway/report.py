@@ -127,25 +127,34 @@ def _counts_section(result: Result) -> list[str]:
 
 
 def _main_table(result: Result, group: str, title: str, rules: bool) -> list[str]:
-    n = result.group(group)[0].episodes
+    speeds = [s for s in SPEEDS if any(m.cell.speed == s for m in result.group(group))]
+    counts = {s: len(result.cell(group, MAIN[0].key, s).episodes) for s in speeds}
+    each = (
+        f"{counts[speeds[0]]} episodes per treatment"
+        if len(set(counts.values())) == 1
+        else ", ".join(f"{n} episodes per treatment at {_speed(s)}" for s, n in counts.items())
+    )
+    missing = [s for s in SPEEDS if s not in speeds]
     lines = [
         f"## {title}",
         "",
-        f"{len(n)} episodes per treatment (the first {len(n)} to start, so long episodes are "
-        "not left out); mean possession time (the episode's length) and completed passes per "
-        "episode with 95 % Student-t intervals, and the share of episodes the takers ended "
-        "(the others ended with the ball out of the region).",
+        f"{each} (the first to start, so long episodes are not left out); mean possession time "
+        "(the episode's length) and completed passes per episode with 95 % Student-t "
+        "intervals, and the share of episodes the takers ended (the others ended with the "
+        "ball out of the region)."
+        + "".join(f" Not run with the takers at {_speed(s)} (see the settings)." for s in missing),
         "",
-        "| keepers | full speed: possession (s) | passes | taken | 1/4 speed: possession (s) "
-        "| passes | taken |",
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| keepers | "
+        + " | ".join(f"{_speed(s)}: possession (s) | passes | taken" for s in speeds)
+        + " |",
+        "| --- |" + " ---: | ---: | ---: |" * len(speeds),
     ]
     keys = [t.key for t in MAIN]
     rows = [(k, group) for k in keys] + (
         [("A-rules", "rules"), ("B-rules", "rules")] if rules else []
     )
     for key, g in rows:
-        cells = [row(result.cell(g, key, s)) for s in SPEEDS]
+        cells = [row(result.cell(g, key, s)) for s in speeds]
         lines.append(f"| {LABEL[key]} | " + " | ".join(_cells(c) for c in cells) + " |")
     lines.append("")
     return lines
@@ -209,8 +218,8 @@ def _bootstrap_section(result: Result) -> list[str]:
         "idle teammates, no rounds, until it had recorded as many examples (the lower automata "
         "are the same in both). Each is measured with the takers at the speed it was trained "
         f"at (A: 1/4, B: full), and A also with passes that arrive at {SLOW_PASS} m per cycle "
-        "(see *Findings*: with the framework's passes no receiver of A keeps the ball, whatever "
-        "the top level does).",
+        "(see *Findings*: with the framework's passes A's receivers cannot stop the ball, so "
+        "A's top level has little to coordinate).",
         "",
         "| decomposition | top level | relevant when the teammates are in | top-level examples "
         "| pass end speed | possession (s) | passes | taken |",
@@ -256,6 +265,17 @@ def _ablations(result: Result) -> list[str]:
     q = QUARTER
     a_rules = row(result.cell("rules", "A-rules", q))
     a = row(result.cell("main", "A", q))
+    _, p_rules = stats.welch(
+        result.cell("main", "A", q).episodes.seconds,
+        result.cell("rules", "A-rules", q).episodes.seconds,
+    )
+    rules_word = (
+        "not significantly different"
+        if p_rules >= 1 - stats.CONFIDENCE
+        else "significantly better"
+        if a_rules.seconds > a.seconds
+        else "significantly worse"
+    )
     lines = [
         "## Findings, and the measurements behind them",
         "",
@@ -267,9 +287,11 @@ def _ablations(result: Result) -> list[str]:
         "the players cannot collide with the ball (line 1389), so the ball rolls past the "
         "stopped receiver and, decaying by 0.94 a cycle, on for some 19 m: out of the region. "
         f"At 1/4 speed {1 - a.taken:.0%} of A's episodes end with the ball out and A completes "
-        f"{a.passes:.2f} passes per episode. The demonstrator's own rules run directly do no "
-        f"better ({_ci(a_rules.seconds, a_rules.seconds_hw)} s), so learning costs little; the "
-        "decomposition is what limits A. Lowering only the pass's end speed (an ablation: the "
+        f"{a.passes:.2f} passes per episode. The demonstrator's own rules run directly are "
+        f"{rules_word} ({_ci(a_rules.seconds, a_rules.seconds_hw)} s against "
+        f"{_ci(a.seconds, a.seconds_hw)} s, Welch p = {_p(p_rules)}, uncorrected), so what "
+        "limits A is measured on the rules as well as on the trained automata. Lowering only "
+        "the pass's end speed (an ablation: the "
         "dissertation's pass had kick strength 'proportional to the distance' with friction, "
         "from the UT code, line 1407, but its end speed is not given):",
         "",
@@ -306,8 +328,8 @@ def _ablations(result: Result) -> list[str]:
         f"{Thresholds().pass_within:g} m (A's rules, one-touch): "
         f"{_ci(ot[0].seconds, ot[0].seconds_hw)} s at full speed, "
         f"{_ci(ot[1].seconds, ot[1].seconds_hw)} s at 1/4 speed, with "
-        f"{ot[1].passes:.1f} passes: the ball keeps moving between keepers, and is lost as soon "
-        "as a pass goes astray.",
+        f"{ot[1].passes:.1f} passes, {ot[1].taken:.0%} of the episodes ended by the takers "
+        "(the others by the ball leaving the region).",
         "",
         "### Decomposition B: the demonstrator freezes the ball before letting go",
         "",
@@ -445,10 +467,10 @@ def _histogram(result: Result, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    group = "long" if result.group("long") else "main"
     fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.0), sharey=True)
     for ax, speed in zip(axes, SPEEDS, strict=True):
-        cells = [result.cell(group, t.key, speed) for t in MAIN]
+        long = any(m.cell.speed == speed for m in result.group("long"))
+        cells = [result.cell("long" if long else "main", t.key, speed) for t in MAIN]
         top = max(float(m.episodes.seconds.max()) for m in cells)
         bins = np.geomspace(0.5, max(top, 1.0) * 1.05, 40)
         for t, m in zip(MAIN, cells, strict=True):

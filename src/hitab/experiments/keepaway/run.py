@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -109,8 +109,9 @@ def _round_treatment(decomposition: str, label: str, key: str) -> Treatment:
     )
 
 
-def plan(behaviors: Behaviors, *, long: bool) -> list[tuple[Cell, Keepers]]:
-    """Every cell of the experiment with its keepers (the long version's only if ``long``)."""
+def plan(behaviors: Behaviors, *, long: Collection[float] = ()) -> list[tuple[Cell, Keepers]]:
+    """Every cell of the experiment with its keepers (the long version's at the takers' speeds
+    in ``long`` only)."""
     b = behaviors
     out: list[tuple[Cell, Keepers]] = []
 
@@ -124,7 +125,7 @@ def plan(behaviors: Behaviors, *, long: bool) -> list[tuple[Cell, Keepers]]:
             out.append((Cell("main", t, speed), main_keepers(t)))
         for name in ("A", "B"):
             out.append((Cell("rules", RULES[name], speed), Keepers(rules=name)))
-        if long:
+        if speed in long:
             for t in MAIN:
                 out.append((Cell("long", t, speed), main_keepers(t)))
         one_touch = Treatment("A-one-touch", "A's rules, passing whenever kickable", "rules", "A")
@@ -187,24 +188,25 @@ def measure_all(
     cells: Sequence[tuple[Cell, Keepers]],
     *,
     episodes: int,
-    long_episodes: int,
+    long_episodes: Mapping[float, int],
     workers: int = 1,
     seed: int = TEST_SEED,
     done: Callable[[Measured, int, int], None] | None = None,
 ) -> list[Measured]:
-    """Measure every cell: ``long_episodes`` episodes for the long version, else ``episodes``.
+    """Measure every cell: ``long_episodes[speed]`` episodes for the long version, else
+    ``episodes``.
 
     Args:
         cells: the cells and their keepers (:func:`plan`).
         episodes: episodes per cell.
-        long_episodes: episodes per cell of the ``long`` group.
+        long_episodes: episodes per cell of the ``long`` group, by the takers' speed.
         workers: worker processes per measurement.
         seed: the test worlds' seed (the same for every cell).
         done: called after each cell with the result, its index and the number of cells.
     """
     out = []
     for i, (cell, keepers) in enumerate(cells):
-        n = long_episodes if cell.group == "long" else episodes
+        n = long_episodes[cell.speed] if cell.group == "long" else episodes
         t0 = time.perf_counter()
         e = measure(
             keepers,
