@@ -555,8 +555,12 @@ def train(decomposition: str, seed: int = 0) -> Trained:
     return Trained(decomposition, seed, library.export(parts[-1].name), counts, tuple(rounds))
 
 
+CONTROL_EPISODES = 40
+"""Episodes the control without bootstrapping may take to reach its budget of examples."""
+
+
 def train_without_bootstrap(
-    decomposition: str, budget: int, seed: int = 0, *, max_episodes: int = 40
+    decomposition: str, budget: int, seed: int = 0, *, max_episodes: int = CONTROL_EPISODES
 ) -> Trained:
     """The control: the top level shown to one keeper among idle teammates, no rounds.
 
@@ -593,6 +597,7 @@ def train_without_bootstrap(
 
 
 __all__ = [
+    "CONTROL_EPISODES",
     "LESSONS",
     "ROUNDS",
     "TRAIN_SPEED",

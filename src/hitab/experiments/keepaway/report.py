@@ -20,7 +20,8 @@ import numpy as np
 
 from hitab.domains.keepaway.skills import PASS_END_SPEED
 from hitab.domains.keepaway.teachers import Thresholds
-from hitab.domains.keepaway.training import ROUNDS, TRAIN_SPEED
+from hitab.domains.keepaway.training import CONTROL_EPISODES, ROUNDS, TRAIN_SPEED, Trained
+from hitab.domains.keepaway.world import Episodes
 from hitab.experiments import stats
 from hitab.experiments.keepaway.analysis import (
     Row,
@@ -109,6 +110,19 @@ def _counts_section(result: Result) -> list[str]:
         if b.trained[d].counts[name].total > n
     ]
     totals = all(b.trained[d].total.total <= sum(p.values()) for d, p in PUBLISHED_COUNTS.items())
+    seeds_over = [
+        f"{d} with seed {o.seed} ({o.total.total} against {sum(p.values())})"
+        for d, p in PUBLISHED_COUNTS.items()
+        for o in b.sweep.get(d, ())
+        if o.total.total > sum(p.values())
+    ]
+    others = ""
+    if any(b.sweep.values()):
+        others = " Trained with the other seeds, " + (
+            f"these went over the dissertation's total: {', '.join(seeds_over)}."
+            if seeds_over
+            else "every decomposition stayed at or below the dissertation's total."
+        )
     lines += [
         "",
         (
@@ -120,7 +134,8 @@ def _counts_section(result: Result) -> list[str]:
             f"Automata above their own row: {', '.join(over)}."
             if over
             else "Every automaton is at or below its row."
-        ),
+        )
+        + others,
         "",
     ]
     return lines
@@ -257,8 +272,58 @@ def _bootstrap_section(result: Result) -> list[str]:
                 f"top level keeps the ball {abs(diff):.2f} s {word} than the one trained without "
                 f"rounds (Welch p = {_p(p)}, {sig}, uncorrected)."
             )
+            same = [
+                r.round
+                for r in b.trained[d].rounds
+                if _same_episodes(
+                    y,
+                    result.cell("rounds", f"{d}-round{r.round}", speed, pass_end_speed=es).episodes,
+                )
+            ]
+            if same:
+                lines.append(
+                    f"  Without rounds the top level played exactly the episodes it played "
+                    f"after round {same[0]} (every episode's length, passes and end the same)."
+                )
+    lines.append("")
+    for d in ("A", "B"):
+        boot, control = b.trained[d], b.controls[d]
+        top = list(boot.counts)[-1]
+        n_boot, n_control = boot.counts[top].total, control.counts[top].total
+        yb, yc = _yelled(boot), _yelled(control)
+        lines.append(
+            f"- {d}: the control holds {n_control} top-level examples against the "
+            f"bootstrapped {n_boot}"
+            + (
+                f" (it had up to {CONTROL_EPISODES} episodes, its demonstrator correcting, to "
+                f"reach {n_boot})"
+                if n_control < n_boot
+                else ""
+            )
+            + f"; {yc} of its examples were recorded while the trainee had been yelled at, "
+            f"against {yb} of the bootstrapped top level's"
+            + (
+                " (among idle teammates nobody passes to the trainee, so what to do when yelled "
+                "at cannot be shown)."
+                if yc == 0 < yb
+                else "."
+            )
+        )
     lines.append("")
     return lines
+
+
+def _same_episodes(x: Episodes, y: Episodes) -> bool:
+    return len(x) == len(y) and all(
+        np.array_equal(getattr(x, k), getattr(y, k)) for k in ("seconds", "passes", "taken")
+    )
+
+
+def _yelled(trained: Trained) -> int:
+    """Examples of the top level recorded while ``i-was-yelled-at`` was true."""
+    top = list(trained.counts)[-1]
+    automata = {a["name"]: a for a in trained.document["automata"]}
+    return sum(1 for e in automata[top]["examples"] if e["values"].get("i-was-yelled-at"))
 
 
 def _ablations(result: Result) -> list[str]:
@@ -412,6 +477,40 @@ CHOICES = """## Choices the text leaves open
 """
 
 
+def _size_section(result: Result) -> list[str]:
+    """What size was run, and what the long version's cells cost at each speed."""
+    s = result.settings
+    long = {FULL: s["long_episodes"], QUARTER: s.get("long_quarter", s["long_episodes"])}
+    hand = {v: row(result.cell("main", "hand-coded", v)).seconds for v in SPEEDS}
+    cost = {v: sum(m.seconds for m in result.group("main") if m.cell.speed == v) for v in SPEEDS}
+    lines = [
+        "## Size of this run",
+        "",
+        f"{s['episodes']} test episodes per treatment (the dissertation's count is 200, line "
+        f"1418), {s['seeds']} training seed(s); the long version: "
+        + ", ".join(
+            f"{n:,} episodes per treatment at {_speed(v)}" if n else f"none at {_speed(v)}"
+            for v, n in long.items()
+        )
+        + f" (the issue asks for 10,000 at both). With the takers at 1/4 speed the hand-coded "
+        f"keepers' episodes are {hand[QUARTER] / hand[FULL]:.0f} times as long as at full speed "
+        f"({hand[QUARTER]:.1f} s against {hand[FULL]:.1f} s), and the main table's cells took "
+        f"{cost[QUARTER]:.0f} s at 1/4 speed against {cost[FULL]:.0f} s at full speed on "
+        f"{s['workers']} worker(s).",
+    ]
+    if long[QUARTER] < long[FULL]:
+        done = [m for m in result.group("long") if m.cell.speed == FULL]
+        lines[-1] += (
+            f" The long version at full speed took {sum(m.seconds for m in done):.0f} s; at 1/4 "
+            "speed it was run smaller"
+            + ("" if long[QUARTER] else " (not at all)")
+            + " so that the whole experiment fits in about an hour on the project's shared "
+            "two-core machine."
+        )
+    lines.append("")
+    return lines
+
+
 def report_markdown(result: Result) -> str:
     """The markdown report."""
     s = result.settings
@@ -431,6 +530,7 @@ def report_markdown(result: Result) -> str:
         "top levels by behavior bootstrapping in the dissertation's order; the baselines are "
         "the keepaway framework's Random, Always Hold and hand-coded keepers.",
         "",
+        *_size_section(result),
         *_counts_section(result),
         *_main_table(result, "main", "Possession and passes", rules=True),
         *_beside(result, ts),

@@ -96,7 +96,8 @@ def train_all(
         budget = trained[d].counts[list(trained[d].counts)[-1]].total
         say(f"trained {d} (seed {seed}): {trained[d].total.total} examples")
         controls[d] = train_without_bootstrap(d, budget, seed)
-        say(f"trained {d} without bootstrapping ({budget} top-level examples)")
+        got = controls[d].counts[list(controls[d].counts)[-1]].total
+        say(f"trained {d} without bootstrapping ({got} top-level examples, budget {budget})")
         sweep[d] = tuple(train(d, s) for s in range(seed + 1, seed + seeds))
         if seeds > 1:
             say(f"trained {d} with {seeds - 1} more seeds in {time.perf_counter() - t0:.0f} s")
