@@ -282,8 +282,9 @@ def _bootstrap_section(result: Result) -> list[str]:
             ]
             if same:
                 lines.append(
-                    f"  Without rounds the top level played exactly the episodes it played "
-                    f"after round {same[0]} (every episode's length, passes and end the same)."
+                    "  Without rounds the top level played exactly the episodes it played "
+                    f"after round {' and after round '.join(map(str, same))} (every episode's "
+                    "length, passes and end the same)."
                 )
     lines.append("")
     for d in ("A", "B"):
