@@ -244,7 +244,6 @@ class _Plan:
     """Categorical and boolean columns."""
     disc_offset: IntArray
     """``arange(len(disc)) * vmax``: gives each discrete column its own block of bincount bins."""
-    disc_nv: IntArray
     vmax: int
     split_kind: IntArray
     """:class:`SplitKind` of each column."""
@@ -252,28 +251,31 @@ class _Plan:
     """Number of branches a split on each column makes."""
 
 
+_SPLIT_OF: dict[FeatureKind, SplitKind] = {
+    FeatureKind.CONTINUOUS: SplitKind.THRESHOLD,
+    FeatureKind.TOROIDAL: SplitKind.ARC,
+    FeatureKind.CATEGORICAL: SplitKind.DISCRETE,
+    FeatureKind.BOOLEAN: SplitKind.DISCRETE,
+}
+"""How the tree splits each kind of domain. Splits work in the feature's own units (no scaling:
+gain ratio does not change under it, and rules read in those units)."""
+
+
 @functools.lru_cache(maxsize=256)
 def _plan(columns: tuple[Column, ...]) -> _Plan:
-    cont = [j for j, c in enumerate(columns) if c.kind is FeatureKind.CONTINUOUS]
-    tor = [j for j, c in enumerate(columns) if c.kind is FeatureKind.TOROIDAL]
-    disc = [j for j, c in enumerate(columns) if c.domain.is_discrete]
-    nv = [columns[j].domain.n_values for j in disc]
-    kinds = {
-        FeatureKind.CONTINUOUS: SplitKind.THRESHOLD,
-        FeatureKind.TOROIDAL: SplitKind.ARC,
-        FeatureKind.CATEGORICAL: SplitKind.DISCRETE,
-        FeatureKind.BOOLEAN: SplitKind.DISCRETE,
-    }
-    vmax = max(nv, default=0)
+    split = [_SPLIT_OF[c.kind] for c in columns]
+    cont = [j for j, k in enumerate(split) if k is SplitKind.THRESHOLD]
+    tor = [j for j, k in enumerate(split) if k is SplitKind.ARC]
+    disc = [j for j, k in enumerate(split) if k is SplitKind.DISCRETE]
+    vmax = max((columns[j].domain.n_values for j in disc), default=0)
     return _Plan(
         sorted_cols=np.array(cont + tor, dtype=np.intp),
         n_cont=len(cont),
         periods=tuple(float(columns[j].domain.period or 0.0) for j in tor),
         disc=np.array(disc, dtype=np.intp),
         disc_offset=np.arange(len(disc), dtype=np.intp) * vmax,
-        disc_nv=np.array(nv, dtype=np.intp),
         vmax=vmax,
-        split_kind=np.array([kinds[c.kind] for c in columns], dtype=np.intp),
+        split_kind=np.array(split, dtype=np.intp),
         n_children=np.array([max(c.domain.n_values, 2) for c in columns], dtype=np.intp),
     )
 
@@ -727,7 +729,7 @@ class C45(TransitionClassifier):
         self._check_params()
         plan = _plan(tuple(self.columns_))
         if plan.disc.size:
-            _check_discrete(X[:, plan.disc], plan.disc_nv, [self.columns_[j] for j in plan.disc])
+            _check_discrete(X[:, plan.disc], [self.columns_[j] for j in plan.disc])
         yi = np.searchsorted(self.classes_, y).astype(np.intp)
         md = None if self.max_depth is None else int(self.max_depth)
         tree = _Grower(X, yi, self.classes_.size, plan, int(self.min_samples_leaf), md).grow()
@@ -967,20 +969,19 @@ def _condition(col: Column, t: Tree, i: int, branch: int) -> str:
     return f"{col.name} = {fmt(float(branch))}"
 
 
-def _check_discrete(values: FloatArray, n_values: IntArray, columns: Sequence[Column]) -> None:
-    """Raise unless every categorical/boolean value is a valid index.
+def _check_discrete(values: FloatArray, columns: Sequence[Column]) -> None:
+    """Raise unless every categorical/boolean value is a valid index of its domain.
 
     Args:
         values: array of shape (n, n_discrete), the discrete columns.
-        n_values: array of shape (n_discrete,), number of values of each.
-        columns: the discrete columns, for the message.
+        columns: the discrete columns.
     """
-    bad = (values != np.floor(values)) | (values < 0) | (values >= n_values)
+    bad = ~np.stack([c.domain.contains(values[:, j]) for j, c in enumerate(columns)], axis=1)
     if bad.any():
         i, j = np.argwhere(bad)[0]
         raise HitabError(
             f"feature {columns[j].name!r} got value {float(values[i, j]):g}, expected an index in "
-            f"[0, {int(n_values[j])})"
+            f"[0, {columns[j].domain.n_values})"
         )
 
 

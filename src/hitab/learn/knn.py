@@ -1,7 +1,7 @@
 """K-nearest-neighbour transition classifier (dissertation section 2.2.3).
 
-Training stores the examples. Distances are Euclidean over columns after each column is brought to
-a unit scale by its :class:`~hitab.model.features.Domain`:
+Training stores the examples. Distances are Euclidean over the per-column differences of
+:meth:`hitab.model.features.Domain.difference`, which bring every column to a unit scale:
 
 - continuous: ``(x - low) / (high - low)`` (not clipped: values beyond the bounds stay beyond);
 - toroidal: the shorter way around the circle, ``min(|a - b|, P - |a - b|) / (P / 2)``;
@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from hitab.errors import FormatError, HitabError, NotFittedError
 from hitab.learn.base import TransitionClassifier, format_class
-from hitab.model.features import Column, FeatureKind
+from hitab.model.features import Column
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -50,24 +50,9 @@ def scaled_distance_matrix(A: FloatArray, B: FloatArray, columns: Sequence[Colum
         )
     acc = np.zeros((A.shape[0], B.shape[0]))
     for j, col in enumerate(columns):
-        diff = _column_difference(A[:, j], B[:, j], col)
+        diff = col.domain.difference(A[:, j], B[:, j])
         acc += diff * diff
     return np.sqrt(acc)
-
-
-def _column_difference(a: FloatArray, b: FloatArray, col: Column) -> FloatArray:
-    """Array of shape (len(a), len(b)): per-column scaled differences."""
-    dom = col.domain
-    if col.kind is FeatureKind.CONTINUOUS:
-        low, high = float(dom.low or 0.0), float(dom.high or 1.0)
-        width = high - low
-        return (a[:, None] - low) / width - (b[None, :] - low) / width
-    if col.kind is FeatureKind.TOROIDAL:
-        period = float(dom.period or 1.0)
-        d = np.abs(a[:, None] - b[None, :])
-        return np.minimum(d, period - d) / (period / 2.0)
-    mismatch: FloatArray = (a[:, None] != b[None, :]).astype(np.float64)
-    return mismatch
 
 
 class KNN(TransitionClassifier):

@@ -1,11 +1,12 @@
 """Support-vector transition classifier: scikit-learn's ``SVC`` on a domain-aware encoding.
 
-Features are encoded before ``SVC`` sees them:
+Features are encoded by their domains (:meth:`hitab.model.features.Domain.encode`) before
+``SVC`` sees them:
 
 - continuous: ``(x - low) / (high - low)`` (not clipped);
-- toroidal: the pair ``(cos θ, sin θ) / 2`` with ``θ = 2π x / period``, so that a point and its
-  opposite on the circle are 1 apart, like the ends of a continuous range, and 0 and ``period``
-  coincide;
+- toroidal: the pair ``(cos θ, sin θ) / 2`` with ``θ = 2π x / period`` (the circle centred on 0),
+  so that a point and its opposite on the circle are 1 apart, like the ends of a continuous
+  range, and 0 and ``period`` coincide;
 - categorical: one-hot over the domain's values;
 - boolean: 0 or 1.
 
@@ -22,7 +23,6 @@ training data (``SVC`` cannot fit one class) it always predicts that class.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -31,7 +31,8 @@ from numpy.typing import NDArray
 
 from hitab.errors import FormatError, HitabError, NotFittedError
 from hitab.learn.base import TransitionClassifier, format_class
-from hitab.model.features import Column, FeatureKind
+from hitab.model.features import Column
+from hitab.model.features import encode as encode_columns
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -41,7 +42,8 @@ _POLY_DEGREE = 3
 
 
 def encode(X: FloatArray, columns: Sequence[Column]) -> FloatArray:
-    """The numeric encoding the SVM works on.
+    """The numeric encoding the SVM works on: :func:`hitab.model.features.encode` with the
+    toroidal circles centred on 0 (where the machines, and their saved support vectors, live).
 
     Args:
         X: array of shape (n, n_features), toroidal columns in ``[0, period)``.
@@ -51,23 +53,7 @@ def encode(X: FloatArray, columns: Sequence[Column]) -> FloatArray:
         array of shape (n, n_encoded): one column per continuous or boolean feature, two per
         toroidal feature, one per value for each categorical feature.
     """
-    parts: list[FloatArray] = []
-    for j, col in enumerate(columns):
-        x = X[:, j]
-        dom = col.domain
-        if col.kind is FeatureKind.CONTINUOUS:
-            low, high = float(dom.low or 0.0), float(dom.high or 1.0)
-            parts.append(((x - low) / (high - low))[:, None])
-        elif col.kind is FeatureKind.TOROIDAL:
-            theta = x * (2.0 * math.pi / float(dom.period or 1.0))
-            parts.append(np.stack([np.cos(theta) / 2.0, np.sin(theta) / 2.0], axis=1))
-        elif col.kind is FeatureKind.CATEGORICAL:
-            parts.append((x[:, None] == np.arange(dom.n_values)).astype(np.float64))
-        else:
-            parts.append((x >= 0.5).astype(np.float64)[:, None])
-    if not parts:
-        return np.zeros((X.shape[0], 0))
-    return np.concatenate(parts, axis=1)
+    return encode_columns(X, columns, circle_centre=0.0)
 
 
 def _dot(A: FloatArray, B: FloatArray) -> FloatArray:

@@ -88,7 +88,7 @@ from hitab.learn.base import TransitionClassifier
 from hitab.learn.c45 import C45
 from hitab.learn.knn import KNN, scaled_distance_matrix
 from hitab.learn.svm import SVM
-from hitab.model.features import Column, FeatureKind
+from hitab.model.features import Column, encode
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -209,6 +209,8 @@ class UnlearningOutcome:
 def unit_scale(X: FloatArray, columns: Sequence[Column]) -> FloatArray:
     """Scale feature vectors to [0, 1] by their column domains (Algorithm 2, lines 2 and 4).
 
+    This is :func:`hitab.model.features.encode` with each toroidal circle inside the unit square.
+
     Args:
         X: array of shape (n, n_features), toroidal columns in any range.
         columns: the domain of each column.
@@ -220,23 +222,7 @@ def unit_scale(X: FloatArray, columns: Sequence[Column]) -> FloatArray:
     X = np.asarray(X, dtype=np.float64)
     if X.ndim != 2 or X.shape[1] != len(columns):
         raise HitabError(f"X must have shape (n, {len(columns)}), got {X.shape}")
-    parts: list[FloatArray] = []
-    for j, col in enumerate(columns):
-        x = X[:, j]
-        dom = col.domain
-        if col.kind is FeatureKind.CONTINUOUS:
-            low, high = float(dom.low or 0.0), float(dom.high or 1.0)
-            parts.append(((x - low) / (high - low))[:, None])
-        elif col.kind is FeatureKind.TOROIDAL:
-            theta = x * (2.0 * np.pi / float(dom.period or 1.0))
-            parts.append(np.stack([1.0 + np.cos(theta), 1.0 + np.sin(theta)], axis=1) / 2.0)
-        elif col.kind is FeatureKind.CATEGORICAL:
-            parts.append((np.floor(x + 0.5)[:, None] == np.arange(dom.n_values)).astype(float))
-        else:
-            parts.append((x >= 0.5).astype(np.float64)[:, None])
-    if not parts:
-        return np.zeros((X.shape[0], 0))
-    return np.concatenate(parts, axis=1)
+    return encode(X, columns, circle_centre=0.5)
 
 
 def cosine_similarity(A: FloatArray, b: FloatArray) -> FloatArray:

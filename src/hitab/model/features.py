@@ -11,6 +11,12 @@ returns one float per agent. Its :class:`Domain` says how to read that float:
 A :class:`Column` is one grounded feature as a classifier sees it: a display name such as
 ``"distance-to(home)"`` plus its domain. Classifiers receive a sequence of columns beside the
 feature matrix, so they can treat each kind correctly.
+
+The domain owns the arithmetic every learner needs, so that each kind is handled in one place:
+:meth:`Domain.scale` (continuous values in units of their range), :meth:`Domain.encode` (a point
+of the unit cube: SVM kernels, unlearning's similarities), :meth:`Domain.difference` (per-column
+distances: K-NN) and :meth:`Domain.contains` (which encoded values are legal: C4.5's discrete
+splits). :func:`encode` applies :meth:`Domain.encode` to every column of a matrix.
 """
 
 from __future__ import annotations
@@ -161,6 +167,119 @@ class Domain:
             return "true" if value >= 0.5 else "false"
         return f"{value:.4g}"
 
+    @property
+    def width(self) -> int:
+        """Number of columns :meth:`encode` gives one value: 2 for toroidal (a point on a circle),
+        one per value for categorical (one-hot), 1 otherwise."""
+        if self.kind is FeatureKind.TOROIDAL:
+            return 2
+        if self.kind is FeatureKind.CATEGORICAL:
+            return len(self.values)
+        return 1
+
+    def scale(self, values: FloatArray) -> FloatArray:
+        """Continuous values in units of the range: ``(x - low) / (high - low)``.
+
+        Not clipped: values beyond the bounds stay beyond (bounds scale, they do not limit).
+
+        Args:
+            values: array of shape (n,).
+
+        Returns:
+            array of shape (n,).
+
+        Raises:
+            DefinitionError: the domain is not continuous (only a continuous domain has a range).
+        """
+        if self.kind is not FeatureKind.CONTINUOUS or self.low is None or self.high is None:
+            raise DefinitionError(f"only continuous features can be scaled, not {self.kind.value}")
+        scaled: FloatArray = (values - self.low) / (self.high - self.low)
+        return scaled
+
+    def encode(self, values: FloatArray, *, circle_centre: float = 0.5) -> FloatArray:
+        """Encode values as points whose Euclidean geometry matches the domain.
+
+        - continuous: :meth:`scale` (one column);
+        - toroidal: the point ``(cos θ, sin θ) / 2 + circle_centre`` with ``θ = 2π x / period``,
+          on a circle of diameter 1, so that opposite angles are 1 apart (like the ends of a
+          continuous range) and 0 and ``period`` coincide (two columns);
+        - categorical: one-hot over the values (a value that is not an exact index encodes as
+          all zeros);
+        - boolean: 1 for values >= 0.5, else 0 (one column).
+
+        Args:
+            values: array of shape (n,), toroidal values in any range.
+            circle_centre: both coordinates of the circle's centre. The default 0.5 keeps every
+                encoding inside [0, 1], which similarities measured from the origin (unlearning's
+                cosine) need; the SVM's machines are fitted around 0.0.
+
+        Returns:
+            array of shape (n, :attr:`width`).
+        """
+        x = np.asarray(values, dtype=np.float64)
+        kind = self.kind
+        if kind is FeatureKind.CONTINUOUS:
+            return self.scale(x)[:, None]
+        if kind is FeatureKind.TOROIDAL:
+            theta = x * (2.0 * math.pi / float(self.period or 1.0))
+            point: FloatArray = np.stack([np.cos(theta), np.sin(theta)], axis=1) / 2.0
+            # Halving is exact, so cos/2 + c is the same float as (2c + cos)/2 for c = 0.5.
+            return point + circle_centre if circle_centre else point
+        if kind is FeatureKind.CATEGORICAL:
+            onehot: FloatArray = (x[:, None] == np.arange(len(self.values))).astype(np.float64)
+            return onehot
+        return (x >= 0.5).astype(np.float64)[:, None]
+
+    def difference(self, a: FloatArray, b: FloatArray) -> FloatArray:
+        """Pairwise differences between two sets of values, in units where 1 is "far apart".
+
+        - continuous: ``scale(a_i) - scale(b_j)`` (signed);
+        - toroidal: the shorter way round the circle, ``min(|a_i - b_j|, P - |a_i - b_j|) /
+          (P / 2)``, in [0, 1] for values in ``[0, P)``;
+        - categorical and boolean: 0 when equal, 1 otherwise.
+
+        Args:
+            a: array of shape (n_a,).
+            b: array of shape (n_b,), encoded as ``a``.
+
+        Returns:
+            array of shape (n_a, n_b); each entry is computed from its two values alone, so a
+            value gives bit-identical results alone or in a batch.
+        """
+        a = np.asarray(a, dtype=np.float64)
+        b = np.asarray(b, dtype=np.float64)
+        if self.kind is FeatureKind.CONTINUOUS:
+            diff: FloatArray = self.scale(a)[:, None] - self.scale(b)[None, :]
+            return diff
+        if self.kind is FeatureKind.TOROIDAL:
+            period = float(self.period or 1.0)
+            d = np.abs(a[:, None] - b[None, :])
+            arc: FloatArray = np.minimum(d, period - d) / (period / 2.0)
+            return arc
+        mismatch: FloatArray = (a[:, None] != b[None, :]).astype(np.float64)
+        return mismatch
+
+    def contains(self, values: FloatArray) -> NDArray[np.bool_]:
+        """Which values are legal encoded values of the domain.
+
+        Continuous: any finite number (bounds scale, they do not limit); toroidal: ``[0,
+        period)`` (see :meth:`normalise`); categorical and boolean: an integer index in ``[0,
+        n_values)``.
+
+        Args:
+            values: array of shape (n,).
+
+        Returns:
+            array of shape (n,) of booleans.
+        """
+        x = np.asarray(values, dtype=np.float64)
+        if self.kind is FeatureKind.CONTINUOUS:
+            return np.isfinite(x)
+        if self.kind is FeatureKind.TOROIDAL:
+            return (x >= 0.0) & (x < float(self.period or 0.0))
+        ok: NDArray[np.bool_] = (x == np.floor(x)) & (x >= 0) & (x < self.n_values)
+        return ok
+
     def normalise(self, column: FloatArray) -> FloatArray:
         """Bring raw values into the domain: wrap toroidal values into ``[0, period)``.
 
@@ -218,6 +337,25 @@ class Column:
     def kind(self) -> FeatureKind:
         """Shortcut for ``domain.kind``."""
         return self.domain.kind
+
+
+def encode(X: FloatArray, columns: Sequence[Column], *, circle_centre: float = 0.5) -> FloatArray:
+    """Every column of a matrix through its domain's :meth:`Domain.encode`, side by side.
+
+    Args:
+        X: array of shape (n, n_features).
+        columns: the domain of each column, length n_features.
+        circle_centre: as for :meth:`Domain.encode`.
+
+    Returns:
+        array of shape (n, sum of the domains' :attr:`Domain.width`).
+    """
+    parts = [
+        col.domain.encode(X[:, j], circle_centre=circle_centre) for j, col in enumerate(columns)
+    ]
+    if not parts:
+        return np.zeros((X.shape[0], 0))
+    return np.concatenate(parts, axis=1)
 
 
 def default_columns(X: FloatArray) -> list[Column]:
