@@ -185,16 +185,155 @@ def experiment_servo(
     out.print(json.dumps(result.summary()), markup=False)
 
 
-@experiment_app.command(
-    "unlearning",
-    add_help_option=False,
-    context_settings={"allow_extra_args": True, "ignore_unknown_options": True},
-)
-def experiment_unlearning(ctx: typer.Context) -> None:
-    """Unlearning (Tables 5.1-5.3): --reps N --workers N --seed N --out DIR; see --help."""
-    from hitab.experiments.unlearning import main as run_unlearning
+def _at_least(option: str, value: int, low: int) -> None:
+    """Reject a count below ``low`` with a message naming the option."""
+    if value < low:
+        raise HitabError(f"{option} must be at least {low}, got {value}")
 
-    run_unlearning(list(ctx.args))
+
+def _names(option: str, text: str, known: tuple[str, ...]) -> tuple[str, ...]:
+    """A comma-separated choice of names, each one of ``known``."""
+    chosen = tuple(n.strip() for n in text.split(",") if n.strip())
+    bad = [n for n in chosen if n not in known]
+    if bad or not chosen:
+        raise HitabError(
+            f"{option} got {', '.join(bad) or 'nothing'}, expected some of: {', '.join(known)}"
+        )
+    return chosen
+
+
+def _choice(option: str, value: str, known: tuple[str, ...]) -> str:
+    """One of ``known``, with a message naming the option otherwise."""
+    if value not in known:
+        raise HitabError(f"{option} got {value!r}, expected one of: {', '.join(known)}")
+    return value
+
+
+@experiment_app.command("unlearning")
+def experiment_unlearning(
+    reps: Annotated[int, typer.Option(help="repetitions")] = 1000,
+    workers: Annotated[
+        int | None, typer.Option(help="worker processes (default: one per CPU)")
+    ] = None,
+    seed: Annotated[int, typer.Option(help="base seed")] = 0,
+    protocol: Annotated[
+        str, typer.Option(help="ue-std (naive = U+E, noise std) or literal (U+C+E, variance)")
+    ] = "ue-std",
+    naive: Annotated[
+        str | None, typer.Option(help="override the protocol's naive training set: u+e or u+c+e")
+    ] = None,
+    noise: Annotated[
+        str | None, typer.Option(help="override the protocol's noise reading: std or variance")
+    ] = None,
+    clip: Annotated[
+        bool | None,
+        typer.Option("--clip/--no-clip", help="override: clip noisy values to their bounds"),
+    ] = None,
+    refit: Annotated[
+        str, typer.Option(help="rebuild after deletions only (on-removal) or after each example")
+    ] = "on-removal",
+    datasets: Annotated[str, typer.Option(help="comma-separated: iris,glass,wine")] = (
+        "iris,glass,wine"
+    ),
+    classifiers: Annotated[
+        str, typer.Option(help="comma-separated: 1-NN,3-NN,C4.5,C4.5+PEP,SVM")
+    ] = "1-NN,3-NN,C4.5,C4.5+PEP,SVM",
+    compare: Annotated[
+        list[str] | None,
+        typer.Option(help="LABEL=CSV of another run to report beside this one (repeatable)"),
+    ] = None,
+    out_dir: Annotated[Path, typer.Option("--out", help="output folder")] = Path(
+        "hitab-results/unlearning"
+    ),
+    name: Annotated[str, typer.Option(help="file name stem of the report, CSV and JSON")] = (
+        "unlearning"
+    ),
+    quiet: Annotated[bool, typer.Option(help="log no progress")] = False,
+    report_only: Annotated[
+        bool, typer.Option(help="do not run: rewrite NAME.md from NAME.csv.gz and NAME.json")
+    ] = False,
+) -> None:
+    """Unlearning (Tables 5.1-5.3): run the repetitions, write NAME.md, NAME.csv.gz, NAME.json."""
+    import os
+
+    from hitab.experiments.unlearning import command
+    from hitab.experiments.unlearning.design import (
+        CLASSIFIERS,
+        DATASETS,
+        NAIVES,
+        NOISES,
+        PROTOCOLS,
+        Settings,
+    )
+    from hitab.learn.unlearning import REFITS
+
+    n_workers = (os.cpu_count() or 1) if workers is None else workers
+    _at_least("--reps", reps, 1)
+    _at_least("--workers", n_workers, 1)
+    _at_least("--seed", seed, 0)
+    chosen = PROTOCOLS[_choice("--protocol", protocol, tuple(PROTOCOLS))]
+    settings = Settings(
+        reps=reps,
+        seed=seed,
+        datasets=_names("--datasets", datasets, DATASETS),
+        classifiers=_names("--classifiers", classifiers, tuple(CLASSIFIERS)),
+        refit=_choice("--refit", refit, REFITS),
+        naive=chosen.naive if naive is None else _choice("--naive", naive, tuple(NAIVES)),
+        noise=chosen.noise if noise is None else _choice("--noise", noise, NOISES),
+        clip=chosen.clip if clip is None else clip,
+    )
+    others = [command.parse_other(c) for c in compare or []]
+    # The command line as it would reproduce this, in one canonical spelling.
+    head = [f"--reps {reps}", f"--workers {n_workers}", f"--seed {seed}", f"--protocol {protocol}"]
+    head += [f"--naive {naive}"] if naive is not None else []
+    head += [f"--noise {noise}"] if noise is not None else []
+    head += [] if clip is None else ["--clip" if clip else "--no-clip"]
+    head += [f"--refit {refit}"] if refit != "on-removal" else []
+    head += [f"--datasets {','.join(settings.datasets)}"] if settings.datasets != DATASETS else []
+    if settings.classifiers != tuple(CLASSIFIERS):
+        head.append(f"--classifiers {','.join(settings.classifiers)}")
+    tail = [f"--compare '{c}'" for c in compare or []] + [f"--out {out_dir}"]
+    tail += [f"--name {name}"] if name != "unlearning" else []
+    if report_only:
+        text = " ".join(["hitab experiment unlearning --report-only", *tail])
+        written = command.rewrite_report(command=text, out=out_dir, name=name, compare=others)
+    else:
+        written = command.run(
+            settings,
+            command=" ".join(["hitab experiment unlearning", *head, *tail]),
+            workers=n_workers,
+            out=out_dir,
+            name=name,
+            compare=others,
+            quiet=quiet,
+        )
+    for path in written:
+        out.print(f"wrote {path}", markup=False)
+
+
+@experiment_app.command("classifier-cv")
+def experiment_classifier_cv(
+    seed: Annotated[int, typer.Option(help="fold shuffling seed")] = 0,
+    folds: Annotated[int, typer.Option(help="number of folds")] = 10,
+    datasets: Annotated[str, typer.Option(help="comma-separated: iris,wine,glass")] = (
+        "iris,wine,glass"
+    ),
+    out_dir: Annotated[Path, typer.Option("--out", help="output folder")] = Path(
+        "hitab-results/classifier-cv"
+    ),
+) -> None:
+    """Cross-validated accuracy of C4.5, K-NN and the SVM on Iris, Wine and Glass (and CART)."""
+    from hitab.experiments.classifier_cv import DATASETS, cross_validate, write_report
+
+    _at_least("--folds", folds, 2)
+    _at_least("--seed", seed, 0)
+    chosen = _names("--datasets", datasets, DATASETS)
+    results = cross_validate(seed=seed, folds=folds, datasets=chosen)
+    line = f"hitab experiment classifier-cv --seed {seed} --folds {folds}"
+    if chosen != DATASETS:
+        line += f" --datasets {','.join(chosen)}"
+    for path in write_report(results, out_dir, command=f"{line} --out {out_dir}"):
+        out.print(f"wrote {path}", markup=False)
 
 
 @experiment_app.command("foraging")

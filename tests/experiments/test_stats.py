@@ -41,6 +41,15 @@ def test_welch_matches_scipy_and_handles_no_spread() -> None:
     assert math.isnan(stats.welch_p([1.0], [1.0, 2.0]))
 
 
+def test_welch_from_summary_statistics_matches_the_samples() -> None:
+    a, b = np.array([1.0, 2.0, 4.0, 7.0]), np.array([3.0, 5.0, 8.0, 9.0, 12.0])
+    summary = stats.welch_summary(a.mean(), a.std(ddof=1), a.size, b.mean(), b.std(ddof=1), b.size)
+    assert summary == pytest.approx(stats.welch(a, b))
+    assert stats.welch_summary(2.0, 0.0, 5, 3.0, 0.0, 5) == (math.inf, 0.0)
+    assert stats.welch_summary(2.0, 0.0, 5, 2.0, 0.0, 5) == (0.0, 1.0)
+    assert all(math.isnan(v) for v in stats.welch_summary(2.0, 1.0, 1, 3.0, 1.0, 5))
+
+
 def test_paired_matches_scipy() -> None:
     a, b = [0.9, 0.8, 0.85, 0.95], [0.85, 0.8, 0.7, 0.9]
     ref = sps.ttest_rel(a, b)

@@ -6,15 +6,18 @@ the classifiers themselves: stratified k-fold cross-validation (shuffled, seeded
 on the same folds, scikit-learn's CART tree as an outside reference, and a paired t-test of C4.5
 against CART over the folds.
 
-Run ``python -m hitab.experiments.classifier_cv`` to print the table (nothing is written to disk).
+Run ``hitab experiment classifier-cv``: it writes ``classifier-cv.md`` (the tables) and
+``classifier-cv.json`` (every fold's accuracy) to ``--out`` (default
+``./hitab-results/classifier-cv``).
 """
 
 from __future__ import annotations
 
-import argparse
+import json
 import math
 import warnings
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
@@ -22,6 +25,7 @@ from numpy.typing import NDArray
 
 from hitab.data import load_glass
 from hitab.errors import HitabError
+from hitab.experiments import stats
 from hitab.learn import C45, KNN, SVM
 from hitab.model.features import Column, Domain
 
@@ -92,28 +96,6 @@ def load_dataset(name: str) -> tuple[FloatArray, IntArray, list[Column]]:
     return X, y, columns
 
 
-def mean_ci(values: Sequence[float], level: float = 0.95) -> tuple[float, float, float]:
-    """Mean and two-sided Student-t confidence interval of the mean.
-
-    Args:
-        values: one accuracy per fold.
-        level: confidence level.
-
-    Returns:
-        ``(mean, low, high)``.
-    """
-    from scipy import stats
-
-    a = np.asarray(values, dtype=np.float64)
-    mean = float(a.mean())
-    if a.size < 2:
-        return mean, mean, mean
-    half = (
-        float(stats.t.ppf(0.5 + level / 2.0, a.size - 1)) * float(a.std(ddof=1)) / math.sqrt(a.size)
-    )
-    return mean, mean - half, mean + half
-
-
 def cross_validate(
     seed: int = 0,
     folds: int = 10,
@@ -134,9 +116,10 @@ def cross_validate(
         "paired_t": [{"a", "b", "mean_difference", "t", "p"}]}}}``; JSON-able. ``ci95`` is the
         95% Student-t interval of the mean fold accuracy, clipped to [0, 1].
     """
-    from scipy import stats
     from sklearn.model_selection import StratifiedKFold
 
+    if isinstance(folds, bool) or not isinstance(folds, int) or folds < 2:
+        raise HitabError(f"folds must be an integer >= 2, got {folds!r}")
     names = list(CLASSIFIERS) if classifiers is None else list(classifiers)
     unknown = [n for n in names if n not in CLASSIFIERS]
     if unknown:
@@ -150,27 +133,28 @@ def cross_validate(
             # A class smaller than the number of folds (Glass's 9 "Tabl" fragments with 10 folds)
             # is expected; the report notes it instead.
             warnings.filterwarnings("ignore", "The least populated class", UserWarning)
-            splits = list(splitter.split(X, y))
+            try:
+                splits = list(splitter.split(X, y))
+            except ValueError as e:  # more folds than examples of every class
+                raise HitabError(f"cannot make {folds} folds of {ds}: {e}") from None
         for train, test in splits:
             for n in names:
                 model = CLASSIFIERS[n](X[train], y[train], columns)
                 acc[n].append(float(np.mean(model.predict(X[test]) == y[test])))
         results = {}
         for n in names:
-            mean, low, high = mean_ci(acc[n])
-            low, high = max(low, 0.0), min(high, 1.0)  # an accuracy interval lies in [0, 1]
+            mean, half = stats.mean_ci(acc[n])
+            # An accuracy interval lies in [0, 1]; a single fold has no interval.
+            half = 0.0 if math.isnan(half) else half
+            low, high = max(mean - half, 0.0), min(mean + half, 1.0)
             results[n] = {"fold_accuracy": acc[n], "mean": mean, "ci95": [low, high]}
         paired = []
         for a, b in PAIRED_TESTS:
             if a in acc and b in acc:
                 diff = np.asarray(acc[a]) - np.asarray(acc[b])
-                if np.all(diff == diff[0]):
-                    t_stat, p = (
-                        (0.0, 1.0) if diff[0] == 0 else (math.copysign(math.inf, diff[0]), 0.0)
-                    )
-                else:
-                    res = stats.ttest_rel(acc[a], acc[b])
-                    t_stat, p = float(res.statistic), float(res.pvalue)
+                t_stat, p = stats.paired(acc[a], acc[b])
+                if diff.mean() < 0:
+                    t_stat = -abs(t_stat)  # stats.paired gives +inf for any constant difference
                 paired.append(
                     {"a": a, "b": b, "mean_difference": float(diff.mean()), "t": t_stat, "p": p}
                 )
@@ -233,17 +217,20 @@ def to_markdown(results: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def main(argv: Sequence[str] | None = None) -> None:
-    """Command-line entry: print the Markdown report."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
-    parser.add_argument("--seed", type=int, default=0, help="fold shuffling seed (default 0)")
-    parser.add_argument("--folds", type=int, default=10, help="number of folds (default 10)")
-    parser.add_argument(
-        "--datasets", nargs="+", default=list(DATASETS), choices=DATASETS, help="data sets"
-    )
-    args = parser.parse_args(argv)
-    print(to_markdown(cross_validate(seed=args.seed, folds=args.folds, datasets=args.datasets)))
+def write_report(results: dict[str, Any], out: Path, command: str = "") -> list[Path]:
+    """Write ``classifier-cv.md`` and ``classifier-cv.json`` to ``out``.
 
+    Args:
+        results: what :func:`cross_validate` returned.
+        out: the folder (created if needed).
+        command: the command line that made them, named at the top of the report.
 
-if __name__ == "__main__":
-    main()
+    Returns:
+        The files written.
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    report, data = out / "classifier-cv.md", out / "classifier-cv.json"
+    head = f"Command: `{command}`\n\n" if command else ""
+    report.write_text(head + to_markdown(results) + "\n", encoding="utf-8")
+    data.write_text(json.dumps({"command": command, **results}, indent=2) + "\n", encoding="utf-8")
+    return [report, data]

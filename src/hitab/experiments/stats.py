@@ -72,6 +72,27 @@ def welch(a: ArrayLike, b: ArrayLike) -> tuple[float, float]:
     return float(res.statistic), float(res.pvalue)
 
 
+def welch_summary(
+    mean_a: float, sd_a: float, n_a: int, mean_b: float, sd_b: float, n_b: int
+) -> tuple[float, float]:
+    """:func:`welch` from summary statistics: means, sample standard deviations and sizes.
+
+    For a published mean whose samples are not available, with a spread estimated elsewhere.
+
+    Returns:
+        ``(t, p)``; the degenerate cases as :func:`welch` (no spread: decided by the means;
+        NaN for fewer than two values in a sample).
+    """
+    from scipy import stats
+
+    if n_a < 2 or n_b < 2:
+        return math.nan, math.nan
+    if sd_a == 0 and sd_b == 0:
+        return (math.inf, 0.0) if mean_a != mean_b else (0.0, 1.0)
+    res = stats.ttest_ind_from_stats(mean_a, sd_a, n_a, mean_b, sd_b, n_b, equal_var=False)
+    return float(res.statistic), float(res.pvalue)
+
+
 def welch_p(a: ArrayLike, b: ArrayLike) -> float:
     """The p-value of :func:`welch`; NaN when a sample has fewer than two values."""
     xa = np.asarray(a, dtype=np.float64).ravel()
@@ -113,4 +134,13 @@ def bonferroni(p: float, m: int) -> float:
     return min(1.0, float(p) * m)
 
 
-__all__ = ["CONFIDENCE", "bonferroni", "half_width", "mean_ci", "paired", "welch", "welch_p"]
+__all__ = [
+    "CONFIDENCE",
+    "bonferroni",
+    "half_width",
+    "mean_ci",
+    "paired",
+    "welch",
+    "welch_p",
+    "welch_summary",
+]
