@@ -203,6 +203,51 @@ def implied_verdicts(
     return out
 
 
+Decision = tuple[CellKey, str]
+"""One mark decision: a cell and ``"bold:metric"``, ``"bold:nonmetric"`` or ``"underline"``."""
+
+
+def mark_states(ms: dict[CellKey, Marks], which: str) -> dict[Decision, str]:
+    """Every mark decision of one kind in some cells, and its outcome.
+
+    Args:
+        ms: the cells' marks.
+        which: ``"bold"``: per cell and unlearning method ``"bold"``, ``"worse"`` or ``""`` (no
+            mark); ``"underline"``: per cell the underlined method or ``""``.
+    """
+    out: dict[Decision, str] = {}
+    for k, m in ms.items():
+        if which == "bold":
+            for u in ("metric", "nonmetric"):
+                out[(k, f"bold:{u}")] = "bold" if u in m.bold else "worse" if u in m.worse else ""
+        else:
+            out[(k, "underline")] = next(iter(m.underlined), "")
+    return out
+
+
+def mark_agreement(first: dict[Decision, str], second: dict[Decision, str]) -> dict[str, int]:
+    """How two sets of mark decisions compare, over the decisions both have.
+
+    Returns:
+        ``{"decisions", "agree", "first only", "second only", "opposite"}``: the same outcome,
+        a mark only the first (second) has, different marks.
+    """
+    keys = [k for k in first if k in second]
+    return {
+        "decisions": len(keys),
+        "agree": sum(first[k] == second[k] for k in keys),
+        "first only": sum(bool(first[k]) and not second[k] for k in keys),
+        "second only": sum(bool(second[k]) and not first[k] for k in keys),
+        "opposite": sum(bool(first[k]) and bool(second[k]) and first[k] != second[k] for k in keys),
+    }
+
+
+def printed_marks(keys: Sequence[CellKey]) -> dict[CellKey, Marks]:
+    """The dissertation's printed marks (underlines only: its bold marks are not in its text)."""
+    none: frozenset[str] = frozenset()
+    return {k: Marks(none, none, DISSERTATION[k].underlined) for k in keys}
+
+
 def family_counts(
     cells: dict[CellKey, CellResult],
 ) -> dict[str, dict[tuple[str, str], dict[str, int]]]:

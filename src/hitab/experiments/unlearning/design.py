@@ -109,13 +109,14 @@ PROTOCOLS: dict[str, Protocol] = {
         "std",
         False,
         "naive = a classifier trained on U+E only (the procedure, line 1269); noise of standard "
-        "deviation eta*(max-min): the reading the published naive column supports",
+        "deviation eta*(max - min), not clipped: the reading the published naive column supports",
     ),
     "literal": Protocol(
         "u+c+e",
         "variance",
         False,
-        "naive = U+C+E (the tables' captions); noise of variance eta*(max-min) (lines 1275-1277)",
+        "naive = U+C+E (the tables' captions); noise of variance eta*(max - min), not clipped "
+        "(lines 1275-1277)",
     ),
 }
 """Named readings of the protocol; the first is the default."""

@@ -21,8 +21,13 @@ from hitab.experiments.unlearning.analysis import (
     family_counts,
     family_keys,
     gain,
+    implied_verdicts,
+    mark_agreement,
+    mark_states,
+    marks,
     mean_candidates,
     naive_cells,
+    printed_marks,
     rule_shares,
     their_gain,
     trial_key,
@@ -56,6 +61,7 @@ def discussion(
     out = ["", "## Discussion", ""]
     out += _reading_paragraph(cells, settings, others)
     out += _knn_paragraph(cells)
+    out += _marks_paragraph(cells)
     out += _gain_paragraph(cells, settings)
     out += _nonmetric_paragraph(cells, trials)
     out += _svm_paragraph(cells, svm_check, trials)
@@ -78,33 +84,38 @@ def _reading_paragraph(
     if not naive_cells(cells, "errant") or not naive_cells(cells, "uce"):
         return []
     runs = [("this run", settings, cells)]
-    runs += [(o.label, o.settings, analyse(o.trials)) for o in others if o.settings is not None]
-    best: tuple[float, str] = (math.inf, "")
+    runs += [
+        (o.label, o.settings, analyse(o.trials))
+        for o in others
+        if o.settings is not None
+        and (o.settings.noise, o.settings.clip) != (settings.noise, settings.clip)
+    ]
+    best: tuple[float, str, str] = (math.inf, "", "")
     parts = []
     for label, s, cs in runs:
         for reading, title in (("errant", "U+E"), ("uce", "U+C+E")):
             mad = _mad(cs, reading, "K-NN")
             if math.isnan(mad):
                 continue
-            text = f"{title} with noise {s.noise} ({label}): {mad:.4f}"
-            parts.append(text)
-            best = min(best, (mad, f"{title} with noise of {s.noise} η·(max − min)"))
+            noise = "standard deviation" if s.noise == "std" else "variance"
+            parts.append(f"{title} with noise {noise} η·(max − min) ({label}): {mad:.4f}")
+            best = min(best, (mad, f"{title} with noise {noise} η·(max − min)", label))
     if not parts:
         return []
-    own = NAIVES[settings.naive]
-    agrees = best[1].startswith(own + " ") and f"of {settings.noise} " in best[1]
+    own = best[2] == "this run" and best[1].startswith(NAIVES[settings.naive] + " ")
     return [
         "**Which reading the published numbers support.** Mean absolute difference between "
         "the dissertation's naive column and ours over the K-NN cells, per reading: "
         + "; ".join(parts)
         + f". The closest is {best[1]}"
-        + (
-            ", which is this run's protocol."
-            if agrees
-            else f", not this run's protocol (naive {own}, noise {settings.noise})."
-        ),
+        + (", this run's protocol." if own else ", not this run's protocol."),
         "",
     ]
+
+
+def _noise_chance(z: float, n: int) -> float:
+    """How often sampling noise alone gives at least one of ``n`` cells a ``|z|`` this large."""
+    return 1.0 - (1.0 - math.erfc(abs(z) / math.sqrt(2.0))) ** n
 
 
 def _knn_paragraph(cells: dict[CellKey, CellResult]) -> list[str]:
@@ -113,25 +124,72 @@ def _knn_paragraph(cells: dict[CellKey, CellResult]) -> list[str]:
         return []
     far = [c for c in knn if abs(c.diff) > CLOSE]
     share = 1.0 - len(far) / len(knn)
-    noisy = [c for c in far if abs(c.z) <= 3.0]
     text = (
         f"**The naive column, K-NN.** {len(knn) - len(far)} of {len(knn)} cells ({share:.0%}) "
         f"are within {CLOSE} of the dissertation's, "
         + ("meeting" if share >= SHARE else "short of")
-        + f" the {SHARE:.0%} bar."
+        + f" the aim of at least {SHARE:.0%}."
     )
     if far:
         over = sum(c.diff > 0 for c in far)
+        z_far = max(abs(c.z) for c in far)
         text += (
             f" Of the {len(far)} further away, {over} are above the dissertation's and "
-            f"{len(far) - over} below; {len(noisy)} of them have |z| ≤ 3, a gap that the "
-            "sampling noise of two 1000-repetition means can make (with small test sets, 4 to "
-            "21 examples, a repetition's accuracy moves in steps of 0.05 to 0.25)"
+            f"{len(far) - over} below, with |z| up to {z_far:.1f} (table above); sampling noise "
+            f"alone gives some cell of {len(knn)} a |z| that large in "
+            f"{_noise_chance(z_far, len(knn)):.0%} of such comparisons"
             + (
-                "; the others are larger than sampling noise and are listed in the table above."
-                if len(noisy) < len(far)
-                else "."
+                ", so these gaps are within what two 1000-repetition means with test sets of "
+                "4 to 21 examples can differ by."
+                if _noise_chance(z_far, len(knn)) >= 0.05
+                else ", so at least one gap is more than sampling noise."
             )
+        )
+    big = [c for c in knn if abs(c.z) > 3.0]
+    if big:
+        text += (
+            f" Over all {len(knn)} cells, {len(big)} have |z| > 3 (largest "
+            f"{max(abs(c.z) for c in big):.1f}), where noise alone "
+            f"would give about {len(knn) * math.erfc(3.0 / math.sqrt(2.0)):.1f}: small "
+            f"systematic differences remain, {sum(abs(c.diff) <= CLOSE for c in big)} of them "
+            f"in cells within {CLOSE}."
+        )
+    return [text, ""]
+
+
+def _marks_paragraph(cells: dict[CellKey, CellResult]) -> list[str]:
+    implied = implied_verdicts(cells)
+    if not implied:
+        return []
+    keys = list(implied)
+    ours = {k: marks(cells[k].verdict) for k in keys}
+    theirs = {k: marks(implied[k]) for k in keys}
+    printed = printed_marks(keys)
+    bold = mark_agreement(mark_states(ours, "bold"), mark_states(theirs, "bold"))
+    under = mark_agreement(mark_states(ours, "underline"), mark_states(printed, "underline"))
+    lost = [k for k in keys if theirs[k].underlined and not printed[k].underlined]
+    text = (
+        f"**The marks.** Our bold and worse marks agree with those the dissertation's means "
+        f"imply in {bold['agree']} of {bold['decisions']} decisions (we mark {bold['first only']} "
+        f"it does not, it {bold['second only']} we do not); our underlines agree with the printed "
+        f"ones in {under['agree']} of {under['decisions']} cells, and "
+        f"{sum(bool(ours[k].underlined & printed[k].underlined) for k in keys)} of the "
+        f"{sum(len(printed[k].underlined) for k in keys)} printed underlines are ours too."
+    )
+    if lost:
+        k = max(
+            lost,
+            key=lambda k: abs(
+                DISSERTATION[k].values["metric"] - DISSERTATION[k].values["nonmetric"]
+            ),
+        )
+        v = DISSERTATION[k].values
+        text += (
+            f" The dissertation's own means imply {len(lost)} underlines its text does not show, "
+            f"the largest at ω = {round(k[0] * 100)}%, {k[1]}, {DATASET_TITLES[k[2]]}, η = "
+            f"{k[3]} (metric {v['metric']:.4f} against non-metric {v['nonmetric']:.4f}, line "
+            f"{DISSERTATION[k].line}): either marks were lost from the text or its test was "
+            "weaker than a Welch test over 1000 repetitions."
         )
     return [text, ""]
 
@@ -157,11 +215,17 @@ def _gain_paragraph(cells: dict[CellKey, CellResult], settings: Settings) -> lis
             f"{c_n['better']}, worse in {c_n['worse']}."
         )
         out.append("")
-    if settings.naive == "u+e":
+    tree_knn = [k for k in cells if k[1] not in FAMILIES["SVM"] and k in DISSERTATION]
+    if settings.naive == "u+e" and tree_knn and "uce" in cells[tree_knn[0]].mean:
+        add_c = gain(cells, tree_knn, "uce")
+        shares = {m: add_c / gain(cells, tree_knn, m) for m in ("metric", "nonmetric")}
         out += [
-            "Under this protocol the naive classifier never sees the corrective examples, and "
-            "unlearning always adds them, so part of every gain is simply having C: when "
-            "nothing is deleted the unlearned classifier is the U+C+E one.",
+            "**Where the gains come from.** Under this protocol the naive classifier never sees "
+            "the corrective examples and unlearning always adds them, so part of every gain is "
+            "simply having C (when nothing is deleted the unlearned classifier is the U+C+E "
+            f"one). In the K-NN and tree cells adding C alone gains {add_c:+.4f}: "
+            f"{shares['metric']:.0%} of metric unlearning's gain and {shares['nonmetric']:.0%} "
+            "of non-metric unlearning's.",
             "",
         ]
     return out
@@ -213,12 +277,14 @@ def _svm_paragraph(
             else ": the collapse does not appear under this protocol."
         )
     )
-    if svm_check is not None and "wine" in svm_check:
-        w = svm_check["wine"]
+    if svm_check is not None and "wine" in svm_check and "iris" in svm_check:
+        w, i = svm_check["wine"], svm_check["iris"]
         text += (
             f" An SVM with the same γ on raw, unscaled measurements scores {w['unscaled']:.4f} "
-            f"on Wine (majority rate {w['majority']:.4f}): an untuned kernel, not the noise, is "
-            "the one measured way here to land at the majority rate."
+            f"on Wine (majority rate {w['majority']:.4f}), so an unscaled kernel could explain "
+            f"Wine's number, but not Iris's: its features share one scale, and the unscaled SVM "
+            f"scores {i['unscaled']:.4f} there. What collapses the dissertation's SVM is not "
+            "identified here."
         )
     shares = rule_shares(trials).get("SVM", {})
     inside = shares.get(Rule.INSIDE_SECOND, math.nan)

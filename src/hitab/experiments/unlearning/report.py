@@ -16,15 +16,19 @@ from hitab.experiments.unlearning.analysis import (
     CLOSE,
     LEVEL,
     CellResult,
+    Marks,
     OtherRun,
     analyse,
     family_counts,
     family_keys,
     gain,
     implied_verdicts,
+    mark_agreement,
+    mark_states,
     marks,
     mean_candidates,
     naive_cells,
+    printed_marks,
     rule_shares,
     their_gain,
     trial_key,
@@ -115,9 +119,9 @@ def to_markdown(
         + (f"; load average {meta['load']}" if meta.get("load") else ""),
         f"- Repetitions: {settings.reps}, seed {settings.seed}; unlearning rebuild schedule "
         f"`refit={settings.refit}`",
-        f"- Protocol `{settings.protocol}`: naive classifier trained on "
-        f"{NAIVES[settings.naive]}; {noise_text(settings)}"
-        + (f". {named.doc[0].upper()}{named.doc[1:]}." if named else "."),
+        f"- Protocol `{settings.protocol}`: "
+        + (named.doc if named else f"naive = {NAIVES[settings.naive]}; {noise_text(settings)}")
+        + ".",
         f"- Significance: two-sided Welch t-tests over the repetitions at 95% with a Bonferroni "
         f"correction over all {n_tests} tests (3 per cell): p < {LEVEL / max(n_tests, 1):.2g}",
         "",
@@ -256,37 +260,22 @@ def _naive_cells_section(cells: dict[CellKey, CellResult], settings: Settings) -
                 f"{c.ours:.4f} | {c.diff:+.4f} | {c.z:+.1f} |"
             )
         lines.append("")
-    return lines
-
-
-def mark_agreement(
-    cells: dict[CellKey, CellResult],
-) -> dict[str, tuple[int, int]]:
-    """How many marks agree, as ``(agreeing cells, cells compared)`` per comparison.
-
-    Keys: ``"underline, printed"`` (our underlines against the printed ones), ``"underline,
-    implied"`` and ``"bold, implied"`` (ours against those the dissertation's means imply), and
-    ``"printed vs implied underline"`` (the dissertation's printed underlines against its implied
-    ones).
-    """
-    implied = implied_verdicts(cells)
-    keys = list(implied)
-    ours = {k: marks(cells[k].verdict) for k in keys}
-    theirs = {k: marks(implied[k]) for k in keys}
-    printed = {k: DISSERTATION[k].underlined & {"metric", "nonmetric"} for k in keys}
-    n = len(keys)
-    return {
-        "underline, printed": (sum(ours[k].underlined == printed[k] for k in keys), n),
-        "underline, implied": (sum(ours[k].underlined == theirs[k].underlined for k in keys), n),
-        "bold, implied": (
-            sum((ours[k].bold, ours[k].worse) == (theirs[k].bold, theirs[k].worse) for k in keys),
-            n,
-        ),
-        "printed vs implied underline": (
-            sum(printed[k] == theirs[k].underlined for k in keys),
-            n,
-        ),
-    }
+    lines += [
+        "By noise degree, over the K-NN cells: the mean of ours − theirs (a sign of a bias) and "
+        "of its absolute value, and the cells with |z| > 3.",
+        "",
+        "| η | Cells | Mean difference | Mean absolute difference | \\|z\\| > 3 |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for eta in settings.etas:
+        sel = [c for c in knn if c.key[3] == eta]
+        if sel:
+            lines.append(
+                f"| {eta} | {len(sel)} | {float(np.mean([c.diff for c in sel])):+.4f} | "
+                f"{float(np.mean([abs(c.diff) for c in sel])):.4f} | "
+                f"{sum(abs(c.z) > 3.0 for c in sel)} |"
+            )
+    return [*lines, ""]
 
 
 def _marks_section(trials: Sequence[Trial], cells: dict[CellKey, CellResult]) -> list[str]:
@@ -296,13 +285,17 @@ def _marks_section(trials: Sequence[Trial], cells: dict[CellKey, CellResult]) ->
     keys = list(implied)
     ours = {k: marks(cells[k].verdict) for k in keys}
     theirs = {k: marks(implied[k]) for k in keys}
-    printed = sum(len(DISSERTATION[k].underlined) for k in keys)
-    ours_on_printed = sum(len(ours[k].underlined & DISSERTATION[k].underlined) for k in keys)
+    printed = printed_marks(keys)
 
-    def count(ms: dict[CellKey, Any], attr: str) -> int:
+    def count(ms: dict[CellKey, Marks], attr: str) -> int:
         return sum(len(getattr(m, attr)) for m in ms.values())
 
-    agree = mark_agreement(cells)
+    pairs = (
+        ("Bold and worse: ours vs implied", ours, theirs, "bold"),
+        ("Underline: ours vs printed", ours, printed, "underline"),
+        ("Underline: ours vs implied", ours, theirs, "underline"),
+        ("Underline: printed vs implied", printed, theirs, "underline"),
+    )
     lines = [
         "## The marks",
         "",
@@ -317,33 +310,44 @@ def _marks_section(trials: Sequence[Trial], cells: dict[CellKey, CellResult]) ->
         f"| Ours | {count(ours, 'bold')} | {count(ours, 'worse')} | {count(ours, 'underlined')} |",
         f"| Dissertation, implied by its means | {count(theirs, 'bold')} | "
         f"{count(theirs, 'worse')} | {count(theirs, 'underlined')} |",
-        f"| Dissertation, printed | (not in the text) | — | {printed} |",
+        f"| Dissertation, printed | (not in the text) | — | {count(printed, 'underlined')} |",
         "",
-        "Cells whose marks agree (both unlearning methods' bold or worse marks alike; the same "
-        "underline or none):",
+        "Marks that agree, per family: agreeing decisions of all decisions (two bold decisions "
+        "per cell, one per unlearning method; one underline decision per cell).",
         "",
+        "| Marks compared | " + " | ".join(FAMILIES) + " | All | Only the first | Only the second "
+        "| Opposite |",
+        "|---|" + "---:|" * (len(FAMILIES) + 4),
     ]
-    for what, (a, n) in agree.items():
-        lines.append(f"- {what}: {a} of {n}")
+    for title, a, b, which in pairs:
+        row = [title]
+        for family in [*FAMILIES, None]:
+            sel = [k for k in keys if family is None or k[1] in FAMILIES[family]]
+            agree = mark_agreement(
+                mark_states({k: a[k] for k in sel}, which),
+                mark_states({k: b[k] for k in sel}, which),
+            )
+            row.append(f"{agree['agree']} of {agree['decisions']}" if sel else "—")
+        row += [str(agree["first only"]), str(agree["second only"]), str(agree["opposite"])]
+        lines.append("| " + " | ".join(row) + " |")
     lines += [
-        f"- of the {printed} printed underlines, {ours_on_printed} are ours too",
         "",
-        "The same counts under other test choices (ours: bold / worse / underlined; cells whose "
-        "underline agrees with the printed one):",
+        "Our marks under other test choices, and how many underline decisions agree with the "
+        "printed ones:",
         "",
         "| Test | Bonferroni over | Bold | Worse | Underlined | Underline = printed |",
         "|---|---|---:|---:|---:|---:|",
     ]
-    for test, per_table in (("welch", False), ("welch", True), ("paired", False)):
-        n_tests = len(COMPARISONS) * (
-            sum(1 for k in cells if k[0] == next(iter(cells))[0]) if per_table else len(cells)
-        )
+    per_table = len(COMPARISONS) * max(sum(1 for k in cells if k[0] == o) for o in OMEGAS)
+    for test, n_tests in (("welch", None), ("welch", per_table), ("paired", None)):
         alt = analyse(trials, test=test, n_tests=n_tests)
         ms = {k: marks(c.verdict) for k, c in alt.items() if k in DISSERTATION}
-        same = sum(m.underlined == DISSERTATION[k].underlined for k, m in ms.items())
+        printed_ms = printed_marks(list(ms))
+        agree = mark_agreement(mark_states(ms, "underline"), mark_states(printed_ms, "underline"))
         lines.append(
-            f"| {test} | {n_tests} tests | {count(ms, 'bold')} | {count(ms, 'worse')} | "
-            f"{count(ms, 'underlined')} | {same} of {len(ms)} |"
+            f"| {test} | {n_tests or len(COMPARISONS) * len(alt)} tests | {count(ms, 'bold')} | "
+            f"{count(ms, 'worse')} | {count(ms, 'underlined')} | "
+            f"{agree['agree']} of {agree['decisions']} |"
         )
     return [*lines, ""]
 
@@ -353,10 +357,12 @@ def _gains_section(cells: dict[CellKey, CellResult]) -> list[str]:
         "## Unlearning's gain over the naive classifier, per family",
         "",
         "Mean over a family's cells, ours / the dissertation's: the naive classifier's loss "
-        "against U+C, and each unlearning method's gain over the naive classifier.",
+        "against U+C, and each unlearning method's gain over the naive classifier. The last "
+        "column is ours only: the gain of the U+C+E classifier, which adds the corrective "
+        "examples and deletes nothing (zero when the naive classifier is U+C+E).",
         "",
-        "| Family | Cells | Naive loss | Metric gain | Non-metric gain |",
-        "|---|---:|---:|---:|---:|",
+        "| Family | Cells | Naive loss | Metric gain | Non-metric gain | Adding C alone |",
+        "|---|---:|---:|---:|---:|---:|",
     ]
     for family in FAMILIES:
         keys = family_keys(cells, family)
@@ -364,10 +370,12 @@ def _gains_section(cells: dict[CellKey, CellResult]) -> list[str]:
             continue
         # gain(..., "uc") is U+C minus naive: what the error examples cost.
         loss, their_loss = gain(cells, keys, "uc"), their_gain(keys, "uc")
+        add_c = f"{gain(cells, keys, 'uce'):+.4f}" if "uce" in cells[keys[0]].mean else "—"
         lines.append(
             f"| {family} | {len(keys)} | {loss:.4f} / {their_loss:.4f} | "
             f"{gain(cells, keys, 'metric'):+.4f} / {their_gain(keys, 'metric'):+.4f} | "
-            f"{gain(cells, keys, 'nonmetric'):+.4f} / {their_gain(keys, 'nonmetric'):+.4f} |"
+            f"{gain(cells, keys, 'nonmetric'):+.4f} / {their_gain(keys, 'nonmetric'):+.4f} | "
+            f"{add_c} |"
         )
     return [*lines, ""]
 
@@ -567,4 +575,4 @@ def _other_run_section(trials: Sequence[Trial], other: OtherRun) -> list[str]:
     return lines
 
 
-__all__ = ["mark_agreement", "omega_title", "to_markdown"]
+__all__ = ["omega_title", "to_markdown"]
