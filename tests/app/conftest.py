@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import socket
@@ -14,6 +15,7 @@ from typing import Any
 import pytest
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+REBOUND = "rebound.hitab-attacker.test"
 CHROMIUM_ARGS = [
     "--no-sandbox",
     "--disable-gpu",
@@ -22,11 +24,13 @@ CHROMIUM_ARGS = [
     "--disable-background-networking",
     "--disable-component-update",
     "--disable-sync",
+    # A name that resolves to this machine, as an attacker's does after DNS rebinding.
+    f"--host-resolver-rules=MAP {REBOUND} 127.0.0.1",
 ]
 DOCS_IMAGES = Path(__file__).resolve().parents[2] / "docs" / "images"
 
 
-def _free_port() -> int:
+def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return int(s.getsockname()[1])
@@ -35,18 +39,25 @@ def _free_port() -> int:
 class LiveServer:
     """uvicorn serving the trainer in a background thread."""
 
-    def __init__(self, db: Path, token: str | None = None) -> None:
+    def __init__(
+        self,
+        db: Path,
+        token: str | None = None,
+        allow_origins: tuple[str, ...] = (),
+        port: int | None = None,
+    ) -> None:
         import uvicorn
 
-        from hitab.app.server import create_app
+        from hitab.app.server import create_app, uvicorn_config
         from hitab.app.trainer import Trainer
 
         self.db = db
-        self.port = _free_port()
+        self.port = port or free_port()
         self.token = token
-        app = create_app(Trainer(db), token=token)
-        config = uvicorn.Config(app, host="127.0.0.1", port=self.port, log_level="warning")
-        self.server = uvicorn.Server(config)
+        self.trainer = Trainer(db)
+        """The server's trainer (the tests read what the server holds, e.g. its speed)."""
+        app = create_app(self.trainer, token=token, port=self.port, allow_origins=allow_origins)
+        self.server = uvicorn.Server(uvicorn_config(app, "127.0.0.1", self.port))
         self.thread = threading.Thread(target=self.server.run, daemon=True)
 
     @property
@@ -102,3 +113,58 @@ def page(browser: Any) -> Iterator[Any]:
     pg = context.new_page()
     yield pg
     context.close()
+
+
+# -- driving the page as a demonstrator does -------------------------------------------------------
+
+
+def stats(page: Any) -> dict[str, Any]:
+    """What the page drew and measured (``window.hitabStats``), as plain data."""
+    out: dict[str, Any] = page.evaluate("() => JSON.parse(JSON.stringify(window.hitabStats))")
+    return out
+
+
+def wait_for(page: Any, predicate: str, timeout: float = 15_000) -> None:
+    page.wait_for_function(predicate, timeout=timeout)
+
+
+def open_trainer(page: Any, server: LiveServer) -> None:
+    """Load the page and wait for its session."""
+    page.goto(server.url)
+    wait_for(page, "() => window.hitabStats && window.hitabStats.session !== null")
+
+
+def new_behavior(
+    page: Any,
+    world: str,
+    name: str,
+    states: str,
+    features: str,
+    agents: int = 1,
+    structure: str | None = None,
+) -> None:
+    """Start a session through the *New behavior* form and wait for it."""
+    if not page.evaluate("() => document.getElementById('newbox').open"):
+        page.click("#newbox summary")
+    page.select_option("#nworld", world)
+    page.fill("#nname", name)
+    if structure is not None:
+        page.fill("#nstructure", structure)
+    page.fill("#nagents", str(agents))
+    page.fill("#nstates", states)
+    page.fill("#nfeatures", features)
+    page.click("#create")
+    session = "window.hitabStats.session"
+    wait_for(page, f"() => {session} && {session}.name === {json.dumps(name)}")
+
+
+def press_state(page: Any, key: str, state: str) -> None:
+    """Press a state's key and wait for the frame that shows the trainee in it."""
+    page.keyboard.press(key)
+    wait_for(page, f"() => window.hitabStats.lastFrame.state === {json.dumps(state)}")
+
+
+def step_once(page: Any) -> None:
+    t = stats(page)["lastFrame"]["t"]
+    page.keyboard.press(".")
+    wait_for(page, f"() => window.hitabStats.lastFrame.t > {t}")

@@ -8,7 +8,8 @@ from collections.abc import Callable
 
 import pytest
 
-from hitab.domains.foraging.training import ForagingBehaviors, train_behaviors
+from hitab.domains.foraging.teams import ForagingBehaviors
+from hitab.domains.foraging.training import train_behaviors
 
 
 @pytest.fixture(scope="session")

@@ -14,6 +14,13 @@ resumes the last session with its examples.
   every switch to testing updates what they run (behavior bootstrapping, chapter 6).
 - A trainee in a hierarchy (``structure`` such as ``5`` or ``5x5`` and ``level`` >= 1) is a
   controller; its states are wrappers over the level below's library automata.
+- Every session trains the top level of a team (:class:`~hitab.teams.session.TeamSession`):
+  the agents themselves when the structure is flat. What a world offers, how it is drawn and
+  which teams it has come from its domain (:mod:`hitab.domains`): nothing here is per world.
+- The world's speed lives here, not in the page: ``hello`` and every frame carry it, so a page
+  that reloads shows the speed the world runs at.
+- *Take over* (testing mode) is the demonstrator's correction in one key: training mode, the
+  state chosen (recorded as any choice is), one step in it, testing mode again (learned anew).
 """
 
 from __future__ import annotations
@@ -21,7 +28,6 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -29,180 +35,46 @@ import numpy as np
 from pydantic import BaseModel
 
 from hitab.app import protocol as p
-from hitab.domains import WORLDS, World, get_world
+from hitab.app.settings import MAX_AGENTS, SETTINGS_KEY, TEAMS_KEY, Settings, Team, Teams
+from hitab.app.views import (
+    colouring,
+    controllers_of,
+    controllers_only,
+    palette,
+    rounded,
+    sessions_list,
+    world_info,
+)
+from hitab.domains import all_domains, get_domain
 from hitab.errors import HitabError
 from hitab.learn.fitting import fit_transitions
-from hitab.learn.render import graph_lines
+from hitab.learn.render import edge_counts, graph_lines, rule_lines
 from hitab.model.automaton import (
+    START,
     Automaton,
-    Catalog,
     ClassifierSpec,
     State,
     StateKind,
     Vocabulary,
 )
 from hitab.model.refs import Ref
-from hitab.teams.hierarchy import Hierarchy, LibraryFn, parse_structure
-from hitab.teams.session import HierarchySession, controller_library
+from hitab.model.world import World
+from hitab.teams.hierarchy import Hierarchy, parse_structure
+from hitab.teams.session import TeamSession, team_library
 from hitab.training.library import Library
-from hitab.training.session import Mode, TrainingSession
-from hitab.training.storage import Database
+from hitab.training.session import Mode
+from hitab.training.storage import Database, DatabaseLock
+
+__all__ = ["MAX_AGENTS", "SETTINGS_KEY", "STEP_SLICE", "Reply", "Settings", "Trainer"]
 
 Reply = tuple[str, dict[str, Any]]
 """``("all" | "me", message)``: broadcast to every page, or answer the sender only."""
 
-MAX_AGENTS = 5_000
 STEP_SLICE = 0.008
 """Longest a single tick may spend stepping the world, in seconds (see :meth:`Trainer.tick`)."""
 
-
-def _rounded(obj: Any) -> Any:
-    """Snapshots with floats rounded to 3 decimals: a quarter of the bytes on the wire."""
-    if isinstance(obj, float):
-        return round(obj, 3) if math.isfinite(obj) else None
-    if isinstance(obj, list):
-        return [_rounded(v) for v in obj]
-    if isinstance(obj, dict):
-        return {k: _rounded(v) for k, v in obj.items()}
-    return obj
-
-
-SavedFn = Callable[[int, Vocabulary], Sequence[Automaton]]
-"""``saved(level, vocabulary)``: the automata the user saved for ``level`` (0: the agents), read
-against that level's vocabulary."""
-
-
-def _merge(builtin: Sequence[Automaton], saved: Sequence[Automaton]) -> list[Automaton]:
-    """``builtin`` with ``saved`` added; a saved automaton replaces a built-in of its name."""
-    mine = {a.name for a in saved}
-    return [*(a for a in builtin if a.name not in mine), *saved]
-
-
-def _foraging_team(
-    n_agents: int, seed: int, branching: tuple[int, ...], saved: SavedFn | None = None
-) -> Hierarchy:
-    """A foraging team under controllers, top open, for training the top level.
-
-    The levels below the top run the hand-coded foraging (chapter 7) plus what the user saved
-    in their libraries (``saved``): an automaton trained at level ``k`` can be commanded by a
-    controller trained at level ``k + 1``, as the dissertation trains hierarchies bottom-up. A
-    saved automaton replaces the built-in of the same name (which then runs as trained, not
-    hand-coded). 625 agents get the third experiment's field (225 x 225, boxes 25 x 5, 5 x 25,
-    1 x 125); smaller teams the default 200 x 200 field with ten 5-agent boxes.
-    """
-    from hitab.domains.foraging.teachers import controller_spec
-    from hitab.domains.foraging.training import hand_coded_behaviors
-    from hitab.domains.foraging.world import Foraging
-    from hitab.experiments.foraging import SETUPS
-    from hitab.runtime.policies import install_hand_coded
-
-    behaviors = hand_coded_behaviors()
-    levels = len(branching)
-    big = SETUPS["exp3"]
-    if n_agents >= big.agents:
-        world = Foraging(n_agents, seed, size=big.size, boxes=big.boxes)
-    else:
-        world = Foraging(n_agents, seed)
-    replaced: set[str] = set()
-
-    def level(k: int, builtin: Sequence[Automaton]) -> LibraryFn:
-        def read(vocab: Vocabulary) -> list[Automaton]:
-            # The top level's library is the training session's own.
-            mine = list(saved(k, vocab)) if saved is not None and k < levels else []
-            replaced.update(a.name for a in mine)
-            return _merge(builtin, mine)
-
-        return read
-
-    agents = level(0, behaviors.agents)(Foraging.VOCABULARY)
-    h = Hierarchy(
-        world,
-        Catalog(Foraging.VOCABULARY, agents),
-        branching=branching,
-        controller_libraries=[
-            level(k, lib) for k, lib in enumerate(behaviors.controller_libraries(levels), 1)
-        ],
-        specs=[controller_spec()] * levels,
-    )
-    scripts = [s for s in behaviors.scripts(levels) if s.name not in replaced]
-    h.on_start.append(lambda runtimes: install_hand_coded(runtimes, scripts))
-    return h
-
-
-TEAMS = {"foraging": _foraging_team}
-"""Worlds whose teams the trainer can put under controllers, with the behaviors of the levels
-below the one being trained: ``build(n_agents, seed, branching, saved) -> Hierarchy`` (top
-open; ``saved`` gives the user's library automata of each level below the top)."""
-
-OBJECT_KINDS = {"foraging": "box"}
-"""What a dragged "object" is in each world (worlds not listed have none to drag)."""
-
-
-def drawable(snap: dict[str, Any]) -> dict[str, Any]:
-    """A world snapshot in the page's drawing vocabulary.
-
-    ``bounds`` ``[x0, y0, x1, y1]``; ``agents`` with ``x``, ``y``, ``heading``; ``objects`` as
-    circles ``{x, y, r, label}``; ``targets`` as named points. Worlds describe themselves in
-    their own terms (a field's half-extents, a square size, boxes, a ball); this is the one place
-    that knows how to draw each.
-    """
-    if "bounds" in snap:
-        bounds = list(snap["bounds"])
-    elif "field" in snap:
-        fx, fy = snap["field"]
-        bounds = [-fx, -fy, fx, fy]
-    else:
-        size = snap.get("size", 1.0)
-        w, h = (size, size) if isinstance(size, (int, float)) else size
-        bounds = [0.0, 0.0, w, h]
-    agents = snap.get("agents", {})
-    objects: list[dict[str, Any]] = []
-    boxes = snap.get("boxes")
-    if boxes:
-        objects += [
-            {"x": x, "y": y, "r": r, "label": n}
-            for x, y, r, n in zip(
-                boxes["x"], boxes["y"], boxes["radius"], boxes["need"], strict=True
-            )
-        ]
-    if "ball" in snap:
-        objects.append(
-            {
-                "x": snap["ball"][0],
-                "y": snap["ball"][1],
-                "r": 6.0,
-                "label": "ball",
-                "color": "rgba(255,140,0,0.8)",
-            }
-        )
-    targets = dict(snap.get("targets", {}))
-    if "deposit" in snap:
-        targets["deposit"] = snap["deposit"]
-    out = {
-        "t": snap.get("t", 0),
-        "bounds": bounds,
-        "agents": {k: agents[k] for k in ("x", "y", "heading") if k in agents},
-        "objects": objects,
-        "targets": targets,
-    }
-    if "collected" in snap:
-        out["caption"] = f"boxes collected: {snap['collected']}"
-    return _rounded(out)  # type: ignore[no-any-return]
-
-
-def world_info(cls: type[World]) -> dict[str, Any]:
-    """What the page needs to offer a world's vocabulary."""
-    v = cls.VOCABULARY
-
-    def ref(name: str, params: tuple[str, ...]) -> str:
-        return f"{name}({', '.join(params)})" if params else name
-
-    return {
-        "name": cls.name,
-        "behaviors": [ref(b.name, b.params) for b in v.behaviors.values()],
-        "features": [ref(f.name, f.params) for f in v.features.values()],
-        "targets": sorted(v.targets),
-    }
+MAX_LISTED_SESSIONS = 50
+"""Sessions the page's list shows (the newest)."""
 
 
 class Trainer:
@@ -214,10 +86,16 @@ class Trainer:
     """
 
     def __init__(self, db_path: Path | str, *, default_world: str = "testbed") -> None:
-        self.db = Database(db_path)
-        # Team size and seed are settings of the page, not of the examples; they live beside
-        # the database so a restart rebuilds the same team.
-        self._settings_path = (
+        self.notices: list[str] = []
+        """Problems met while starting (an unreadable session, ignored settings), shown on the
+        page and printed by ``hitab serve``."""
+        self._lock = DatabaseLock(db_path)
+        try:
+            self.db = Database(db_path)
+        except BaseException:
+            self._lock.release()
+            raise
+        self._legacy_settings = (
             None if str(db_path) == ":memory:" else Path(f"{db_path}.trainer.json")
         )
         self.paused = True
@@ -227,117 +105,132 @@ class Trainer:
         self.bootstrap = False
         self.distributed = False
         self.seed = 0
-        self.session: TrainingSession | None = None
+        self.session: TeamSession | None = None
         self.structure: tuple[int, ...] = ()
-        self._libraries: dict[str, Library] = {}
+        self._teams = self._load_teams()
         self._resume_or_start(default_world)
 
     # -- set-up ---------------------------------------------------------------------------------
 
-    def library(self, world: str) -> Library:
-        """The library of ``world`` in the trainer's database."""
-        if world not in self._libraries:
-            self._libraries[world] = Library(self.db, world)
-        return self._libraries[world]
-
     def _resume_or_start(self, world: str) -> None:
         settings = self._load_settings()
-        rows = [r for r in self.db.sessions() if r.id == settings.get("session")]
-        rows = rows or [r for r in self.db.sessions() if r.world in WORLDS]
+        sessions = self.db.sessions()
+        rows = [r for r in sessions if r.id == settings.session]
+        known = all_domains()
+        rows = rows or [r for r in sessions if r.world in known]
         if rows:
             row = rows[-1]
-            mine = settings.get("session") == row.id
-            agents = int(settings.get("agents", 1)) if mine else 1
-            structure = tuple(settings.get("structure", ())) if mine else ()
-            self.seed = int(settings.get("seed", 0)) if mine else 0
+            mine = settings.session == row.id
+            agents = settings.agents if mine else 1
+            structure = settings.structure if mine else ()
+            self.seed = settings.seed if mine else 0
             try:
-                session: TrainingSession | None = self._reopen(row.id, row.world, agents, structure)
-            except (HitabError, ValueError, TypeError):
-                session = None  # an unreadable old session must not stop the trainer
-            if session is not None:
-                self.session = session
+                self.session = self._reopen(row.id, row.world, agents, structure)
                 return
+            except HitabError as e:
+                # An unreadable session must not stop the trainer, nor be lost: it stays in the
+                # database as it is, and the demonstrator is told.
+                self.notices.append(
+                    f"session {row.id} ({row.name!r}, world {row.world!r}) could not be reopened "
+                    f"and was left in the database as it is: {e}. A new session was started."
+                )
         self._new_default(world)
 
     def _new_default(self, world: str) -> None:
-        cls = get_world(world)
-        v = cls.VOCABULARY
-        behaviors = [b for b in v.behaviors.values() if not b.params][:4]
-        states = [State("start", StateKind.START)] + [
-            State(b.name, StateKind.BEHAVIOR, Ref(b.name)) for b in behaviors
-        ]
-        features = [Ref(f.name) for f in v.features.values() if not f.params][:3]
-        draft = Automaton(f"{world}-behavior", tuple(states), tuple(features))
-        self.session = TrainingSession(cls(1, self.seed), draft, library=self.library(world))
+        spec = get_domain(world)
+        self.structure = ()
+        team = self._team(world, 1, ())
+        self.session = TeamSession(team, spec.default_draft(), library=team_library(self.db, team))
         self._save_settings()
 
     def _reopen(
         self, session_id: int, key: str, agents: int, structure: tuple[int, ...]
-    ) -> TrainingSession:
+    ) -> TeamSession:
         agents = max(1, min(agents, MAX_AGENTS))
-        if structure:
-            world = key.split(":")[0]
-            h = self._team(world, agents, structure)
-            self.structure = structure
-            return HierarchySession.reopen_on(h, controller_library(self.db, h), session_id)
-        cls = get_world(key)
-        self.structure = ()
-        return TrainingSession.reopen(cls(agents, self.seed), self.library(key), session_id)
+        team = self._team(key.split(":")[0], agents, structure)
+        self.structure = structure
+        return TeamSession.reopen_on(team, team_library(self.db, team), session_id)
 
     def _team(self, world: str, agents: int, structure: tuple[int, ...]) -> Hierarchy:
-        build = TEAMS.get(world)
-        if build is None:
-            raise HitabError(
-                f"the trainer can put {', '.join(sorted(TEAMS))} teams under controllers, "
-                f"not {world!r}"
-            )
-        return build(agents, self.seed, structure, lambda k, v: self._saved(world, k, v))
+        """The team a session of ``world`` trains in; the top level is the trainee's."""
+        return get_domain(world).new_team(
+            agents, self.seed, structure, lambda k, v: self._saved(world, k, v)
+        )
+
+    def _library(self, world: str, level: int, vocab: Vocabulary) -> Library:
+        """The library of ``level`` of ``world`` (0: the agents'), read afresh: sessions save
+        through their own :class:`Library` objects."""
+        if level == 0:
+            return Library(self.db, get_domain(world).world)
+        return Library(self.db, f"{world}:L{level}", vocabulary=vocab)
 
     def _saved(self, world: str, level: int, vocab: Vocabulary) -> list[Automaton]:
         """The latest version of every automaton the user saved for ``level`` of ``world``."""
-        if level == 0:
-            library = self.library(world)
-        else:  # read afresh: sessions save controller automata through their own Library
-            library = Library(self.db, f"{world}:L{level}", vocabulary=vocab)
-        return list(library.catalog().automata.values())
+        return list(self._library(world, level, vocab).catalog().automata.values())
 
     def close(self) -> None:
-        """Release the database."""
+        """Release the database and its lock."""
         self.db.close()
+        self._lock.release()
 
-    def _load_settings(self) -> dict[str, Any]:
-        if self._settings_path is None or not self._settings_path.exists():
-            return {}
+    def _load_settings(self) -> Settings:
+        """The page's settings from the database (or, once, from an older version's side file).
+
+        Settings that do not validate are reported and replaced by the defaults.
+        """
+        raw = self.db.get_setting(SETTINGS_KEY)
+        origin = "the database"
+        legacy = self._legacy_settings
+        if raw is None and legacy is not None and legacy.exists():
+            origin = str(legacy)
+            try:
+                raw = json.loads(legacy.read_text())
+            except (OSError, ValueError) as e:
+                self.notices.append(f"ignored the settings file {legacy}: {e}")
+                return Settings()
+            self.notices.append(
+                f"the trainer's settings are now kept in the database; {legacy} was read once "
+                "and can be deleted"
+            )
+        if raw is None:
+            return Settings()
         try:
-            data = json.loads(self._settings_path.read_text())
-        except (OSError, ValueError):
-            return {}
-        return data if isinstance(data, dict) else {}
+            return Settings.parse(raw)
+        except HitabError as e:
+            self.notices.append(f"ignored the trainer's settings in {origin}: {e}")
+            return Settings()
+
+    def _load_teams(self) -> Teams:
+        """Each session's team, as recorded; records that do not validate are reported and
+        ignored (the sessions then reopen as flat teams of one agent, or say they cannot)."""
+        try:
+            raw = self.db.get_setting(TEAMS_KEY)
+            return Teams() if raw is None else Teams.parse(raw)
+        except HitabError as e:
+            self.notices.append(f"ignored the sessions' teams in the database: {e}")
+            return Teams()
 
     def _save_settings(self) -> None:
-        if self._settings_path is None or self.session is None:
+        if self.session is None:
             return
-        data = {
-            "session": self.session.id,
-            "agents": self.base_world().n_agents,
-            "seed": self.seed,
-            "structure": list(self.structure),
-        }
-        tmp = self._settings_path.with_suffix(".tmp")
-        tmp.write_text(json.dumps(data))
-        tmp.replace(self._settings_path)
+        agents = self.base_world().n_agents
+        settings = Settings(self.session.id, agents, self.seed, tuple(self.structure))
+        self.db.set_setting(SETTINGS_KEY, settings.to_dict())
+        team = Team(agents, tuple(self.structure))
+        if self._teams.get(self.session.id) != team:
+            self._teams = self._teams.with_team(self.session.id, team)
+            self.db.set_setting(TEAMS_KEY, self._teams.to_dict())
 
     # -- views ----------------------------------------------------------------------------------
 
-    def _require(self) -> TrainingSession:
+    def _require(self) -> TeamSession:
         if self.session is None:
             raise HitabError("no training session: create one first")
         return self.session
 
     def base_world(self) -> World:
         """The world the agents live in (for a controller session, under the hierarchy)."""
-        s = self._require()
-        return s.hierarchy.world if isinstance(s, HierarchySession) else s.world
+        return self._require().base_world
 
     @property
     def level(self) -> int:
@@ -348,9 +241,13 @@ class Trainer:
         """The first message a page gets."""
         return {
             "type": "hello",
-            "worlds": [world_info(WORLDS[n]) for n in sorted(WORLDS)],
+            "notices": list(self.notices),
+            "worlds": [world_info(spec) for _, spec in sorted(all_domains().items())],
             "session": self.session_view(),
+            "team": self.team_view(),
             "library": self.library_items(),
+            "sessions": self.sessions_items(),
+            "speed": self.speed,
         }
 
     def library_items(self) -> list[dict[str, Any]]:
@@ -368,6 +265,29 @@ class Trainer:
             for e in self.session.library.entries()
         ]
 
+    def sessions_items(self) -> list[dict[str, Any]]:
+        """The stored sessions to return to, newest first (at most :data:`MAX_LISTED_SESSIONS`)."""
+        rows = self.db.sessions()[-MAX_LISTED_SESSIONS:]
+        live = {r.id: len(self.db.examples(r.id)) for r in rows}
+        current = self.session.id if self.session is not None else None
+        return sessions_list(rows, live, current, set(all_domains()))
+
+    def _palette(self, world: str, team: Hierarchy) -> dict[str, Any]:
+        level = team.n_levels
+        saved = [
+            {
+                e.name: e.version
+                for e in self._library(world, j, team.catalogs[j].vocabulary).entries()
+            }
+            for j in range(level)
+        ]
+        structure = "x".join(map(str, team.branching)) or "flat"
+        out = palette(team, team_library(self.db, team), saved, world=world, structure=structure)
+        if not level:
+            mine = [e.name for e in Library(self.db, get_domain(world).world).entries()]
+            out["controllers_only"] = controllers_only(get_domain(world), mine)
+        return out
+
     def session_view(self) -> dict[str, Any] | None:
         """The session's structure, examples, graph and rules."""
         s = self.session
@@ -376,16 +296,7 @@ class Trainer:
         a = s.automaton
         rules = ""
         if s.mode is Mode.TESTING:
-            lines = []
-            learned = fit_transitions(s.catalog, a)
-            names = list(a.state_names)
-            for st in a.states:
-                clf = learned.get(st.name)
-                if clf is not None:
-                    lines.append(f"from {st.name}:")
-                    lines += [f"  {r}" for r in clf.render(names).splitlines()]
-            rules = "\n".join(lines)
-        edges = sorted({(e.from_state, e.to_state) for e in a.examples})
+            rules = "\n".join(rule_lines(a, fit_transitions(s.catalog, a)))
         counts = s.counts
         return {
             "id": s.id,
@@ -398,7 +309,12 @@ class Trainer:
             "trainee": s.trainee,
             "bootstrap": self.bootstrap,
             "states": [
-                {"name": st.name, "kind": st.kind.value, "run": str(st.run) if st.run else None}
+                {
+                    "name": st.name,
+                    "kind": st.kind.value,
+                    "run": str(st.run) if st.run else None,
+                    "one_shot": st.name != START and s.one_shot(st.name),
+                }
                 for st in a.states
             ],
             "features": [str(f) for f in a.features],
@@ -414,36 +330,41 @@ class Trainer:
                 for r in s.examples
             ],
             "counts": {"total": counts.total, "provided": counts.provided},
-            "graph": {"edges": [list(e) for e in edges], "text": graph_lines(a)},
+            "graph": {
+                "edges": [list(e) for e in edge_counts(a)],
+                "text": graph_lines(a),
+            },
+            "warnings": [
+                f"no example leaves {name!r}: once there, the trainee stays for ever"
+                for name in s.dead_ends()
+            ],
             "rules": rules,
         }
 
     def frame(self) -> dict[str, Any]:
-        """The live picture: world snapshot, the trainee's state, stack and features."""
+        """The live picture: world snapshot, the trainee's state, stack and features, and what
+        each agent is coloured by (:func:`~hitab.app.views.colouring`)."""
         self.frame_dirty = False
         s = self.session
         if s is None:
-            return {"type": "frame", "t": 0, "world": None}
+            return {"type": "frame", "t": 0, "world": None, "speed": self.speed}
         world = self.base_world()
-        if isinstance(s, HierarchySession):
-            top = s.hierarchy.runtimes[0].stacks()[:, 0]
-            leaves = s.hierarchy.layers[-1].leaves[s.trainee]
-            group = leaves.tolist() if len(leaves) <= 125 else []
-        else:
-            top, group = s.runtime.stacks()[:, 0], []
+        leaves = s.trainee_agents()
+        group = leaves.tolist() if s.level and len(leaves) <= 125 else []
         return {
             "type": "frame",
             "t": world.t,
-            "world": drawable(world.snapshot()),
+            "world": rounded(world.scene()),
             "group": group,
             "state": s.state,
             "stack": s.stack,
             "features": s.features(),
             "mode": str(s.mode),
             "paused": self.paused,
+            "speed": self.speed,
             "trainee": s.trainee,
             "level": self.level,
-            "top": top.tolist(),
+            "colours": colouring(s),
         }
 
     # -- time -----------------------------------------------------------------------------------
@@ -498,6 +419,27 @@ class Trainer:
         self.frame_dirty = True
         return [("all", {"type": "session", "session": self.session_view()}), ("all", self.frame())]
 
+    def _library_reply(self) -> list[Reply]:
+        """The library changed: its listing (the page asks for its palette again)."""
+        return [("all", {"type": "library", "items": self.library_items()})]
+
+    def team_view(self) -> dict[str, Any] | None:
+        """The session's team, which stays as it is all session long: per controller level,
+        each agent's controller (sent once, not with every session message)."""
+        if self.session is None:
+            return None
+        return {"session": self.session.id, "controllers_of": controllers_of(self.session.team)}
+
+    def _new_session_reply(self) -> list[Reply]:
+        """What every page needs when the session is another one: its team, its library and
+        the list of sessions follow it."""
+        return [
+            ("all", {"type": "team", "team": self.team_view()}),
+            *self._session_reply(),
+            *self._library_reply(),
+            ("all", {"type": "sessions", "items": self.sessions_items()}),
+        ]
+
     def _on_pause(self, msg: p.Pause) -> list[Reply]:
         self.paused = True
         self.frame_dirty = True
@@ -515,28 +457,22 @@ class Trainer:
 
     def _on_speed(self, msg: p.Speed) -> list[Reply]:
         self.speed = msg.steps_per_second
+        self.frame_dirty = True  # every page's slider follows
         return []
 
     def _on_reset(self, msg: p.Reset) -> list[Reply]:
         s = self._require()
         self.seed = msg.seed
-        if isinstance(s, HierarchySession):
-            world = s.hierarchy.world
-            s.reset_hierarchy(self._team(world.name, world.n_agents, self.structure))
-        else:
-            s.reset_world(type(s.world)(s.world.n_agents, msg.seed))
+        world = s.base_world
+        s.reset_world(get_domain(world.name).new_world(world.n_agents, msg.seed))
         self._save_settings()
         return self._session_reply()
 
     def _on_select_agent(self, msg: p.SelectAgent) -> list[Reply]:
         s = self._require()
         index = msg.index
-        if isinstance(s, HierarchySession) and msg.level == 0:
-            # A click on an agent selects the controller it belongs to.
-            leaves = s.hierarchy.layers[-1].leaves
-            if index >= leaves.size:
-                raise HitabError(f"agent index must be below {leaves.size}, got {index}")
-            index = int(np.flatnonzero((leaves == index).any(axis=1))[0])
+        if msg.level == 0:
+            index = s.member_of(index)  # a click on an agent selects its controller
         elif msg.level != self.level:
             raise HitabError(f"the trainee is at level {self.level}, not {msg.level}")
         if index >= s.world.n_agents:
@@ -546,19 +482,44 @@ class Trainer:
 
     def _on_drag(self, msg: p.Drag) -> list[Reply]:
         world = self.base_world()
-        kind = msg.kind if msg.kind == "agent" else OBJECT_KINDS.get(world.name, msg.kind)
+        kind = msg.kind if msg.kind == "agent" else world.drawing.draggable or msg.kind
         world.place(kind, msg.index, msg.x, msg.y)
         self.frame_dirty = True
         return [("all", self.frame())]
 
     def _on_select_state(self, msg: p.SelectState) -> list[Reply]:
         s = self._require()
+        if s.mode is Mode.TESTING:
+            raise HitabError(
+                f"testing mode: the learned automaton chooses the state; take over to correct "
+                f"it to {msg.state!r}, or switch to training (T)"
+            )
         s.select(msg.state)
         if self.paused:
             # Paused, the choice would only show at the next step; take it now so the
             # demonstrator sees the agent act (examples are recorded at the selection).
             self._step()
         return self._session_reply()
+
+    def _on_take_over(self, msg: p.TakeOver) -> list[Reply]:
+        s = self._require()
+        if s.mode is not Mode.TESTING:
+            raise HitabError(
+                "take over corrects the learned automaton in testing mode; in training mode "
+                "choose the state itself"
+            )
+        was = s.state
+        s.mode = Mode.TRAINING  # the demonstrator takes over from the state the automaton chose
+        try:
+            ids = s.select(msg.state)
+            # One step in the chosen state, so the correction shows whether or not the world
+            # runs, and testing goes on from there.
+            self._step()
+        finally:
+            s.mode = Mode.TESTING  # learns again, with the correction
+        what = f"{len(ids)} example(s) recorded" if ids else "nothing recorded (same state)"
+        info = f"took over: {was} -> {msg.state}, {what}; testing goes on (Ctrl+Z undoes it)"
+        return [*self._session_reply(), ("me", {"type": "info", "message": info})]
 
     def _on_keep_doing(self, msg: p.KeepDoing) -> list[Reply]:
         self._require().keep_doing()
@@ -581,7 +542,10 @@ class Trainer:
         return self._session_reply()
 
     def _on_new_session(self, msg: p.NewSession) -> list[Reply]:
-        cls = get_world(msg.world)
+        if not msg.states:
+            raise HitabError(
+                "list at least one state, one per line: 'name: behavior' (or 'name: flag')"
+            )
         structure = parse_structure(msg.structure)
         if msg.level != len(structure):
             raise HitabError(
@@ -589,17 +553,17 @@ class Trainer:
                 f"{len(structure)} controller level(s), so level must be {len(structure)}, "
                 f"got {msg.level}"
             )
-        hierarchy = self._team(msg.world, msg.agents, structure) if structure else None
-        library = (
-            controller_library(self.db, hierarchy)
-            if hierarchy is not None
-            else self.library(msg.world)
-        )
-        states = [State("start", StateKind.START)]
+        for sd in msg.states:
+            if sd.name == START:
+                raise HitabError(
+                    "a state cannot be called 'start': every automaton has its own start state "
+                    "(it idles there until a transition leaves it); choose another name"
+                )
+        team = self._team(msg.world, msg.agents, structure)
+        library = team_library(self.db, team)
+        states = [State(START, StateKind.START)]
         lib = library.catalog()
         for sd in msg.states:
-            if sd.name == "start":
-                continue
             if sd.kind is not None:
                 states.append(State(sd.name, StateKind(sd.kind)))
             elif sd.run is not None:
@@ -614,35 +578,73 @@ class Trainer:
             tuple(msg.params),
             classifier=ClassifierSpec(msg.classifier),
         )
-        if hierarchy is not None:
-            self.session = HierarchySession(hierarchy, draft, library=library)
-        else:
-            self.session = TrainingSession(cls(msg.agents, self.seed), draft, library=library)
+        self.session = TeamSession(team, draft, library=library)
         self.structure = structure
         self.distributed = False
         self._save_settings()
-        return self._session_reply()
+        return self._new_session_reply()
 
     def _on_continue(self, msg: p.Continue) -> list[Reply]:
         s = self._require()
-        if isinstance(s, HierarchySession):
-            world = s.hierarchy.world
-            h = self._team(world.name, world.n_agents, self.structure)
-            library = controller_library(self.db, h)
-            self.session = HierarchySession(
-                h,
-                library.get(msg.name),
-                library=library,
-                base_version=library.latest_version(msg.name),
-            )
-        else:
-            cls = type(s.world)
-            self.session = TrainingSession.resume(
-                cls(msg.agents, self.seed), self.library(cls.name), msg.name
-            )
+        world = s.base_world
+        agents = world.n_agents if self.structure else msg.agents
+        team = self._team(world.name, agents, self.structure)
+        library = team_library(self.db, team)
+        self.session = TeamSession(
+            team,
+            library.get(msg.name),
+            library=library,
+            base_version=library.latest_version(msg.name),
+        )
         self.distributed = False
         self._save_settings()
-        return self._session_reply()
+        return self._new_session_reply()
+
+    def _on_open_session(self, msg: p.OpenSession) -> list[Reply]:
+        row = self.db.session(msg.id)  # a missing id: an error naming it
+        world, _, level = row.world.partition(":L")
+        if world not in all_domains():
+            raise HitabError(
+                f"session {msg.id} trains in world {world!r}, which this trainer does not "
+                f"offer (known: {', '.join(sorted(all_domains()))})"
+            )
+        team = self._teams.get(msg.id)
+        if team is None:
+            if level:
+                raise HitabError(
+                    f"session {msg.id} trains a level-{level} controller, but its team's "
+                    "structure was not recorded (an older trainer made it); start a new "
+                    "session with that structure instead"
+                )
+            team = Team(1, ())
+        session = self._reopen(msg.id, row.world, team.agents, team.structure)
+        self.session = session
+        self.distributed = False
+        self._save_settings()
+        return self._new_session_reply()
+
+    def _on_sessions(self, msg: p.ListSessions) -> list[Reply]:
+        return [("me", {"type": "sessions", "items": self.sessions_items()})]
+
+    def _on_palette(self, msg: p.Palette) -> list[Reply]:
+        structure = parse_structure(msg.structure)
+        if msg.level != len(structure):
+            raise HitabError(
+                f"structure {msg.structure!r} has {len(structure)} controller level(s), so "
+                f"level must be {len(structure)}, got {msg.level}"
+            )
+        # The smallest team of that structure: what the trainee may use does not depend on
+        # the team's size.
+        agents = math.prod(structure)
+        if agents > MAX_AGENTS:
+            raise HitabError(
+                f"structure {msg.structure!r} needs at least {agents} agents, the limit is "
+                f"{MAX_AGENTS}"
+            )
+        team = get_domain(msg.world).new_team(
+            agents, 0, structure, lambda k, v: self._saved(msg.world, k, v)
+        )
+        return [("me", {"type": "palette", "palette": self._palette(msg.world, team)})]
 
     def _on_save(self, msg: p.Save) -> list[Reply]:
         saved = self._require().save(msg.name)
@@ -650,10 +652,7 @@ class Trainer:
             f"saved {saved.automaton.name} v{saved.version} ({saved.counts.total} examples, "
             f"{saved.counts.provided} provided)"
         )
-        return [
-            ("all", {"type": "library", "items": self.library_items()}),
-            ("me", {"type": "info", "message": info}),
-        ]
+        return [*self._library_reply(), ("me", {"type": "info", "message": info})]
 
     def _on_library(self, msg: p.ListLibrary) -> list[Reply]:
         return [("me", {"type": "library", "items": self.library_items()})]
@@ -665,10 +664,7 @@ class Trainer:
     def _on_import(self, msg: p.Import) -> list[Reply]:
         done = self._require().library.import_document(msg.document)
         names = ", ".join(f"{i.name} v{i.version}" for i in done) or "nothing new"
-        return [
-            ("all", {"type": "library", "items": self.library_items()}),
-            ("me", {"type": "info", "message": f"imported {names}"}),
-        ]
+        return [*self._library_reply(), ("me", {"type": "info", "message": f"imported {names}"})]
 
     def _on_distribute(self, msg: p.Distribute) -> list[Reply]:
         s = self._require()
