@@ -85,7 +85,7 @@ class TeamSession(TrainingSession):
         cls, team: Hierarchy, library: Library, session_id: int, *, trainee: int = 0
     ) -> TeamSession:
         """Continue a stored session on a (freshly built) team."""
-        draft = cls.stored_draft(library, session_id)
+        draft = library.session_draft(session_id)
         return cls(team, draft, library=library, trainee=trainee, session_id=session_id)
 
     @property

@@ -22,8 +22,15 @@ from typing import Any
 
 from hitab.errors import FormatError, HitabError
 from hitab.learn.fitting import check_spec, fit_transitions
-from hitab.model.automaton import Automaton, Catalog, Vocabulary
-from hitab.model.document import dumps, loads, parse, to_document, world_of
+from hitab.model.automaton import Automaton, Catalog, State, StateKind, Vocabulary
+from hitab.model.document import (
+    automaton_from_dict,
+    dumps,
+    loads,
+    parse,
+    to_document,
+    world_of,
+)
 from hitab.model.world import World
 from hitab.training.storage import AutomatonRow, Database
 
@@ -149,6 +156,33 @@ class Library:
             mains = [self._parse_row(r)[0] for r in self.db.latest(self.world)]
             self._catalog = Catalog(self.vocabulary, mains)
         return self._catalog
+
+    def session_draft(self, session_id: int) -> Automaton:
+        """The draft (without examples) a stored training session trains, references resolved.
+
+        Raises:
+            HitabError: no such session, or it belongs to another library.
+            FormatError: the stored draft is malformed.
+        """
+        row = self.db.session(session_id)
+        if row.world != self.world:
+            raise HitabError(
+                f"session {session_id} trained in world {row.world!r}, not {self.world!r}"
+            )
+        try:
+            draft = automaton_from_dict(
+                dict(row.draft), f"session {session_id} draft", check_spec=check_spec
+            )
+        except HitabError as e:
+            raise FormatError(f"session {session_id}: stored draft is malformed: {e}") from None
+        catalog = self.catalog()
+        states = []
+        for s in draft.states:
+            if s.run is not None:
+                kind = StateKind.AUTOMATON if s.run.name in catalog else StateKind.BEHAVIOR
+                s = State(s.name, kind, s.run)
+            states.append(s)
+        return draft.replace(states=tuple(states))
 
     def __contains__(self, name: object) -> bool:
         return isinstance(name, str) and name in self.catalog()

@@ -29,83 +29,36 @@ A :class:`TrainingSession` follows design section 4 and section 4.1 of the disse
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
-from enum import StrEnum
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from hitab.errors import DefinitionError, FormatError, HitabError
+from hitab.errors import DefinitionError, HitabError
 from hitab.learn.base import TransitionClassifier
-from hitab.learn.fitting import check_spec, fit_transitions
+from hitab.learn.fitting import fit_transitions
 from hitab.model.automaton import (
     START,
     Automaton,
     Catalog,
     Example,
-    State,
     StateKind,
     builtin_domain,
 )
-from hitab.model.document import automaton_from_dict, automaton_to_dict
+from hitab.model.document import automaton_to_dict
 from hitab.model.features import IntArray
 from hitab.model.refs import Ref
 from hitab.model.world import World
 from hitab.runtime.base import Hook, Runtime, StepRecord
 from hitab.runtime.vectorised import VectorisedRuntime
 from hitab.training.library import Library, SampleCounts
+from hitab.training.records import Mode, Recorded, Saved, _Action
 from hitab.training.storage import Database
-from hitab.training.trim import TrimResult, available_features, one_shot, trim
+from hitab.training.trim import available_features, one_shot, trim
+
+__all__ = ["Mode", "Recorded", "Saved", "TrainingSession"]
 
 if TYPE_CHECKING:
     from hitab.training.unlearn import UnlearningResult
-
-
-class Mode(StrEnum):
-    """Who decides the trainee's state."""
-
-    TRAINING = "training"
-    """The demonstrator chooses the state; examples are recorded on every change."""
-    TESTING = "testing"
-    """The trainee runs the learned automaton while the demonstrator watches."""
-
-
-@dataclass(frozen=True)
-class Recorded:
-    """An example of the session with its database id.
-
-    Attributes:
-        id: the id the database acknowledged.
-        example: the example.
-        action: the demonstrator action that recorded it (0: inherited from the library).
-    """
-
-    id: int
-    example: Example
-    action: int
-
-
-@dataclass(frozen=True)
-class Saved:
-    """The result of :meth:`TrainingSession.save`.
-
-    Attributes:
-        automaton: the automaton as stored (trimmed).
-        version: its library version.
-        trimmed: what trimming removed.
-        counts: its sample counts.
-    """
-
-    automaton: Automaton
-    version: int
-    trimmed: TrimResult
-    counts: SampleCounts
-
-
-@dataclass
-class _Action:
-    kind: str  # "record" or "delete"
-    items: list[Recorded]
 
 
 class TrainingSession:
@@ -259,40 +212,12 @@ class TrainingSession:
         """
         return cls(
             world,
-            cls.stored_draft(library, session_id),
+            library.session_draft(session_id),
             library=library,
             trainee=trainee,
             bindings=bindings,
             session_id=session_id,
         )
-
-    @staticmethod
-    def stored_draft(library: Library, session_id: int) -> Automaton:
-        """The draft (without examples) a stored session trains, its references resolved.
-
-        Raises:
-            HitabError: no such session, or it belongs to another library.
-            FormatError: the stored draft is malformed.
-        """
-        row = library.db.session(session_id)
-        if row.world != library.world:
-            raise HitabError(
-                f"session {session_id} trained in world {row.world!r}, not {library.world!r}"
-            )
-        try:
-            draft = automaton_from_dict(
-                dict(row.draft), f"session {session_id} draft", check_spec=check_spec
-            )
-        except HitabError as e:
-            raise FormatError(f"session {session_id}: stored draft is malformed: {e}") from None
-        catalog = library.catalog()
-        states = []
-        for s in draft.states:
-            if s.run is not None:
-                kind = StateKind.AUTOMATON if s.run.name in catalog else StateKind.BEHAVIOR
-                s = State(s.name, kind, s.run)
-            states.append(s)
-        return draft.replace(states=tuple(states))
 
     # -- what the demonstrator sees -----------------------------------------------------------
 
