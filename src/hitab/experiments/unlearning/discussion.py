@@ -12,26 +12,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from hitab.experiments.unlearning.analysis import (
-    CLOSE,
-    SHARE,
-    CellResult,
-    OtherRun,
-    analyse,
-    family_counts,
-    family_keys,
-    gain,
-    implied_verdicts,
-    mark_agreement,
-    mark_states,
-    marks,
-    mean_candidates,
-    naive_cells,
-    printed_marks,
-    rule_shares,
-    their_gain,
-    trial_key,
-)
+from hitab.experiments.unlearning import analysis
+from hitab.experiments.unlearning.analysis import CLOSE, SHARE, CellResult, OtherRun
 from hitab.experiments.unlearning.design import (
     CLASSIFIERS,
     DATASET_TITLES,
@@ -46,7 +28,7 @@ from hitab.learn.unlearning import Rule
 
 
 def _mad(cells: dict[CellKey, CellResult], reading: str, family: str) -> float:
-    nc = [c for c in naive_cells(cells, reading) if c.key[1] in FAMILIES[family]]
+    nc = [c for c in analysis.naive_cells(cells, reading) if c.key[1] in FAMILIES[family]]
     return float(np.mean([abs(c.diff) for c in nc])) if nc else math.nan
 
 
@@ -81,11 +63,11 @@ def _reading_paragraph(
     cells: dict[CellKey, CellResult], settings: Settings, others: Sequence[OtherRun]
 ) -> list[str]:
     """Which naive reading is closer to the published column, in this run and the others."""
-    if not naive_cells(cells, "errant") or not naive_cells(cells, "uce"):
+    if not analysis.naive_cells(cells, "errant") or not analysis.naive_cells(cells, "uce"):
         return []
     runs = [("this run", settings, cells)]
     runs += [
-        (o.label, o.settings, analyse(o.trials))
+        (o.label, o.settings, analysis.analyse(o.trials))
         for o in others
         if o.settings is not None
         and (o.settings.noise, o.settings.clip) != (settings.noise, settings.clip)
@@ -119,7 +101,7 @@ def _noise_chance(z: float, n: int) -> float:
 
 
 def _knn_paragraph(cells: dict[CellKey, CellResult]) -> list[str]:
-    knn = [c for c in naive_cells(cells) if c.key[1] in FAMILIES["K-NN"]]
+    knn = [c for c in analysis.naive_cells(cells) if c.key[1] in FAMILIES["K-NN"]]
     if not knn:
         return []
     far = [c for c in knn if abs(c.diff) > CLOSE]
@@ -158,15 +140,19 @@ def _knn_paragraph(cells: dict[CellKey, CellResult]) -> list[str]:
 
 
 def _marks_paragraph(cells: dict[CellKey, CellResult]) -> list[str]:
-    implied = implied_verdicts(cells)
+    implied = analysis.implied_verdicts(cells)
     if not implied:
         return []
     keys = list(implied)
-    ours = {k: marks(cells[k].verdict) for k in keys}
-    theirs = {k: marks(implied[k]) for k in keys}
-    printed = printed_marks(keys)
-    bold = mark_agreement(mark_states(ours, "bold"), mark_states(theirs, "bold"))
-    under = mark_agreement(mark_states(ours, "underline"), mark_states(printed, "underline"))
+    ours = {k: analysis.marks(cells[k].verdict) for k in keys}
+    theirs = {k: analysis.marks(implied[k]) for k in keys}
+    printed = analysis.printed_marks(keys)
+    bold = analysis.mark_agreement(
+        analysis.mark_states(ours, "bold"), analysis.mark_states(theirs, "bold")
+    )
+    under = analysis.mark_agreement(
+        analysis.mark_states(ours, "underline"), analysis.mark_states(printed, "underline")
+    )
     lost = [k for k in keys if theirs[k].underlined and not printed[k].underlined]
     text = (
         f"**The marks.** Our bold and worse marks agree with those the dissertation's means "
@@ -195,17 +181,17 @@ def _marks_paragraph(cells: dict[CellKey, CellResult]) -> list[str]:
 
 
 def _gain_paragraph(cells: dict[CellKey, CellResult], settings: Settings) -> list[str]:
-    counts = family_counts(cells)
+    counts = analysis.family_counts(cells)
     out = []
     for family in FAMILIES:
-        keys = family_keys(cells, family)
+        keys = analysis.family_keys(cells, family)
         if not keys or family not in counts:
             continue
         c_m = counts[family][("metric", "naive")]
         c_n = counts[family][("nonmetric", "naive")]
         total = sum(c_m.values())
-        g_m, t_m = gain(cells, keys, "metric"), their_gain(keys, "metric")
-        g_n, t_n = gain(cells, keys, "nonmetric"), their_gain(keys, "nonmetric")
+        g_m, t_m = analysis.gain(cells, keys, "metric"), analysis.their_gain(keys, "metric")
+        g_n, t_n = analysis.gain(cells, keys, "nonmetric"), analysis.their_gain(keys, "nonmetric")
         ratio = g_m / t_m if t_m else math.nan
         out.append(
             f"**{family}.** Metric unlearning gains {g_m:+.4f} over the naive classifier on "
@@ -217,8 +203,8 @@ def _gain_paragraph(cells: dict[CellKey, CellResult], settings: Settings) -> lis
         out.append("")
     tree_knn = [k for k in cells if k[1] not in FAMILIES["SVM"] and k in DISSERTATION]
     if settings.naive == "u+e" and tree_knn and "uce" in cells[tree_knn[0]].mean:
-        add_c = gain(cells, tree_knn, "uce")
-        shares = {m: add_c / gain(cells, tree_knn, m) for m in ("metric", "nonmetric")}
+        add_c = analysis.gain(cells, tree_knn, "uce")
+        shares = {m: add_c / analysis.gain(cells, tree_knn, m) for m in ("metric", "nonmetric")}
         out += [
             "**Where the gains come from.** Under this protocol the naive classifier never sees "
             "the corrective examples and unlearning always adds them, so part of every gain is "
@@ -240,7 +226,7 @@ def _nonmetric_paragraph(cells: dict[CellKey, CellResult], trials: Sequence[Tria
         for m in ("metric", "nonmetric")
     }
     sizes = ", ".join(
-        f"{clf} {mean_candidates(trials, clf):.1f}"
+        f"{clf} {analysis.mean_candidates(trials, clf):.1f}"
         for clf in CLASSIFIERS
         if clf != "SVM" and any(t.classifier == clf for t in trials)
     )
@@ -286,11 +272,12 @@ def _svm_paragraph(
             f"scores {i['unscaled']:.4f} there. What collapses the dissertation's SVM is not "
             "identified here."
         )
-    shares = rule_shares(trials).get("SVM", {})
+    shares = analysis.rule_shares(trials).get("SVM", {})
     inside = shares.get(Rule.INSIDE_SECOND, math.nan)
     text += (
         f" Unlearning barely changes our SVM: the margin widened to |f| ≤ 2 holds nearly every "
-        f"example of the predicted class (mean |M| {mean_candidates(trials, 'SVM'):.1f}), so "
+        "example of the predicted class (mean |M| "
+        f"{analysis.mean_candidates(trials, 'SVM'):.1f}), so "
         f"{inside:.0%} of the corrective examples lie inside both hyperspheres and metric "
         "unlearning keeps everything."
     )
@@ -303,8 +290,10 @@ def _refit_paragraph(
     for other in others:
         if other.settings is None or other.settings.refit == settings.refit:
             continue
-        mine = {trial_key(t): t for t in trials}
-        pairs = [(mine[trial_key(t)], t) for t in other.trials if trial_key(t) in mine]
+        mine = {analysis.trial_key(t): t for t in trials}
+        pairs = [
+            (mine[analysis.trial_key(t)], t) for t in other.trials if analysis.trial_key(t) in mine
+        ]
         if not pairs:
             continue
         d = {
