@@ -258,3 +258,77 @@ def test_library_functions_get_their_levels_vocabulary() -> None:
         lazy.step()
         for a, b in zip(plain.stacks(), lazy.stacks(), strict=True):
             np.testing.assert_array_equal(a, b)
+
+
+def _two_step() -> Automaton:
+    """An agent automaton whose progress shows: ``first`` on its first step, ``second`` after."""
+    return Automaton(
+        "two-step",
+        (State("start", S), State("first", B, Ref("rest")), State("second", B, Ref("rest"))),
+        (Ref("near", ("home",)),),
+        (),
+        (
+            always("start", "first", **{"near(home)": 0.0}),
+            always("first", "second", **{"near(home)": 0.0}),
+            always("second", "second", **{"near(home)": 0.0}),
+        ),
+    )
+
+
+@pytest.mark.parametrize("runtime", [ReferenceInterpreter, VectorisedRuntime])
+def test_same_behavior_in_two_states_restarts_an_agent_but_not_a_command(
+    runtime: type[Runtime],
+) -> None:
+    """Design section 3 applies to each automaton's own state (issue 18, item 11).
+
+    A single agent moving between two states that run the same automaton restarts it (``s' !=
+    s``: the child gets a fresh instance). A controller moving between two states that command
+    the same behavior does not restart its subordinates: the commanded behavior is their
+    top-level state, and it has not changed (design section 5: subordinates switch to ``B``
+    "until the controller changes state" to another command). docs/model.md says so.
+    """
+    vocab = Testbed.VOCABULARY
+    two_step = _two_step()
+    x_y = (State("start", S), State("x", A, Ref("two-step")), State("y", A, Ref("two-step")))
+    patrol = Automaton(
+        "patrol",
+        x_y,
+        (Ref("near", ("home",)),),
+        (),
+        tuple(
+            always(a, b, **{"near(home)": 0.0}) for a, b in [("start", "x"), ("x", "x"), ("y", "y")]
+        ),
+    )
+    catalog = Catalog(vocab, [two_step, patrol])
+    single = runtime(Testbed(3, 0), "patrol", catalog)
+    for _ in range(3):
+        single.step()
+    assert single.stack_names(0) == ["x", "second"]
+    y = [s.name for s in single.program.root.states].index("y")
+    single.step(np.full(3, y, dtype=np.intp))
+    assert single.stack_names(0) == ["y", "first"]  # a fresh instance of two-step
+
+    agents = Catalog(vocab, [two_step])
+    spec = controllers_for_testbed()
+    cvocab = controller_vocabulary(agents, spec, has_superior=False)
+    boss = Automaton(
+        "boss",
+        (State("start", S), State("x", B, Ref("two-step")), State("y", B, Ref("two-step"))),
+        (Ref("someone-done"),),
+        (),
+        tuple(
+            always(a, b, **{"someone-done": 0.0})
+            for a, b in [("start", "x"), ("x", "x"), ("y", "y")]
+        ),
+    )
+    Catalog(cvocab, [boss])
+    h = Hierarchy(Testbed(6, 0), agents, branching=(3,), top=boss, specs=[spec], runtime=runtime)
+    for _ in range(3):
+        h.step()
+    agent_rt = h.runtimes[0]
+    assert [agent_rt.stack_names(i) for i in range(6)] == [["two-step", "second"]] * 6
+    top_y = [s.name for s in h.runtimes[1].program.root.states].index("y")
+    h.step(np.full(2, top_y, dtype=np.intp))
+    assert h.runtimes[1].stack_names(0) == ["y"]
+    # The command is unchanged, so the subordinates go on where they were.
+    assert [agent_rt.stack_names(i) for i in range(6)] == [["two-step", "second"]] * 6
