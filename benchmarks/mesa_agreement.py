@@ -1,10 +1,12 @@
 """Does the Mesa model of ``benchmarks/mesa_foraging.py`` do the same foraging as hitab?
 
 The speed comparison in ``benchmarks/foraging.py`` is only fair if the Mesa model runs the same
-hand-coded logic. Its random draws differ (Mesa's generator, one agent at a time), so
-trajectories cannot be compared; the boxes collected can. This runs both on the same setups and
-world seeds and prints the boxes collected, their means with 95 % t-intervals and a two-tailed
-Welch t-test per setup: a significant difference would mean the two models differ.
+hand-coded logic: the controllers' design it mirrors is ``LEGACY`` (``gather=join,help=lacking``,
+:mod:`hitab.domains.foraging.design`), so that is the design hitab runs here. Its random draws
+differ (Mesa's generator, one agent at a time), so trajectories cannot be compared; the boxes
+collected can. This runs both on the same setups and world seeds and prints the boxes collected,
+their means with 95 % t-intervals and a two-tailed Welch t-test per setup: a significant
+difference would mean the two models differ.
 
 Usage: ``python benchmarks/mesa_agreement.py [--steps 30000] [--seeds 5]``. The last line
 printed is a JSON object with the figures.
@@ -23,6 +25,7 @@ from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from hitab.domains.foraging.design import LEGACY
 from hitab.domains.foraging.teams import build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import Foraging
 from hitab.experiments.foraging import SETUPS, _half_width
@@ -37,7 +40,7 @@ def boxes(setup: str, structure: str, steps: int, seed: int) -> tuple[int, int]:
     s = SETUPS[setup]
     branching = parse_structure(structure)
     w = Foraging(s.agents, seed, size=s.size, boxes=s.boxes)
-    build_hierarchy(w, hand_coded_behaviors(), branching).run(steps)
+    build_hierarchy(w, hand_coded_behaviors(LEGACY), branching).run(steps)
     m = ForagingModel(s.agents, size=s.size, boxes=s.boxes, branching=branching, seed=seed)
     for _ in range(steps):
         m.step()

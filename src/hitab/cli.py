@@ -237,14 +237,22 @@ def train_foraging(
     out_file: Annotated[
         Path, typer.Option("--out", help="where to write the trained behaviors (JSON)")
     ] = Path("hitab-results/foraging/behaviors.json"),
+    design: Annotated[
+        str, typer.Option(help="the controllers' design, e.g. gather=join,help=lacking")
+    ] = "default",
 ) -> None:
     """Train every box-foraging behavior (section 7.4) with its teacher; write behaviors.json."""
     import json
 
+    from hitab.domains.foraging.design import Design
     from hitab.domains.foraging.training import sample_counts_table, train_behaviors
 
-    err.print(f"training the foraging behaviors (seed {seed}) ...", markup=False)
-    behaviors = train_behaviors(seed)
+    the_design = Design.parse(design)
+    err.print(
+        f"training the foraging behaviors (seed {seed}, design {the_design.label}) ...",
+        markup=False,
+    )
+    behaviors = train_behaviors(seed, design=the_design)
     out_file.parent.mkdir(parents=True, exist_ok=True)
     out_file.write_text(json.dumps(behaviors.to_dict()) + "\n")
     for name, provided, total in sample_counts_table(behaviors):
@@ -469,12 +477,23 @@ def experiment_foraging(
     resume: Annotated[
         bool, typer.Option(help="reuse the runs already in the store (same settings and code)")
     ] = True,
+    design: Annotated[
+        str,
+        typer.Option(
+            help="the controllers' design, e.g. gather=join,help=lacking (docs/foraging.md)"
+        ),
+    ] = "default",
+    field: Annotated[
+        str | None, typer.Option(help="a variant field of the setup: exp1-mixed, exp3-square")
+    ] = None,
 ) -> None:
     """Box foraging with agent hierarchies (Figures 7.7-7.9): run a setup, write the report."""
+    from hitab.domains.foraging.design import Design
     from hitab.experiments.foraging import run_setup
 
     # The options are run_setup's parameters, by name: one list, in the signature above.
-    out.print(f"wrote {run_setup(**ctx.params, console=err)}", markup=False)
+    params = {**ctx.params, "design": Design.parse(design)}
+    out.print(f"wrote {run_setup(**params, console=err)}", markup=False)
 
 
 @experiment_app.command("foraging-diagnostics")

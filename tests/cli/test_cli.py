@@ -125,7 +125,9 @@ def test_train_foraging_writes_the_behaviors(
     from hitab.domains.foraging.teams import ForagingBehaviors
 
     real = training.train_behaviors
-    monkeypatch.setattr(training, "train_behaviors", lambda seed: real(seed, 0.1))  # quick
+    monkeypatch.setattr(
+        training, "train_behaviors", lambda seed, design=None: real(seed, 0.1, design)
+    )  # quick
     out = tmp_path / "deep" / "behaviors.json"
     result = CliRunner().invoke(app, ["train", "foraging", "--out", str(out)])
     assert result.exit_code == 0, result.output

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from hitab.domains import check_world
+from hitab.domains.foraging.design import Design
 from hitab.domains.foraging.teachers import AGENT_SCRIPTS, control_forage_1_draft
 from hitab.domains.foraging.teams import build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import GRAB_RANGE, NO_BOX, SPEED, VISION, Foraging
@@ -220,15 +221,21 @@ def test_hand_coded_controllers_collect_heavy_boxes() -> None:
     assert w.collected >= 2
 
 
-def test_join_lets_go_of_a_box_held_elsewhere() -> None:
-    """Two agents of a group hold different heavy boxes: the group gathers at one of them."""
+def _two_groups_of_holders() -> Foraging:
     w = Foraging(5, 0, size=(80.0, 80.0), boxes=(5, 5))
     w.place("box", 0, 15.0, 15.0)
     w.place("box", 1, 65.0, 65.0)
     w.place("agent", 0, 15.0, 17.0)
     w.place("agent", 1, 65.0, 67.0)
     do(w, "grab-box", np.array([0, 1]))
-    h = build_hierarchy(w, hand_coded_behaviors(), (5,))
+    return w
+
+
+def test_join_lets_go_of_a_box_held_elsewhere() -> None:
+    """Two agents of a group hold different heavy boxes: with ``gather="join"`` the group
+    gathers at one of them and delivers it."""
+    w = _two_groups_of_holders()
+    h = build_hierarchy(w, hand_coded_behaviors(Design(gather="join")), (5,))
     for _ in range(4000):
         h.step()
         if w.collected:
@@ -236,13 +243,28 @@ def test_join_lets_go_of_a_box_held_elsewhere() -> None:
     assert w.collected >= 1
 
 
-def test_someone_needs_help_until_the_box_has_its_holders() -> None:
+def test_goto_leaves_a_group_waiting_at_two_boxes() -> None:
+    """The same scene with the text's ``Goto(closest-attached-agent)``: the agent holding the
+    other box cannot walk (its box needs five), so the group never has everyone done and
+    delivers nothing (the cost of the text's reading that the ablation measures)."""
+    w = _two_groups_of_holders()
+    h = build_hierarchy(w, hand_coded_behaviors(Design(gather="goto")), (5,))
+    h.run(4000)
+    assert w.collected == 0
+    assert (w.attached[:2] == [0, 1]).all()  # both still hold their boxes
+    names = [s.name for s in h.runtimes[1].program.root.states]
+    assert names[int(h.stacks()[1][0, 0])] == "gather"
+
+
+@pytest.mark.parametrize("help_", ["any", "lacking"])
+def test_someone_needs_help_until_the_box_has_its_holders(help_: str) -> None:
     """A level-2 controller's agent holds a box for 25 (more than one group of five): help is
-    needed while fewer than 25 hold it, not once it has them; a box for five never needs help."""
+    needed while fewer than 25 hold it; once it has them, only under ``help="any"``; a box for
+    five never needs help."""
     w = Foraging(50, 0, size=(200.0, 200.0), boxes=(25, 5))
     w.place("box", 0, 50.0, 50.0)
     w.place("box", 1, 150.0, 150.0)
-    h = build_hierarchy(w, hand_coded_behaviors(), (5, 5))
+    h = build_hierarchy(w, hand_coded_behaviors(Design(help=help_)), (5, 5))
     top = h.layers[1]  # two controllers, agents 0-24 and 25-49
 
     def help_now() -> list[float]:
@@ -265,16 +287,18 @@ def test_someone_needs_help_until_the_box_has_its_holders() -> None:
     w.place("agent", int(others[-1]), 50.0, 54.0)
     do(w, "grab-box", others[-1:])
     assert (w.attached == 0).sum() == 25
-    assert help_now() == [0.0, 0.0]  # it has its 25 holders and moves
+    # It has its 25 holders and moves: help is still "needed" only under the text's reading.
+    assert help_now() == ([1.0, 1.0] if help_ == "any" else [0.0, 0.0])
 
 
+@pytest.mark.parametrize("design", [Design(), Design("join", "lacking")], ids=lambda d: d.label)
 @pytest.mark.parametrize("branching", [(), (5,), (5, 5)])
-def test_runtimes_agree_on_foraging_hierarchies(branching: tuple[int, ...]) -> None:
+def test_runtimes_agree_on_foraging_hierarchies(branching: tuple[int, ...], design: Design) -> None:
     """Hand-coded foraging: the vectorised runtime follows the reference interpreter exactly."""
 
     def make(runtime: type[Runtime]) -> tuple[Foraging, Hierarchy]:
         w = Foraging(25, 7, size=(60.0, 60.0), boxes=(1, 5, 5, 25))
-        return w, build_hierarchy(w, hand_coded_behaviors(), branching, runtime=runtime)
+        return w, build_hierarchy(w, hand_coded_behaviors(design), branching, runtime=runtime)
 
     wr, hr = make(ReferenceInterpreter)
     wv, hv = make(VectorisedRuntime)
@@ -318,3 +342,33 @@ def test_settled_nodes_skip_classification_exactly(monkeypatch: pytest.MonkeyPat
     for x, y in zip(a, b, strict=True):
         np.testing.assert_array_equal(x, y)
     assert skipping < 0.8 * full  # the path is taken, often
+
+
+def test_design_options_parse_and_refuse() -> None:
+    assert Design.parse("") == Design() == Design("goto", "any")
+    assert Design.parse("gather=join, help=lacking") == Design("join", "lacking")
+    assert Design.parse(Design("join").label) == Design("join")
+    assert Design.from_dict(Design("join", "lacking").to_dict()) == Design("join", "lacking")
+    for bad, msg in (
+        ("gather=walk", "gather must be one of goto, join"),
+        ("help", "option=value"),
+        ("colour=red", "unknown option"),
+    ):
+        with pytest.raises(HitabError, match=msg):
+            Design.parse(bad)
+
+
+def test_behaviors_keep_their_design() -> None:
+    """Saved behaviors record their design; a file from before the options had the legacy one."""
+    from hitab.domains.foraging.design import LEGACY
+    from hitab.domains.foraging.teams import ForagingBehaviors
+
+    hand = hand_coded_behaviors(Design("join", "any"))
+    gather = next(s.run for s in hand.level1.states if s.name == "gather")
+    assert gather is not None
+    assert gather.name == "join"
+    back = ForagingBehaviors.from_dict(hand.to_dict())
+    assert back.design == Design("join", "any")
+    old = hand.to_dict()
+    del old["design"]
+    assert ForagingBehaviors.from_dict(old).design == LEGACY

@@ -166,3 +166,67 @@ def test_cli_command_writes_the_report(trained: ForagingBehaviors, tmp_path: Pat
     assert len(store.read_text().splitlines()) == 8
     bad = CliRunner().invoke(app, ["experiment", "foraging", "--setup", "exp9", "--runs", "1"])
     assert bad.exit_code != 0
+
+
+def test_design_and_field_options_reach_the_runs(
+    trained: ForagingBehaviors, tmp_path: Path
+) -> None:
+    """A variant field and another design are stored under their own keys and named in the
+    report; the report opens with how the design is read."""
+    from hitab.domains.foraging.design import Design
+    from hitab.experiments.foraging import task_key
+
+    setup = SETUPS["exp3"]
+    assert setup.size == (255.0, 225.0)  # the text's field
+    assert setup.on_field("exp3-square").size == (225.0, 225.0)
+    with pytest.raises(HitabError, match="no field 'exp1-mixed'"):
+        setup.on_field("exp1-mixed")
+    mixed = SETUPS["exp1"].on_field("exp1-mixed")
+    assert mixed.boxes == SETUPS["exp2"].boxes
+    join = Design("join", "lacking")
+    hand = [t for t in mixed.treatments if t.behaviors == "hand-coded"]
+    only_hand = mixed.__class__(**{**mixed.__dict__, "treatments": tuple(hand)})
+    keys = {task_key(t) for t in make_tasks(only_hand, runs=1, steps=30, design=join)}
+    assert keys.isdisjoint(task_key(t) for t in make_tasks(only_hand, runs=1, steps=30))
+    tasks = make_tasks(
+        mixed, runs=1, steps=30, sample_every=10, behaviors=trained, design=trained.design
+    )
+    assert {t.field_name for t in tasks} == {"exp1-mixed"}
+    results = execute(tasks)
+    write_setup(
+        mixed,
+        results,
+        tmp_path,
+        behaviors=trained,
+        workers="test",
+        seconds=1.0,
+        design=trained.design,
+    )
+    report = write_report(tmp_path).read_text()
+    assert "## How the design is read" in report
+    assert "`exp1-mixed`, 200 x 200" in report
+    assert f"design `{trained.design.label}`" in report
+
+
+def test_behaviors_of_another_design_are_refused(trained: ForagingBehaviors) -> None:
+    from hitab.domains.foraging.design import Design
+
+    other = Design("join") if trained.design != Design("join") else Design("goto")
+    with pytest.raises(HitabError, match="made for design"):
+        make_tasks(SETUPS["exp1"], runs=1, steps=10, behaviors=trained, design=other)
+
+
+def test_cli_design_option_errors_name_the_choice(tmp_path: Path) -> None:
+    """A bad --design is one error line naming the choices, before any training or run."""
+    import subprocess
+    import sys
+
+    args = ["experiment", "foraging", "--setup", "exp1", "--runs", "1", "--steps", "10"]
+    args += ["--out", str(tmp_path), "--design", "gather=walk"]
+    r = subprocess.run(
+        [sys.executable, "-m", "hitab.cli", *args], capture_output=True, text=True, timeout=120
+    )
+    assert r.returncode == 1
+    assert r.stderr.startswith("error: foraging design: gather must be one of goto, join")
+    assert "Traceback" not in r.stderr
+    assert not (tmp_path / "foraging").exists()

@@ -34,12 +34,17 @@ class Field:
 
 FIELDS: dict[str, Field] = {
     # The dissertation does not give exp1's boxes: ten boxes that each need five agents (the
-    # second experiment's count, all small), as docs/foraging.md says.
+    # second experiment's count, all small), as docs/foraging.md says; "exp1-mixed" is the other
+    # reading, the second experiment's boxes.
     "exp1": Field(50, (200.0, 200.0), (5,) * 10),
+    "exp1-mixed": Field(50, (200.0, 200.0), (5,) * 8 + (25,) * 2),
     "exp2": Field(50, (200.0, 200.0), (5,) * 8 + (25,) * 2),
-    "exp3": Field(625, (225.0, 225.0), (5,) * 25 + (25,) * 5 + (125,)),
+    # "the environment expanded to 255x225" (line 1631); "exp3-square" is the 225 x 225 field
+    # used before (a square, as the other experiments' fields are).
+    "exp3": Field(625, (255.0, 225.0), (5,) * 25 + (25,) * 5 + (125,)),
+    "exp3-square": Field(625, (225.0, 225.0), (5,) * 25 + (25,) * 5 + (125,)),
 }
-"""The experiments' fields by name (dissertation section 7.4)."""
+"""The experiments' fields by name (dissertation section 7.4), and their variants."""
 
 
 def trainer_world(n_agents: int, seed: int) -> Foraging:

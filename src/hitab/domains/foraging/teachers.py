@@ -23,13 +23,14 @@ Controllers (the same features and targets at every level, statistics over the a
 each controller; :func:`controller_spec`):
 
 - ``control-forage-1`` (level 1): ``forage`` until someone is attached to a box, then
-  ``join(closest-attached-agent)`` until everyone is done, then ``return-with-box`` until someone
-  is finished, then ``release-box`` and ``forage`` again;
+  ``gather``: ``goto(closest-attached-agent)`` (or ``join``, by the :class:`Design`) until
+  everyone is done, then ``return-with-box`` until someone is finished, then ``release-box``
+  and ``forage`` again;
 - ``control-forage-N`` (levels N >= 2, one script, renamed per level by :func:`for_level`): run
   the level below's ``control-forage`` until someone needs help (holds a box that needs more
-  agents than one subordinate commands and has fewer holders than it needs), then
-  ``join(biggest-attached-agent)`` until everyone is done, then ``return-with-box`` while help
-  is needed.
+  agents than one subordinate commands; with ``help="lacking"`` also fewer holders than it
+  needs), then ``gather`` at ``biggest-attached-agent`` until everyone is done, then
+  ``return-with-box`` while help is needed.
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ import math
 
 import numpy as np
 
+from hitab.domains.foraging.design import Design
 from hitab.domains.foraging.world import BOX, DEPOSIT, Foraging
 from hitab.model.automaton import Automaton, State, StateKind
 from hitab.model.behaviors import TargetSpec
@@ -215,14 +217,15 @@ def control_forage_name(level: int) -> str:
     return f"control-forage-{level}"
 
 
-def control_forage_1_draft() -> Automaton:
+def control_forage_1_draft(design: Design | None = None) -> Automaton:
     """``control-forage-1``: the level-1 controllers' automaton."""
+    gather = (design or Design()).gather
     return Automaton(
         control_forage_name(1),
         (
             State("start", S),
             State("forage", B, Ref("forage")),
-            State("join", B, Ref("join", (CLOSEST,))),
+            State("gather", B, Ref(gather, (CLOSEST,))),
             State("return", B, Ref("return-with-box")),
             State("release", B, Ref("release-box")),
         ),
@@ -241,19 +244,20 @@ def control_forage_1_rule(state: str, f: Features) -> Decision:
     done = _on(f, "everyone-is-done")
     finished = _on(f, "someone-is-finished")
     failed = _on(f, "someone-failed")
-    if state == "join":
-        return Decision(((~held, "forage"), (done, "return")), "join")
+    if state == "gather":
+        return Decision(((~held, "forage"), (done, "return")), "gather")
     if state == "return":
         return Decision(
-            ((finished, "release"), (failed & held, "join"), (failed, "forage")), "return"
+            ((finished, "release"), (failed & held, "gather"), (failed, "forage")), "return"
         )
     if state == "forage":
-        return Decision(((held, "join"),), "forage")
+        return Decision(((held, "gather"),), "forage")
     return Decision((), "forage")  # start and release
 
 
-def control_forage_upper_draft(level: int = 2) -> Automaton:
+def control_forage_upper_draft(level: int = 2, design: Design | None = None) -> Automaton:
     """``control-forage-N`` for a level N >= 2."""
+    gather = (design or Design()).gather
     if level < 2:
         raise ValueError(f"the upper controllers' automaton is for levels >= 2, got {level}")
     return Automaton(
@@ -261,7 +265,7 @@ def control_forage_upper_draft(level: int = 2) -> Automaton:
         (
             State("start", S),
             State("control", B, Ref(control_forage_name(level - 1))),
-            State("join", B, Ref("join", (BIGGEST,))),
+            State("gather", B, Ref(gather, (BIGGEST,))),
             State("return", B, Ref("return-with-box")),
         ),
         (
@@ -278,12 +282,12 @@ def control_forage_upper_rule(state: str, f: Features) -> Decision:
     help_ = _on(f, "someone-needs-help")
     done = _on(f, "everyone-is-done")
     over = _on(f, "someone-is-finished") | _on(f, "someone-failed")
-    if state == "join":
-        return Decision(((~help_, "control"), (done, "return")), "join")
+    if state == "gather":
+        return Decision(((~help_, "control"), (done, "return")), "gather")
     if state == "return":
-        return Decision(((~help_, "control"), (over, "join")), "return")
+        return Decision(((~help_, "control"), (over, "gather")), "return")
     if state == "control":
-        return Decision(((help_, "join"),), "control")
+        return Decision(((help_, "gather"),), "control")
     return Decision((), "control")
 
 
@@ -296,11 +300,11 @@ def for_level(upper: Automaton, level: int) -> Automaton:
     return upper.replace(name=control_forage_name(level), states=states)
 
 
-def controller_scripts(levels: int) -> tuple[Script, ...]:
+def controller_scripts(levels: int, design: Design | None = None) -> tuple[Script, ...]:
     """The controllers' scripts for a hierarchy with ``levels`` controller levels."""
-    out = [Script(control_forage_1_draft(), control_forage_1_rule)]
+    out = [Script(control_forage_1_draft(design), control_forage_1_rule)]
     out += [
-        Script(control_forage_upper_draft(k), control_forage_upper_rule)
+        Script(control_forage_upper_draft(k, design), control_forage_upper_rule)
         for k in range(2, levels + 1)
     ]
     return tuple(out)
@@ -317,18 +321,36 @@ def _held(world: World) -> np.ndarray:
 
 
 def _needs_help(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-    """Some agent under me holds a box that one subordinate cannot pull and that lacks holders.
+    """Some agent under me holds a box that one subordinate cannot pull (``help="any"``).
+
+    The box needs more agents than each of my subordinates commands.
+    """
+    layer = statistics.controller_layer(world)
+    base = _foraging(layer.base)
+    need = layer.per_pass("foraging:held-need", lambda: _held_need(base))
+    most = layer.leaf_values(need, idx).max(axis=1)
+    return np.asarray(most > statistics.agents_per_subordinate(layer), dtype=np.float64)
+
+
+def _needs_help_lacking(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
+    """Some agent under me holds a box that one subordinate cannot pull and that lacks holders
+    (``help="lacking"``).
 
     The box needs more agents than each of my subordinates commands, and fewer agents than it
     needs hold it now. Without the second condition every controller with an agent on a big
-    box would keep calling all its agents to it after the box has enough holders and moves
-    (with 625 agents, four groups of 125 were seen converging on the one box for 125).
+    box keeps calling all its agents to it after the box has enough holders and moves (with 625
+    agents, four groups of 125 were seen converging on the one box for 125).
     """
     layer = statistics.controller_layer(world)
     base = _foraging(layer.base)
     need = layer.per_pass("foraging:need", lambda: _waiting_need(base))
     most = layer.leaf_values(need, idx).max(axis=1)
     return np.asarray(most > statistics.agents_per_subordinate(layer), dtype=np.float64)
+
+
+def _held_need(base: Foraging) -> IntArray:
+    """Per agent: the need of the box it holds, else 0."""
+    return np.where(base.attached >= 0, base.box_need[np.maximum(base.attached, 0)], 0)
 
 
 def _waiting_need(base: Foraging) -> IntArray:
@@ -359,8 +381,9 @@ def _pick(world: World, idx: IntArray, biggest: bool) -> FloatArray:
     return out
 
 
-def controller_spec() -> ControllerSpec:
+def controller_spec(design: Design | None = None) -> ControllerSpec:
     """Features and targets of the foraging controllers (the same at every level)."""
+    lacking = (design or Design()).help == "lacking"
     return ControllerSpec(
         features=(
             statistics.any_leaf(
@@ -378,10 +401,10 @@ def controller_spec() -> ControllerSpec:
             FeatureSpec(
                 "someone-needs-help",
                 BOOLEAN,
-                _needs_help,
+                _needs_help_lacking if lacking else _needs_help,
                 (),
-                "an agent under me holds a box needing more agents than one subordinate has, "
-                "and fewer than it needs hold it",
+                "an agent under me holds a box needing more agents than one subordinate has"
+                + (", and fewer than it needs hold it" if lacking else ""),
             ),
         ),
         targets=(

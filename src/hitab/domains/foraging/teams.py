@@ -14,6 +14,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from hitab.domains.foraging.design import LEGACY, Design
 from hitab.domains.foraging.fields import trainer_world
 from hitab.domains.foraging.teachers import (
     AGENT_SCRIPTS,
@@ -48,6 +49,8 @@ class ForagingBehaviors:
         upper: ``control-forage-2``, the automaton of every level >= 2 (renamed per level).
         counts: sample counts of each trained automaton by name (empty when hand-coded).
         hand_coded: True when the transitions are the scripts' rules, not learned.
+        design: the controllers' design the automata were made for (it also chooses the
+            controllers' ``someone-needs-help``).
     """
 
     agents: tuple[Automaton, ...]
@@ -55,6 +58,7 @@ class ForagingBehaviors:
     upper: Automaton
     counts: Mapping[str, SampleCounts] = field(default_factory=dict)
     hand_coded: bool = False
+    design: Design = field(default_factory=Design)
 
     @property
     def label(self) -> str:
@@ -73,7 +77,7 @@ class ForagingBehaviors:
 
     def scripts(self, levels: int) -> tuple[Script, ...]:
         """The scripts whose rules replace the transitions when hand-coded."""
-        return (*AGENT_SCRIPTS, *controller_scripts(levels))
+        return (*AGENT_SCRIPTS, *controller_scripts(levels, self.design))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able form (the automata as ``hitab.automaton/1`` objects, with their examples)."""
@@ -83,11 +87,13 @@ class ForagingBehaviors:
             "level1": automaton_to_dict(self.level1),
             "upper": automaton_to_dict(self.upper),
             "counts": {k: [c.total, c.provided] for k, c in self.counts.items()},
+            "design": self.design.to_dict(),
         }
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> ForagingBehaviors:
-        """Inverse of :meth:`to_dict`."""
+        """Inverse of :meth:`to_dict`. A file without ``design`` was saved before the design
+        options existed, and so was made with :data:`~hitab.domains.foraging.design.LEGACY`."""
         agents = [automaton_from_dict(a) for a in d["agents"]]
         known = {a.name for a in agents}
         # The object form names what a state runs; whether that is an automaton is resolved
@@ -110,17 +116,20 @@ class ForagingBehaviors:
             automaton_from_dict(d["upper"]),
             {k: SampleCounts(int(v[0]), int(v[1])) for k, v in d["counts"].items()},
             bool(d["hand_coded"]),
+            Design.from_dict(d["design"]) if "design" in d else LEGACY,
         )
 
 
-def hand_coded_behaviors() -> ForagingBehaviors:
+def hand_coded_behaviors(design: Design | None = None) -> ForagingBehaviors:
     """The hand-coded team: the scripts' drafts, run by the scripts' rules."""
+    d = design or Design()
     return ForagingBehaviors(
         tuple(s.draft for s in AGENT_SCRIPTS),
-        control_forage_1_draft(),
-        control_forage_upper_draft(2),
+        control_forage_1_draft(d),
+        control_forage_upper_draft(2, d),
         {},
         True,
+        d,
     )
 
 
@@ -144,7 +153,7 @@ def build_hierarchy(
         branching=tuple(branching),
         top=control_forage_name(levels) if levels else None,
         controller_libraries=behaviors.controller_libraries(levels),
-        specs=[controller_spec()] * levels,
+        specs=[controller_spec(behaviors.design)] * levels,
         runtime=runtime,
     )
     if behaviors.hand_coded:
@@ -192,7 +201,7 @@ def trainer_team(
         controller_libraries=[
             level(k, lib) for k, lib in enumerate(behaviors.controller_libraries(levels), 1)
         ],
-        specs=[controller_spec()] * levels,
+        specs=[controller_spec(behaviors.design)] * levels,
     )
     scripts = [s for s in behaviors.scripts(levels) if s.name not in replaced]
     h.on_start.append(lambda runtimes: install_hand_coded(runtimes, scripts))

@@ -22,6 +22,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from hitab.domains.foraging.design import Design
 from hitab.domains.foraging.teachers import (
     AGENT_SCRIPTS,
     ARRIVE,
@@ -231,7 +232,7 @@ def _train_controller(
         world = s.base_world
         in_return[0] = in_return[0] + 1 if s.state == "return" else 0
         chance = 0.25 if in_return[0] == 2 else 1 / 1500
-        if s.state == "join" and s.features()["everyone-is-done"]:
+        if s.state == "gather" and s.features()["everyone-is-done"]:
             chance = 0.5  # the group has gathered, and the box is gone
         if not isinstance(world, Foraging) or rng.random() >= chance:
             return
@@ -250,18 +251,19 @@ def _train_controller(
 
 
 def train_controllers(
-    agents: Sequence[Automaton], seed: int = 0, effort: float = 1.0
+    agents: Sequence[Automaton], seed: int = 0, effort: float = 1.0, design: Design | None = None
 ) -> tuple[Automaton, Automaton]:
     """Train ``control-forage-1`` (one controller, 5 agents) then ``control-forage-2`` (25).
 
-    ``effort`` scales the episodes' length (see :func:`train_agents`).
+    ``effort`` scales the episodes' length (see :func:`train_agents`); ``design`` is the
+    controllers' (:class:`~hitab.domains.foraging.design.Design`, default the text's reading).
 
     Returns:
         the level-1 and the level-2 automaton.
     """
     catalog = Catalog(Foraging.VOCABULARY, agents)
-    spec = controller_spec()
-    l1_script, l2_script = controller_scripts(2)
+    spec = controller_spec(design)
+    l1_script, l2_script = controller_scripts(2, design)
 
     def one_level(episode: int) -> Foraging:
         return Foraging(5, seed * 1000 + 10 + episode, size=(70.0, 70.0), boxes=(5, 5))
@@ -298,15 +300,19 @@ def train_controllers(
     return level1, upper
 
 
-def train_behaviors(seed: int = 0, effort: float = 1.0) -> ForagingBehaviors:
+def train_behaviors(
+    seed: int = 0, effort: float = 1.0, design: Design | None = None
+) -> ForagingBehaviors:
     """Every trained automaton of the foraging experiments, with its sample counts.
 
-    ``effort`` scales the long training episodes (see :func:`train_agents`).
+    ``effort`` scales the long training episodes (see :func:`train_agents`); ``design`` is the
+    controllers' design (the agents' automata do not depend on it).
     """
+    d = design or Design()
     agents = train_agents(seed, effort)
-    level1, upper = train_controllers(agents, seed, effort)
+    level1, upper = train_controllers(agents, seed, effort, d)
     counts = {a.name: SampleCounts.of(a) for a in (*agents, level1, upper)}
-    return ForagingBehaviors(agents, level1, upper, counts, False)
+    return ForagingBehaviors(agents, level1, upper, counts, False, d)
 
 
 def sample_counts_table(behaviors: ForagingBehaviors) -> list[tuple[str, int, int]]:

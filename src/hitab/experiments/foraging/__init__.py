@@ -9,7 +9,11 @@ Three setups, each a set of treatments run for the same seeds:
 - ``exp2``: one level (ten controllers of five) against two levels (two level-2 controllers of
   five level-1 controllers of five), eight boxes needing five agents and two needing 25.
 - ``exp3``: 625 independent agents against a four-level hierarchy (``5x5x5x5``: 625 agents, 156
-  controllers) in a 225 x 225 field with 25 size-5, five size-25 and one size-125 box.
+  controllers) in a 255 x 225 field with 25 size-5, five size-25 and one size-125 box.
+
+The controllers' design (:mod:`hitab.domains.foraging.design`) and a variant field of a setup
+are options of :func:`run_setup`; :mod:`~hitab.experiments.foraging.reading` lists every point
+where the code reads the text, for the report.
 
 Run ``r`` of every treatment uses world seed ``seed + r``, so treatments start from the same
 placements. A run is a pure function of its task (:func:`run_task`), so the same seeds give the
@@ -32,6 +36,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from hitab.domains.foraging.design import Design
 from hitab.domains.foraging.teams import ForagingBehaviors
 from hitab.errors import HitabError
 from hitab.experiments.foraging.analysis import Arm, Test, summarise
@@ -66,6 +71,8 @@ def run_setup(
     store: Path | None = None,
     resume: bool = True,
     console: Any = None,
+    design: Design | None = None,
+    field: str | None = None,
 ) -> Path:
     """Train (or load) the behaviors, run one setup with a progress bar, write the reports.
 
@@ -88,6 +95,9 @@ def run_setup(
         resume: reuse the runs already in the store (False: run everything again, still
             appending to the store).
         console: a rich console for progress and messages (default: a new one).
+        design: the controllers' design (default: the text's reading; see
+            :mod:`hitab.domains.foraging.design`).
+        field: a variant field of the setup (``exp1-mixed``, ``exp3-square``; default its own).
 
     Returns:
         the markdown report's path.
@@ -101,7 +111,8 @@ def run_setup(
         raise HitabError(f"unknown setup {setup!r}, expected one of: {', '.join(SETUPS)}")
     con = console if console is not None else Console(stderr=True)
     name, out = setup, out_dir
-    the_setup = SETUPS[name]
+    the_design = design or Design()
+    the_setup = SETUPS[name].on_field(field)
     folder = out / "foraging"
     folder.mkdir(parents=True, exist_ok=True)
     # The run store first: a bad path fails before any training or run.
@@ -114,14 +125,29 @@ def run_setup(
         )
     if behaviors is not None:
         trained = ForagingBehaviors.from_dict(json.loads(behaviors.read_text()))
+        if trained.design != the_design:
+            raise HitabError(
+                f"{behaviors} holds behaviors made for design {trained.design.label}, not "
+                f"{the_design.label}: pass --design {trained.design.label}, or leave out "
+                "--behaviors to train for this design"
+            )
     else:
         t0 = time.perf_counter()
-        con.print(f"training the behaviors (seed {train_seed}) ...", markup=False)
-        trained = train_behaviors(train_seed)
+        con.print(
+            f"training the behaviors (seed {train_seed}, design {the_design.label}) ...",
+            markup=False,
+        )
+        trained = train_behaviors(train_seed, design=the_design)
         con.print(f"trained in {time.perf_counter() - t0:.0f} s", markup=False)
         (folder / "behaviors.json").write_text(json.dumps(trained.to_dict()) + "\n")
     tasks = make_tasks(
-        the_setup, runs=runs, steps=steps, seed=seed, sample_every=sample_every, behaviors=trained
+        the_setup,
+        runs=runs,
+        steps=steps,
+        seed=seed,
+        sample_every=sample_every,
+        behaviors=trained,
+        design=the_design,
     )
     n_workers = workers or default_workers()
     where = f"Dask cluster {dask}" if dask else f"{n_workers} worker process(es)"
@@ -161,7 +187,14 @@ def run_setup(
         )
     seconds = time.perf_counter() - t0
     written = write_setup(
-        the_setup, results, out, behaviors=trained, workers=where, seconds=seconds, loaded=loaded
+        the_setup,
+        results,
+        out,
+        behaviors=trained,
+        workers=where,
+        seconds=seconds,
+        loaded=loaded,
+        design=the_design,
     )
     report = write_report(out)
     for path in [

@@ -82,9 +82,17 @@ class Occupancy:
         return float(np.mean(values)) if values else 0.0
 
 
+def _exp3_scene() -> str:
+    f = SETUPS["exp3"].field
+    return f"{f.agents} agents, {f.size[0]:.0f} x {f.size[1]:.0f}, {len(f.boxes)} boxes"
+
+
 def _behaviors(label: str, trained: dict[str, Any] | None) -> ForagingBehaviors:
+    """The trained behaviors, or the hand-coded ones of the same controllers' design."""
     if label == HAND_CODED:
-        return hand_coded_behaviors()
+        if trained is None:
+            return hand_coded_behaviors()
+        return hand_coded_behaviors(ForagingBehaviors.from_dict(trained).design)
     if trained is None:
         raise HitabError("the trained behaviors are needed (--behaviors FILE)")
     return ForagingBehaviors.from_dict(trained)
@@ -192,7 +200,7 @@ def swapped(world: Foraging, structure: str, swap: str, trained: dict[str, Any])
     branching = parse_structure(structure)
     levels = len(branching)
     if swap == HAND_CODED:
-        return build_hierarchy(world, hand_coded_behaviors(), branching)
+        return build_hierarchy(world, _behaviors(HAND_CODED, trained), branching)
     behaviors = _behaviors(TRAINED, trained)
     if swap == TRAINED:
         return build_hierarchy(world, behaviors, branching)
@@ -201,7 +209,7 @@ def swapped(world: Foraging, structure: str, swap: str, trained: dict[str, Any])
             f"cannot swap {swap!r} in structure {structure!r}, expected one of: "
             f"{', '.join(swap_names(structure))}"
         )
-    hand = hand_coded_behaviors()
+    hand = hand_coded_behaviors(behaviors.design)
     if swap == control_forage_name(1):
         behaviors = replace(behaviors, level1=hand.level1)
         names = {swap}
@@ -336,7 +344,7 @@ def _report(
         f"`{behaviors}`; see [foraging.md](foraging.md) for the "
         f"experiments these explain. Wall time {seconds:.0f} s.",
         "",
-        "## Occupancy in the third setup (625 agents, 225 x 225, 31 boxes)",
+        f"## Occupancy in the third setup ({_exp3_scene()})",
         "",
         f"One run (world seed {occ[0].seed}) of {occ[0].steps:,} steps per row, sampled every "
         f"{occ[0].times[0] if occ[0].times else 0} steps; time averages of the shares.",

@@ -12,10 +12,12 @@ from typing import Any
 
 import numpy as np
 
+from hitab.domains.foraging.design import LEGACY, Design
 from hitab.domains.foraging.teams import ForagingBehaviors
 from hitab.domains.foraging.training import sample_counts_table
 from hitab.errors import HitabError
 from hitab.experiments.foraging.analysis import summarise
+from hitab.experiments.foraging.reading import design_section
 from hitab.experiments.foraging.runs import RunResult
 from hitab.experiments.foraging.setups import DEFAULT_RUNS, DEFAULT_STEPS, SETUPS, Setup
 
@@ -29,8 +31,11 @@ def write_setup(
     workers: str,
     seconds: float,
     loaded: int = 0,
+    design: Design | None = None,
 ) -> list[Path]:
     """Write a setup's per-run CSV, figure and summary under ``out/foraging/``.
+
+    ``setup`` may be on a variant field; ``design`` is the controllers' design the runs used.
 
     Returns:
         the files written.
@@ -79,6 +84,8 @@ def write_setup(
     plt.close(fig)
     summary = {
         "setup": setup.name,
+        "field": setup.field_name,
+        "design": (design or Design()).to_dict(),
         "runs": arms[0].runs,
         "steps": results[0].steps,
         "executor": workers,
@@ -165,8 +172,10 @@ def write_report(out: Path) -> Path:
         ]
         lines += [f"| {n} | {p} | {t} |" for n, p, t in counts]
         lines.append("")
+    lines += design_section()
     for s in summaries:
-        setup = SETUPS[s["setup"]]
+        setup = SETUPS[s["setup"]].on_field(s.get("field") or None)
+        design = Design.from_dict(s["design"]) if "design" in s else LEGACY
         boxes = ", ".join(f"{setup.boxes.count(k)} x size {k}" for k in sorted(set(setup.boxes)))
         lines += [
             f"## {setup.name}: {setup.title}",
@@ -181,7 +190,8 @@ def write_report(out: Path) -> Path:
                 else ""
             )
             + "). Field "
-            f"{setup.size[0]:.0f} x {setup.size[1]:.0f}, {setup.agents} agents, boxes: {boxes}."
+            f"`{setup.field_name}`, {setup.size[0]:.0f} x {setup.size[1]:.0f}, {setup.agents} "
+            f"agents, boxes: {boxes}; controllers' design `{design.label}`."
             + (f" {setup.note}" if setup.note else ""),
             "",
             f"![{setup.name}](foraging/{setup.name}.png)",

@@ -18,6 +18,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from typing import Any, TypeVar
 
+from hitab.domains.foraging.design import Design
 from hitab.domains.foraging.teams import ForagingBehaviors, build_hierarchy, hand_coded_behaviors
 from hitab.errors import HitabError
 from hitab.experiments.foraging.setups import SETUPS, Setup, Treatment
@@ -41,6 +42,9 @@ class RunTask:
         sample_every: record the boxes collected every this many steps.
         behaviors: the trained behaviors as :meth:`ForagingBehaviors.to_dict`; None for
             hand-coded treatments.
+        field_name: the field's name in :data:`~hitab.domains.foraging.fields.FIELDS` (empty: the
+            setup's own).
+        design: the controllers' design as :meth:`Design.to_dict` (empty: the default).
     """
 
     setup: str
@@ -50,6 +54,8 @@ class RunTask:
     steps: int
     sample_every: int
     behaviors: dict[str, Any] | None = field(default=None, hash=False, compare=False)
+    field_name: str = ""
+    design: dict[str, str] = field(default_factory=dict, hash=False)
 
 
 @dataclass(frozen=True)
@@ -89,9 +95,10 @@ _BEHAVIORS: dict[str, ForagingBehaviors] = {}
 
 def _behaviors(task: RunTask, treatment: Treatment) -> ForagingBehaviors:
     if treatment.behaviors == "hand-coded":
-        key = "hand-coded"
+        design = Design.from_dict(task.design)
+        key = f"hand-coded {design.label}"
         if key not in _BEHAVIORS:
-            _BEHAVIORS[key] = hand_coded_behaviors()
+            _BEHAVIORS[key] = hand_coded_behaviors(design)
         return _BEHAVIORS[key]
     if task.behaviors is None:
         raise HitabError(f"task {task.treatment!r} run {task.run} needs trained behaviors")
@@ -106,7 +113,12 @@ def run_task(task: RunTask) -> RunResult:
     setup = SETUPS[task.setup]
     treatment = setup.treatment(task.treatment)
     behaviors = _behaviors(task, treatment)
-    world = setup.field.world(task.seed)
+    if behaviors.design != Design.from_dict(task.design):
+        raise HitabError(
+            f"task {task.treatment!r} run {task.run}: its behaviors were made for design "
+            f"{behaviors.design.label}, the task asks for {Design.from_dict(task.design).label}"
+        )
+    world = setup.on_field(task.field_name or None).field.world(task.seed)
     h = build_hierarchy(world, behaviors, parse_structure(treatment.structure))
     times, collected = [0], [0]
     t0 = time.perf_counter()
@@ -136,6 +148,7 @@ def make_tasks(
     seed: int = 0,
     sample_every: int | None = None,
     behaviors: ForagingBehaviors | None = None,
+    design: Design | None = None,
 ) -> list[RunTask]:
     """The runs of every treatment of ``setup``: run ``r`` uses world seed ``seed + r``.
 
@@ -145,7 +158,11 @@ def make_tasks(
         steps: timesteps per run.
         seed: the first world seed.
         sample_every: sampling period of the curves (default: 100 samples per run).
-        behaviors: the trained behaviors (needed when a treatment uses them).
+        behaviors: the trained behaviors (needed when a treatment uses them; made for
+            ``design``).
+        design: the controllers' design (default: the text's reading, :class:`Design`).
+
+    ``setup`` may be on a variant field (:meth:`Setup.on_field`).
     """
     if runs < 1 or steps < 1:
         raise HitabError(f"runs and steps must be positive, got runs={runs}, steps={steps}")
@@ -153,6 +170,11 @@ def make_tasks(
     needs = any(t.behaviors == "trained" for t in setup.treatments)
     if needs and behaviors is None:
         raise HitabError(f"setup {setup.name} needs the trained behaviors")
+    d = design or Design()
+    if needs and behaviors is not None and behaviors.design != d:
+        raise HitabError(
+            f"the trained behaviors were made for design {behaviors.design.label}, not {d.label}"
+        )
     payload = behaviors.to_dict() if behaviors is not None else None
     return [
         RunTask(
@@ -163,6 +185,8 @@ def make_tasks(
             steps,
             every,
             payload if t.behaviors == "trained" else None,
+            setup.field_name,
+            d.to_dict(),
         )
         for r in range(runs)
         for t in setup.treatments
@@ -233,7 +257,7 @@ def map_runs(
 
 def task_key(task: RunTask) -> str:
     """The run store key of a task: its setup, treatment, seed, steps, behaviors and the code."""
-    setup = SETUPS[task.setup]
+    setup = SETUPS[task.setup].on_field(task.field_name or None)
     treatment = setup.treatment(task.treatment)
     return run_key(
         {
@@ -250,6 +274,9 @@ def task_key(task: RunTask) -> str:
             "steps": task.steps,
             "sample_every": task.sample_every,
             "behaviors": digest(task.behaviors) if task.behaviors is not None else None,
+            # Runs stored before the design options existed have no design in their key and
+            # were made with another design: they are never reused.
+            "design": Design.from_dict(task.design).label,
         }
     )
 

@@ -8,7 +8,7 @@ objects whose scenes are the domain's fields (:data:`hitab.domains.foraging.fiel
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import resources
 from typing import Any
 
@@ -50,6 +50,7 @@ class Setup:
         dissertation: what the dissertation concluded, for the report.
         figure: the dissertation's figure number.
         note: a choice this reproduction made where the dissertation is silent.
+        field_name: the key of :attr:`field` in :data:`FIELDS`.
     """
 
     name: str
@@ -61,6 +62,24 @@ class Setup:
     dissertation: str
     figure: str
     note: str = ""
+    field_name: str = ""
+
+    @property
+    def field_variants(self) -> tuple[str, ...]:
+        """The fields this setup can run on: its own and its variants (``exp3-square``)."""
+        base = self.name
+        return tuple(k for k in FIELDS if k == base or k.startswith(base + "-"))
+
+    def on_field(self, name: str | None) -> Setup:
+        """This setup on field ``name`` (one of :attr:`field_variants`; None: its own)."""
+        if name is None or name == self.field_name:
+            return self
+        if name not in self.field_variants:
+            raise HitabError(
+                f"setup {self.name} has no field {name!r}, expected one of: "
+                f"{', '.join(self.field_variants)}"
+            )
+        return replace(self, field=FIELDS[name], field_name=name)
 
     @property
     def agents(self) -> int:
@@ -103,6 +122,7 @@ def _load() -> dict[str, Setup]:
             s["dissertation"],
             s["figure"],
             s["note"],
+            s["field"],
         )
         for s in raw["setups"]
     }

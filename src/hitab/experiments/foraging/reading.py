@@ -1,0 +1,125 @@
+"""How this reproduction reads the dissertation's foraging design, point by point (issue 13).
+
+Each :class:`Point` sets the text's words (with their line in the dissertation text) beside what
+the code does, and names the option of the set-up that holds the other reading where there is
+one (:class:`~hitab.domains.foraging.design.Design` for the controllers, field variants for the
+scenes). The report prints them as a table, so a reader can tell a failed claim from a
+different reading of it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Point:
+    """One point where the code makes a choice about the text.
+
+    Attributes:
+        topic: what the point is about.
+        text: the dissertation's words, quoted, with their line.
+        ours: what the default does.
+        status: ``"as the text"``, ``"text unclear"``, ``"text silent"`` or ``"added"``.
+        option: the option holding the other reading (empty: none).
+    """
+
+    topic: str
+    text: str
+    ours: str
+    status: str
+    option: str = ""
+
+
+POINTS: tuple[Point, ...] = (
+    Point(
+        "An independent agent holding a box too big for it",
+        '"agents could become stranded at boxes waiting for other agents to help pull. These '
+        'waiting agents simply relied on random discovery of the box by other agents" (1611)',
+        "it holds on and waits (its `return-with-box` stays in `pull`), until enough agents hold "
+        "the box or it is delivered",
+        "as the text",
+    ),
+    Point(
+        "What a level-1 controller commands once one of its agents holds a box",
+        '"the controller directs the subsidiary agents to *Goto(closest-attached-agent)*; once '
+        'agents where close to the attached agent, they would grab the box" (1587)',
+        "`goto(closest-attached-agent)`; an agent that holds another box too big for it cannot "
+        "walk, and its group waits for it",
+        "as the text",
+        "`gather=join`: `join(X)` first lets go of a box held away from X",
+    ),
+    Point(
+        "The level-1 controller's features",
+        '"using **Goto(closest-attached-agent)**, **ReleaseBox**, **ReturnWithBox**, **Forage**, '
+        '*SomeoneIsAttachedToABox*, and *SomeoneIsFinished*" (1587)',
+        "also `everyone-is-done` (the gathering is over: every agent's goto raised `done`) and "
+        "`someone-failed` (the box was lost); with the two features of the text a controller "
+        "in Goto has nothing that tells it the agents have arrived",
+        "added",
+    ),
+    Point(
+        "When a level N >= 2 controller needs help",
+        '"*SomeoneNeedsHelp* which is true when a subsidiary agent knows of a box which '
+        'requires more agents to push it than are available to the controller agent" and "The '
+        "controller would learn of such boxes [...] from subsidiary controllers unable to manage "
+        'the box themselves" (1593)',
+        "an agent under me holds a box that needs more agents than one of my subordinates commands",
+        "text unclear",
+        "`help=lacking`: and fewer agents than it needs hold it now",
+    ),
+    Point(
+        "Which agents a level N >= 2 controller sends, and where",
+        '"the Level N>=2 behavior directs agents to Goto(biggest-attached-agent) when a lower '
+        'level controller requires help" (1595)',
+        "all its agents, to `biggest-attached-agent` (the same gather behavior as level 1)",
+        "as the text",
+        "`gather=join`",
+    ),
+    Point(
+        "Agents of several groups on one box",
+        '"the box in the bottom is being pulled by agents from different subgroups" (Figure '
+        "7.6, 1583)",
+        "any agent may hold any box; a box moves once it has its need of holders, whatever "
+        "their groups; each controller sees only its own agents",
+        "as the text",
+    ),
+    Point(
+        "The first experiment's boxes",
+        "not given (1599-1615)",
+        "ten boxes that each need five agents (the second experiment's count, all small)",
+        "text silent",
+        "field `exp1-mixed`: the second experiment's eight for five and two for 25",
+    ),
+    Point(
+        "The third experiment's field",
+        '"the environment expanded to 255×225 with 25 size-5 boxes, five size-25 boxes, and one '
+        'size-125 box" (1631)',
+        "255 x 225",
+        "as the text",
+        "field `exp3-square`: 225 x 225, used before",
+    ),
+)
+"""Every point of the design where the code chooses (issue 13, step 1)."""
+
+
+def design_section() -> list[str]:
+    """The report's table of :data:`POINTS` (markdown lines)."""
+    lines = [
+        "## How the design is read",
+        "",
+        "Where the dissertation's words leave a choice, the default follows the text where it is "
+        "clear; the other reading is an option (`--design`, `--field`), and the ablation "
+        "([foraging-ablation.md](foraging-ablation.md), when run) measures what each choice does "
+        "to each verdict. Line numbers are those of the dissertation text.",
+        "",
+        "| point | the dissertation | this reproduction (default) | | other reading |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    lines += [
+        f"| {p.topic} | {p.text} | {p.ours} | {p.status} | {p.option or '—'} |" for p in POINTS
+    ]
+    return [*lines, ""]
+
+
+__all__ = ["POINTS", "Point", "design_section"]
