@@ -496,6 +496,36 @@ def experiment_foraging(
     out.print(f"wrote {run_setup(**params, console=err)}", markup=False)
 
 
+@experiment_app.command("foraging-ablation")
+def experiment_foraging_ablation(
+    setups: Annotated[str, typer.Option(help="comma-separated setups")] = "exp1,exp2,exp3",
+    runs: Annotated[int, typer.Option(help="runs per treatment and variant", min=1)] = 30,
+    steps: Annotated[int, typer.Option(help="timesteps per run", min=1)] = 100_000,
+    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)] = 0,
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
+    ] = Path("hitab-results/foraging"),
+    seed: Annotated[int, typer.Option(help="world seed of the first run", min=0)] = 0,
+    train_seed: Annotated[int, typer.Option(help="seed of the scripted teachers", min=0)] = 0,
+) -> None:
+    """Which reading of the foraging design decides which verdict (every variant, every setup)."""
+    from hitab.experiments.foraging import default_workers
+    from hitab.experiments.foraging.ablation import run_ablation
+
+    names = [s.strip() for s in setups.split(",") if s.strip()]
+    path = run_ablation(
+        names,
+        runs=runs,
+        steps=steps,
+        workers=workers or default_workers(),
+        out_dir=out_dir,
+        seed=seed,
+        train_seed=train_seed,
+        log=lambda line: err.print(line, markup=False),
+    )
+    out.print(f"wrote {path}", markup=False)
+
+
 @experiment_app.command("foraging-diagnostics")
 def experiment_foraging_diagnostics(
     ctx: typer.Context,

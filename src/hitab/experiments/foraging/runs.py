@@ -72,6 +72,8 @@ class RunResult:
         collected: boxes collected by each sample time.
         by_need: boxes collected by the end, by need.
         seconds: wall time of the run.
+        field_name: the field it ran on (:attr:`RunTask.field_name`).
+        design: the controllers' design, as :attr:`Design.label`.
     """
 
     setup: str
@@ -83,6 +85,8 @@ class RunResult:
     collected: list[int]
     by_need: dict[str, int]
     seconds: float
+    field_name: str = ""
+    design: str = ""
 
     @property
     def final(self) -> int:
@@ -137,6 +141,8 @@ def run_task(task: RunTask) -> RunResult:
         collected,
         {str(k): v for k, v in sorted(world.collected_by_need.items())},
         time.perf_counter() - t0,
+        task.field_name,
+        Design.from_dict(task.design).label,
     )
 
 
@@ -286,8 +292,10 @@ def stored_run(stored: Mapping[str, Any], task: RunTask) -> RunResult:
     the task's own fields and sample times, and a curve of boxes that never goes down."""
     se = task.sample_every
     times = [0, *range(se, task.steps + 1, se)] + ([task.steps] if task.steps % se else [])
-    fields = ("setup", "treatment", "run", "seed", "steps")
-    r = typed(RunResult, stored, {**{f: getattr(task, f) for f in fields}, "times": times})
+    fields = ("setup", "treatment", "run", "seed", "steps", "field_name")
+    expect = {f: getattr(task, f) for f in fields}
+    expect["design"] = Design.from_dict(task.design).label
+    r = typed(RunResult, stored, {**expect, "times": times})
     c = r.collected
     if len(c) != len(times) or c[0] != 0 or any(b < a for a, b in itertools.pairwise(c)):
         raise HitabError(f"collected is not a count by each sample time: {str(c)[:60]}")
@@ -323,10 +331,18 @@ def execute_stored(
         if run is not None:
             loaded[i] = run
     todo = [i for i in range(len(tasks)) if i not in loaded]
-    key_of = {(tasks[i].setup, tasks[i].treatment, tasks[i].run): keys[i] for i in todo}
+
+    # A result names its task by these (results come back in any order).
+    key_of = {
+        (t.setup, t.treatment, t.run, t.field_name, Design.from_dict(t.design).label): keys[i]
+        for i in todo
+        for t in (tasks[i],)
+    }
+    if len(key_of) != len(todo):
+        raise HitabError("two tasks are the same run (setup, treatment, run, field and design)")
 
     def done(r: RunResult) -> None:
-        store.put(key_of[(r.setup, r.treatment, r.run)], asdict(r))
+        store.put(key_of[(r.setup, r.treatment, r.run, r.field_name, r.design)], asdict(r))
         if on_result is not None:
             on_result(r)
 

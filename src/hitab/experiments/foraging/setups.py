@@ -37,6 +37,20 @@ class Treatment:
 
 
 @dataclass(frozen=True)
+class Claim:
+    """What the dissertation found for one comparison ``(a, b)``, as a checkable claim.
+
+    Attributes:
+        better: ``"a"`` or ``"b"``, the treatment it found better.
+        significant: True if it reports the difference as significant (or "no contest"),
+            None if it does not say.
+    """
+
+    better: str
+    significant: bool | None
+
+
+@dataclass(frozen=True)
 class Setup:
     """One experiment.
 
@@ -51,6 +65,7 @@ class Setup:
         figure: the dissertation's figure number.
         note: a choice this reproduction made where the dissertation is silent.
         field_name: the key of :attr:`field` in :data:`FIELDS`.
+        claims: :attr:`found` as claims, one per comparison.
     """
 
     name: str
@@ -63,6 +78,7 @@ class Setup:
     figure: str
     note: str = ""
     field_name: str = ""
+    claims: tuple[Claim, ...] = ()
 
     @property
     def field_variants(self) -> tuple[str, ...]:
@@ -123,6 +139,7 @@ def _load() -> dict[str, Setup]:
             s["figure"],
             s["note"],
             s["field"],
+            tuple(Claim(c["better"], c["significant"]) for c in s["claims"]),
         )
         for s in raw["setups"]
     }
@@ -131,4 +148,4 @@ def _load() -> dict[str, Setup]:
 SETUPS: dict[str, Setup] = _load()
 """The three experiments by name."""
 
-__all__ = ["DEFAULT_RUNS", "DEFAULT_STEPS", "SETUPS", "Setup", "Treatment"]
+__all__ = ["DEFAULT_RUNS", "DEFAULT_STEPS", "SETUPS", "Claim", "Setup", "Treatment"]
