@@ -237,50 +237,27 @@ def train_foraging(
     out_file: Annotated[
         Path, typer.Option("--out", help="where to write the trained behaviors (JSON)")
     ] = Path("hitab-results/foraging/behaviors.json"),
+    design: Annotated[
+        str, typer.Option(help="the controllers' design, e.g. gather=join,help=lacking")
+    ] = "default",
 ) -> None:
     """Train every box-foraging behavior (section 7.4) with its teacher; write behaviors.json."""
     import json
 
+    from hitab.domains.foraging.design import Design
     from hitab.domains.foraging.training import sample_counts_table, train_behaviors
 
-    err.print(f"training the foraging behaviors (seed {seed}) ...", markup=False)
-    behaviors = train_behaviors(seed)
+    the_design = Design.parse(design)
+    err.print(
+        f"training the foraging behaviors (seed {seed}, design {the_design.label}) ...",
+        markup=False,
+    )
+    behaviors = train_behaviors(seed, design=the_design)
     out_file.parent.mkdir(parents=True, exist_ok=True)
     out_file.write_text(json.dumps(behaviors.to_dict()) + "\n")
     for name, provided, total in sample_counts_table(behaviors):
         out.print(f"  {name}: {total} samples, {provided} provided", markup=False)
     out.print(f"wrote {out_file}", markup=False)
-
-
-@train_app.command("keepaway")
-def train_keepaway(
-    db: DbOption = Path("hitab.sqlite"),
-    seed: Annotated[int, typer.Option(help="training seed", min=0)] = 0,
-    decomposition: Annotated[
-        list[str] | None, typer.Option(help="A or B (repeat for both; default both)")
-    ] = None,
-) -> None:
-    """Train keepaway's decompositions (chapter 6) with bootstrapping into the library."""
-    from hitab.domains.keepaway.training import train
-    from hitab.training.library import Library
-    from hitab.training.storage import Database
-
-    wanted = decomposition or ["A", "B"]
-    for d in wanted:
-        if d not in ("A", "B"):
-            raise HitabError(f"decomposition must be A or B, got {d!r}")
-    with Database(db) as database:
-        library = Library(database, get_world("keepaway"))
-        for d in wanted:
-            err.print(f"training decomposition {d} (seed {seed}) ...", markup=False)
-            trained = train(d, seed)
-            for item in library.import_document(trained.document):
-                c = trained.counts[item.name]
-                out.print(
-                    f"  {item.name} v{item.version}: {c.total} samples, {c.provided} provided",
-                    markup=False,
-                )
-    out.print(f"trained into {db} (world keepaway)", markup=False)
 
 
 @experiment_app.command("servo")
@@ -324,68 +301,155 @@ def experiment_servo(
     out.print(json.dumps(result.summary()), markup=False)
 
 
-@experiment_app.command("keepaway")
-def experiment_keepaway(
-    episodes: Annotated[int, typer.Option(help="test episodes per treatment", min=2)] = 200,
-    long_episodes: Annotated[
-        int,
-        typer.Option("--long", help="episodes per treatment of the long version (0: none)", min=0),
-    ] = 10_000,
-    long_quarter: Annotated[
-        int | None,
-        typer.Option(
-            help="episodes per treatment of the long version with the takers at 1/4 speed "
-            "(default: --long; 0: none)",
-            min=0,
-        ),
+def _at_least(option: str, value: int, low: int) -> None:
+    """Reject a count below ``low`` with a message naming the option."""
+    if value < low:
+        raise HitabError(f"{option} must be at least {low}, got {value}")
+
+
+def _names(option: str, text: str, known: tuple[str, ...]) -> tuple[str, ...]:
+    """A comma-separated choice of names, each one of ``known``."""
+    chosen = tuple(n.strip() for n in text.split(",") if n.strip())
+    bad = [n for n in chosen if n not in known]
+    if bad or not chosen:
+        raise HitabError(
+            f"{option} got {', '.join(bad) or 'nothing'}, expected some of: {', '.join(known)}"
+        )
+    return chosen
+
+
+def _choice(option: str, value: str, known: tuple[str, ...]) -> str:
+    """One of ``known``, with a message naming the option otherwise."""
+    if value not in known:
+        raise HitabError(f"{option} got {value!r}, expected one of: {', '.join(known)}")
+    return value
+
+
+@experiment_app.command("unlearning")
+def experiment_unlearning(
+    reps: Annotated[int, typer.Option(help="repetitions")] = 1000,
+    workers: Annotated[
+        int | None, typer.Option(help="worker processes (default: one per CPU)")
     ] = None,
-    seeds: Annotated[int, typer.Option(help="training seeds (the spread is reported)", min=1)] = 5,
-    train_seed: Annotated[int, typer.Option(help="training seed of the main results", min=0)] = 0,
-    test_seed: Annotated[int, typer.Option(help="seed of the test worlds", min=0)] = 421,
-    workers: Annotated[int, typer.Option(help="worker processes per measurement", min=1)] = 2,
-    behaviors: Annotated[
-        Path | None, typer.Option(help="trained behaviors of an earlier run (no training)")
+    seed: Annotated[int, typer.Option(help="base seed")] = 0,
+    protocol: Annotated[
+        str, typer.Option(help="ue-std (naive = U+E, noise std) or literal (U+C+E, variance)")
+    ] = "ue-std",
+    naive: Annotated[
+        str | None, typer.Option(help="override the protocol's naive training set: u+e or u+c+e")
     ] = None,
-    out_dir: Annotated[
-        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
-    ] = Path("hitab-results/keepaway"),
+    noise: Annotated[
+        str | None, typer.Option(help="override the protocol's noise reading: std or variance")
+    ] = None,
+    clip: Annotated[
+        bool | None,
+        typer.Option("--clip/--no-clip", help="override: clip noisy values to their bounds"),
+    ] = None,
+    refit: Annotated[
+        str, typer.Option(help="rebuild after deletions only (on-removal) or after each example")
+    ] = "on-removal",
+    datasets: Annotated[str, typer.Option(help="comma-separated: iris,glass,wine")] = (
+        "iris,glass,wine"
+    ),
+    classifiers: Annotated[
+        str, typer.Option(help="comma-separated: 1-NN,3-NN,C4.5,C4.5+PEP,SVM")
+    ] = "1-NN,3-NN,C4.5,C4.5+PEP,SVM",
+    compare: Annotated[
+        list[str] | None,
+        typer.Option(help="LABEL=CSV of another run to report beside this one (repeatable)"),
+    ] = None,
+    out_dir: Annotated[Path, typer.Option("--out", help="output folder")] = Path(
+        "hitab-results/unlearning"
+    ),
+    name: Annotated[str, typer.Option(help="file name stem of the report, CSV and JSON")] = (
+        "unlearning"
+    ),
+    quiet: Annotated[bool, typer.Option(help="log no progress")] = False,
+    report_only: Annotated[
+        bool, typer.Option(help="do not run: rewrite NAME.md from NAME.csv.gz and NAME.json")
+    ] = False,
 ) -> None:
-    """Keepaway with behavior bootstrapping (chapter 6): train, measure, write the report."""
-    _needs("experiments", "matplotlib")
-    from hitab.experiments.keepaway import run_experiment
+    """Unlearning (Tables 5.1-5.3): run the repetitions, write NAME.md, NAME.csv.gz, NAME.json."""
+    import os
 
-    run_experiment(
-        episodes=episodes,
-        long_episodes=long_episodes,
-        long_quarter=long_quarter,
-        seeds=seeds,
-        train_seed=train_seed,
-        test_seed=test_seed,
-        workers=workers,
-        behaviors=behaviors,
-        out_dir=out_dir,
-        command=(
-            f"hitab experiment keepaway --episodes {episodes} --long {long_episodes}"
-            + (f" --long-quarter {long_quarter}" if long_quarter is not None else "")
-            + f" --seeds {seeds} --train-seed {train_seed} --test-seed {test_seed} "
-            f"--workers {workers}"
-            + (f" --behaviors {behaviors}" if behaviors is not None else "")
-            + f" --out {out_dir}"
-        ),
-        console=err,
+    from hitab.experiments.unlearning import command
+    from hitab.experiments.unlearning.design import (
+        CLASSIFIERS,
+        DATASETS,
+        NAIVES,
+        NOISES,
+        PROTOCOLS,
+        Settings,
     )
+    from hitab.learn.unlearning import REFITS
+
+    n_workers = (os.cpu_count() or 1) if workers is None else workers
+    _at_least("--reps", reps, 1)
+    _at_least("--workers", n_workers, 1)
+    _at_least("--seed", seed, 0)
+    chosen = PROTOCOLS[_choice("--protocol", protocol, tuple(PROTOCOLS))]
+    settings = Settings(
+        reps=reps,
+        seed=seed,
+        datasets=_names("--datasets", datasets, DATASETS),
+        classifiers=_names("--classifiers", classifiers, tuple(CLASSIFIERS)),
+        refit=_choice("--refit", refit, REFITS),
+        naive=chosen.naive if naive is None else _choice("--naive", naive, tuple(NAIVES)),
+        noise=chosen.noise if noise is None else _choice("--noise", noise, NOISES),
+        clip=chosen.clip if clip is None else clip,
+    )
+    others = [command.parse_other(c) for c in compare or []]
+    # The command line as it would reproduce this, in one canonical spelling.
+    head = [f"--reps {reps}", f"--workers {n_workers}", f"--seed {seed}", f"--protocol {protocol}"]
+    head += [f"--naive {naive}"] if naive is not None else []
+    head += [f"--noise {noise}"] if noise is not None else []
+    head += [] if clip is None else ["--clip" if clip else "--no-clip"]
+    head += [f"--refit {refit}"] if refit != "on-removal" else []
+    head += [f"--datasets {','.join(settings.datasets)}"] if settings.datasets != DATASETS else []
+    if settings.classifiers != tuple(CLASSIFIERS):
+        head.append(f"--classifiers {','.join(settings.classifiers)}")
+    tail = [f"--compare '{c}'" for c in compare or []] + [f"--out {out_dir}"]
+    tail += [f"--name {name}"] if name != "unlearning" else []
+    if report_only:
+        text = " ".join(["hitab experiment unlearning --report-only", *tail])
+        written = command.rewrite_report(command=text, out=out_dir, name=name, compare=others)
+    else:
+        written = command.run(
+            settings,
+            command=" ".join(["hitab experiment unlearning", *head, *tail]),
+            workers=n_workers,
+            out=out_dir,
+            name=name,
+            compare=others,
+            quiet=quiet,
+        )
+    for path in written:
+        out.print(f"wrote {path}", markup=False)
 
 
-@experiment_app.command(
-    "unlearning",
-    add_help_option=False,
-    context_settings={"allow_extra_args": True, "ignore_unknown_options": True},
-)
-def experiment_unlearning(ctx: typer.Context) -> None:
-    """Unlearning (Tables 5.1-5.3): --reps N --workers N --seed N --out DIR; see --help."""
-    from hitab.experiments.unlearning import main as run_unlearning
+@experiment_app.command("classifier-cv")
+def experiment_classifier_cv(
+    seed: Annotated[int, typer.Option(help="fold shuffling seed")] = 0,
+    folds: Annotated[int, typer.Option(help="number of folds")] = 10,
+    datasets: Annotated[str, typer.Option(help="comma-separated: iris,wine,glass")] = (
+        "iris,wine,glass"
+    ),
+    out_dir: Annotated[Path, typer.Option("--out", help="output folder")] = Path(
+        "hitab-results/classifier-cv"
+    ),
+) -> None:
+    """Cross-validated accuracy of C4.5, K-NN and the SVM on Iris, Wine and Glass (and CART)."""
+    from hitab.experiments.classifier_cv import DATASETS, cross_validate, write_report
 
-    run_unlearning(list(ctx.args))
+    _at_least("--folds", folds, 2)
+    _at_least("--seed", seed, 0)
+    chosen = _names("--datasets", datasets, DATASETS)
+    results = cross_validate(seed=seed, folds=folds, datasets=chosen)
+    line = f"hitab experiment classifier-cv --seed {seed} --folds {folds}"
+    if chosen != DATASETS:
+        line += f" --datasets {','.join(chosen)}"
+    for path in write_report(results, out_dir, command=f"{line} --out {out_dir}"):
+        out.print(f"wrote {path}", markup=False)
 
 
 @experiment_app.command("foraging")
@@ -413,12 +477,53 @@ def experiment_foraging(
     resume: Annotated[
         bool, typer.Option(help="reuse the runs already in the store (same settings and code)")
     ] = True,
+    design: Annotated[
+        str,
+        typer.Option(
+            help="the controllers' design, e.g. gather=join,help=lacking (docs/foraging.md)"
+        ),
+    ] = "default",
+    field: Annotated[
+        str | None, typer.Option(help="a variant field of the setup: exp1-mixed, exp3-square")
+    ] = None,
 ) -> None:
     """Box foraging with agent hierarchies (Figures 7.7-7.9): run a setup, write the report."""
+    from hitab.domains.foraging.design import Design
     from hitab.experiments.foraging import run_setup
 
     # The options are run_setup's parameters, by name: one list, in the signature above.
-    out.print(f"wrote {run_setup(**ctx.params, console=err)}", markup=False)
+    params = {**ctx.params, "design": Design.parse(design)}
+    out.print(f"wrote {run_setup(**params, console=err)}", markup=False)
+
+
+@experiment_app.command("foraging-ablation")
+def experiment_foraging_ablation(
+    setups: Annotated[str, typer.Option(help="comma-separated setups")] = "exp1,exp2,exp3",
+    runs: Annotated[int, typer.Option(help="runs per treatment and variant", min=1)] = 30,
+    steps: Annotated[int, typer.Option(help="timesteps per run", min=1)] = 100_000,
+    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)] = 0,
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
+    ] = Path("hitab-results/foraging"),
+    seed: Annotated[int, typer.Option(help="world seed of the first run", min=0)] = 0,
+    train_seed: Annotated[int, typer.Option(help="seed of the scripted teachers", min=0)] = 0,
+) -> None:
+    """Which reading of the foraging design decides which verdict (every variant, every setup)."""
+    from hitab.experiments.foraging import default_workers
+    from hitab.experiments.foraging.ablation import run_ablation
+
+    names = [s.strip() for s in setups.split(",") if s.strip()]
+    path = run_ablation(
+        names,
+        runs=runs,
+        steps=steps,
+        workers=workers or default_workers(),
+        out_dir=out_dir,
+        seed=seed,
+        train_seed=train_seed,
+        log=lambda line: err.print(line, markup=False),
+    )
+    out.print(f"wrote {path}", markup=False)
 
 
 @experiment_app.command("foraging-diagnostics")
@@ -563,5 +668,5 @@ def main() -> None:
         sys.exit(1)
 
 
-if __name__ == "__main__":
-    main()
+# The keepaway commands live in their own module (registered on the apps above when imported).
+from hitab.cli import keepaway as _keepaway  # noqa: E402, F401
