@@ -8,7 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hitab.domains.keepaway.evaluation import Summary, summarise
+from hitab.domains.keepaway.evaluation import Summary
+from hitab.errors import HitabError
 from hitab.experiments import stats
 from hitab.experiments.keepaway.design import COMPARISONS, PUBLISHED_A, QUARTER, SPEEDS
 from hitab.experiments.keepaway.run import Measured, Result
@@ -19,8 +20,13 @@ share of episodes the takers ended (:class:`~hitab.domains.keepaway.evaluation.S
 
 
 def row(m: Measured) -> Row:
-    """A cell's summary."""
-    return summarise(m.episodes)
+    """A cell's summary, its intervals from :func:`hitab.experiments.stats.mean_ci`."""
+    e = m.episodes
+    if not len(e):
+        raise HitabError(f"cell {m.cell.key} has no episodes")
+    seconds, seconds_hw = stats.mean_ci(e.seconds)
+    passes, passes_hw = stats.mean_ci(e.passes)
+    return Summary(len(e), seconds, seconds_hw, passes, passes_hw, float(np.mean(e.taken)))
 
 
 @dataclass(frozen=True)
