@@ -161,6 +161,27 @@ class Domain:
             return "true" if value >= 0.5 else "false"
         return f"{value:.4g}"
 
+    def contains(self, values: FloatArray) -> NDArray[np.bool_]:
+        """Which values are legal encoded values of the domain.
+
+        Continuous: any finite number (bounds scale, they do not limit); toroidal: ``[0,
+        period)`` (see :meth:`normalise`); categorical and boolean: an integer index in ``[0,
+        n_values)``.
+
+        Args:
+            values: array of shape (n,).
+
+        Returns:
+            array of shape (n,) of booleans.
+        """
+        x = np.asarray(values, dtype=np.float64)
+        if self.kind is FeatureKind.CONTINUOUS:
+            return np.isfinite(x)
+        if self.kind is FeatureKind.TOROIDAL:
+            return (x >= 0.0) & (x < float(self.period or 0.0))
+        ok: NDArray[np.bool_] = (x == np.floor(x)) & (x >= 0) & (x < self.n_values)
+        return ok
+
     def normalise(self, column: FloatArray) -> FloatArray:
         """Bring raw values into the domain: wrap toroidal values into ``[0, period)``.
 
