@@ -52,6 +52,11 @@ class StateKind(StrEnum):
 COUNTER_KINDS = (StateKind.INCREMENT_COUNTER, StateKind.RESET_COUNTER)
 
 
+def _a(word: str) -> str:
+    """``word`` with its indefinite article, for messages ("an automaton", "a flag")."""
+    return f"{'an' if word and word[0] in 'aeiou' else 'a'} {word}"
+
+
 @dataclass(frozen=True)
 class State:
     """One state of an automaton.
@@ -82,7 +87,7 @@ class State:
             raise DefinitionError(f"state {self.name!r} ({self.kind.value}) must say what it runs")
         if not needs_run and self.run is not None:
             raise DefinitionError(
-                f"state {self.name!r} is a {self.kind.value} state and cannot run {self.run}"
+                f"state {self.name!r} is {_a(self.kind.value)} state and cannot run {self.run}"
             )
         if self.kind is StateKind.START and self.name != START:
             raise DefinitionError(f"the start state must be named 'start', got {self.name!r}")
@@ -477,8 +482,8 @@ class Catalog:
             kind = self.resolve_run(s.run)
             if kind is not s.kind:
                 raise DefinitionError(
-                    f"{where}: {s.run.name!r} is a {kind.value}, but the state is declared as a "
-                    f"{s.kind.value} state"
+                    f"{where}: {s.run.name!r} is {_a(kind.value)}, but the state is declared as "
+                    f"{_a(s.kind.value)} state"
                 )
             if kind is StateKind.AUTOMATON:
                 child = self._automata[s.run.name]

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from hitab.errors import DefinitionError
+from hitab.errors import DefinitionError, HitabError
 from hitab.model.automaton import Automaton, Catalog, builtin_flag
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
@@ -103,12 +103,21 @@ class Runtime(ABC):
             the transitions that fired, rows ``(agent, depth, from, to)``, unsorted.
         """
         if forced is not None:
-            forced = np.asarray(forced, dtype=np.intp)
+            given = np.asarray(forced)
+            if given.dtype.kind not in "iu":
+                raise HitabError(
+                    f"forced must hold integer state indices, got an array of {given.dtype}"
+                )
+            forced = given.astype(np.intp, copy=False)
             n_states = len(self.program.nodes[0].automaton.states)
-            if forced.shape != (self.n_agents,) or forced.min() < -1 or forced.max() >= n_states:
-                raise ValueError(
-                    f"forced must have shape ({self.n_agents},) with values in [-1, {n_states}), "
-                    f"got shape {forced.shape}"
+            if forced.shape != (self.n_agents,):
+                raise HitabError(
+                    f"forced must have shape ({self.n_agents},), got shape {forced.shape}"
+                )
+            if forced.size and (forced.min() < -1 or forced.max() >= n_states):
+                raise HitabError(
+                    f"forced states must be in [-1, {n_states}), got values from "
+                    f"{int(forced.min())} to {int(forced.max())}"
                 )
         return self._decide_and_act(forced)
 

@@ -17,7 +17,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from hitab.errors import DefinitionError
+from hitab.errors import DefinitionError, FeatureValueError
 from hitab.learn.fitting import fit_transitions
 from hitab.model.automaton import Automaton, Catalog, StateKind, builtin_flag
 from hitab.model.behaviors import BasicBehavior
@@ -90,6 +90,42 @@ class GroundFeature:
             )
         # Only toroidal values change (normalise leaves the others as they are): skip the call.
         return spec.domain.normalise(out) if spec.domain.kind is _TOROIDAL else out
+
+    def check(self, values: FloatArray, node: Node, agents: IntArray, states: IntArray) -> None:
+        """Refuse values outside the feature's domain, as learning does (design section 5).
+
+        Args:
+            values: array of shape (n,), the feature's values for ``agents``.
+            node: the node whose states read them.
+            agents: array of shape (n,), the agents.
+            states: array of shape (n,), each agent's current state in ``node``.
+
+        Raises:
+            FeatureValueError: a value is NaN or infinite, a boolean other than 0 or 1, or a
+                category that is not an index of its values; the first such row is named.
+        """
+        if self.spec is None:
+            return  # built-in columns are counts and flags: valid by construction
+        ok = self.spec.domain.contains(values)
+        if np.count_nonzero(ok) < ok.size:  # cheaper than ok.all()
+            raise self.error(node, int(agents[i := int(np.argmin(ok))]), int(states[i]), values[i])
+
+    def error(self, node: Node, agent: int, state: int, value: float) -> FeatureValueError:
+        """The error for ``value`` read by ``agent`` in state index ``state`` of ``node``."""
+        spec = self.spec
+        if spec is None:
+            raise DefinitionError(f"{self.text!r} is built in; its values are always valid")
+        d = spec.domain
+        if d.kind is FeatureKind.BOOLEAN:
+            expected = "0 or 1"
+        elif d.kind is FeatureKind.CATEGORICAL:
+            expected = f"a category index in [0, {d.n_values})"
+        else:  # continuous and toroidal values need only be finite (angles are wrapped)
+            expected = "a finite number"
+        a = node.automaton
+        return FeatureValueError(
+            self.text, a.name, a.states[state].name, agent, float(value), expected
+        )
 
 
 @dataclass(frozen=True)

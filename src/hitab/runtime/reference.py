@@ -62,7 +62,9 @@ class ReferenceInterpreter(Runtime):
         row = np.empty((1, len(inst.node.features)))
         for j, f in enumerate(inst.node.features):
             if f.spec is not None:
-                row[0, j] = f.evaluate(self.world, idx)[0]
+                values = f.evaluate(self.world, idx)
+                f.check(values, inst.node, idx, np.array([inst.state]))
+                row[0, j] = values[0]
             elif f.builtin == "counter":
                 row[0, j] = inst.counter
             elif f.builtin == "child-counter":

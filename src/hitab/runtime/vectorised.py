@@ -125,7 +125,8 @@ class VectorisedRuntime(Runtime):
         cache = self._feature_cache
         for j, f in enumerate(node.features):
             if f.spec is not None and f.key not in self._shared:
-                X[:, j] = f.evaluate(self.world, idx)
+                X[:, j] = values = f.evaluate(self.world, idx)
+                f.check(values, node, idx, cur)
             elif f.spec is not None:
                 # A world feature is evaluated at most once per step and agent, for the agents
                 # that need it: decisions do not change the world, and features are elementwise
@@ -135,7 +136,8 @@ class VectorisedRuntime(Runtime):
                 entry = cache.get(f.key)
                 if entry is None:
                     values = np.empty(self.n_agents)
-                    values[idx] = f.evaluate(self.world, idx)
+                    values[idx] = fresh = f.evaluate(self.world, idx)
+                    f.check(fresh, node, idx, cur)
                     have = np.zeros(self.n_agents, dtype=bool)
                     have[idx] = True
                     cache[f.key] = (values, have)
@@ -144,7 +146,8 @@ class VectorisedRuntime(Runtime):
                     present = have.take(idx)
                     if np.count_nonzero(present) < present.size:  # cheaper than .all()
                         missing = idx[~present]
-                        values[missing] = f.evaluate(self.world, missing)
+                        values[missing] = fresh = f.evaluate(self.world, missing)
+                        f.check(fresh, node, missing, cur[~present])
                         have[missing] = True
                 X[:, j] = values.take(idx)
             elif f.builtin == "counter":
