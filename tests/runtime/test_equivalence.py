@@ -1,17 +1,52 @@
-"""The vectorised runtime against the reference interpreter, trajectory for trajectory."""
+"""Both backends of the vectorised runtime against the reference interpreter, trajectory for
+trajectory: the numpy backend and the compiled one (when Numba can run here), on the testbed
+(every part compiled) and on a testbed with a feature written in plain Python (mixed nodes)."""
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hitab.domains.testbed.world import Testbed
 from hitab.learn.fitting import fit_transitions
+from hitab.model.automaton import Vocabulary
+from hitab.model.features import Domain, FeatureSpec, FloatArray, IntArray
+from hitab.model.world import World
 from hitab.runtime import ReferenceInterpreter, VectorisedRuntime
+from hitab.runtime.backend import available_backends
 from hitab.testing import random_library
 
 STEPS = 300
+BACKENDS = available_backends()
+
+
+def _drift(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
+    """A feature with no compiled form: how far the agent is from the torus's diagonal."""
+    if not isinstance(world, Testbed):
+        raise TypeError("drift outside the testbed")
+    pos = world.pos[idx]
+    out: FloatArray = np.abs(pos[:, 0] - pos[:, 1])
+    return out
+
+
+class Mixed(Testbed):
+    """The testbed plus one feature that only Python computes (``drift``)."""
+
+    VOCABULARY: ClassVar[Vocabulary]
+
+
+Mixed.VOCABULARY = Vocabulary.build(
+    [
+        *Testbed.VOCABULARY.features.values(),
+        FeatureSpec("drift", Domain.continuous(0.0, 20.0), _drift, doc="user Python"),
+    ],
+    Testbed.VOCABULARY.behaviors.values(),
+    Testbed.VOCABULARY.targets.values(),
+)
 
 
 def assert_same_run(
@@ -21,17 +56,25 @@ def assert_same_run(
     steps: int = STEPS,
     force: float = 0.0,
     restart: float = 0.0,
+    world: type[Testbed] = Testbed,
+    svm: bool = False,
 ) -> None:
-    """Run one random case through both runtimes and compare every step.
+    """Run one random case through the reference interpreter and every backend, and compare
+    every step.
 
     With ``force > 0``, each agent's root state is forced (training mode) with that probability
     at each step, to a random state. With ``restart > 0``, each agent is restarted
     (:meth:`Runtime.restart_agents`, a new episode) with that probability after each step.
+    ``svm`` adds SVM classifiers, which only Python runs.
     """
-    case = random_library(Testbed.VOCABULARY, seed, depth=depth)
-    w_ref, w_vec = Testbed(n_agents, seed), Testbed(n_agents, seed)
+    case = random_library(world.VOCABULARY, seed, depth=depth, allow_svm=svm)
+    w_ref = world(n_agents, seed)
     ref = ReferenceInterpreter(w_ref, case.root, case.catalog)
-    vec = VectorisedRuntime(w_vec, case.root, case.catalog)
+    others = [world(n_agents, seed) for _ in BACKENDS]
+    vecs = [
+        VectorisedRuntime(w, case.root, case.catalog, backend=b)
+        for w, b in zip(others, BACKENDS, strict=True)
+    ]
     n_states = len(case.root.states)
     demonstrator = np.random.default_rng(seed)
     for t in range(steps):
@@ -39,27 +82,33 @@ def assert_same_run(
         if force > 0:
             pick = demonstrator.integers(0, n_states, size=n_agents)
             forced = np.where(demonstrator.random(n_agents) < force, pick, -1)
-        a, b = ref.step(forced), vec.step(forced)
-        where = f"seed {seed}, step {t}"
-        np.testing.assert_array_equal(a.stacks, b.stacks, err_msg=f"stacks differ at {where}")
-        np.testing.assert_array_equal(
-            a.transitions, b.transitions, err_msg=f"transitions differ at {where}"
-        )
-        for attr in ("pos", "heading", "energy", "starts", "stops", "jumps"):
+        a = ref.step(forced)
+        again = np.flatnonzero(demonstrator.random(n_agents) < restart) if restart else None
+        for backend, w_vec, vec in zip(BACKENDS, others, vecs, strict=True):
+            b = vec.step(forced)
+            where = f"seed {seed}, step {t}, {backend}"
+            np.testing.assert_array_equal(a.stacks, b.stacks, err_msg=f"stacks differ at {where}")
             np.testing.assert_array_equal(
-                getattr(w_ref, attr), getattr(w_vec, attr), err_msg=f"{attr} differs at {where}"
+                a.transitions, b.transitions, err_msg=f"transitions differ at {where}"
             )
-        for ref_name in ("counter", "child-counter", "done", "failed"):
-            np.testing.assert_array_equal(
-                ref.builtin_feature(ref_name),
-                vec.builtin_feature(ref_name),
-                err_msg=f"{ref_name} differs at {where}",
-            )
-        if restart > 0:
-            again = np.flatnonzero(demonstrator.random(n_agents) < restart)
+            for attr in ("pos", "heading", "energy", "starts", "stops", "jumps"):
+                np.testing.assert_array_equal(
+                    getattr(w_ref, attr),
+                    getattr(w_vec, attr),
+                    err_msg=f"{attr} differs at {where}",
+                )
+            for ref_name in ("counter", "child-counter", "done", "failed"):
+                np.testing.assert_array_equal(
+                    ref.builtin_feature(ref_name),
+                    vec.builtin_feature(ref_name),
+                    err_msg=f"{ref_name} differs at {where}",
+                )
+            if again is not None:
+                vec.restart_agents(again)
+        if again is not None:
             ref.restart_agents(again)
-            vec.restart_agents(again)
-            np.testing.assert_array_equal(ref.stacks(), vec.stacks(), err_msg=f"after {where}")
+            for vec in vecs:
+                np.testing.assert_array_equal(ref.stacks(), vec.stacks(), err_msg=f"after {t}")
     # The run must exercise the automaton: transitions happened below the root.
     assert ref.program.depth == depth
 
@@ -111,3 +160,34 @@ def test_random_cases_exercise_the_model() -> None:
     for key, count in seen.items():
         if key != "child_reset":
             assert count > 0, f"no random case exercised {key}"
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**31 - 1), n_agents=st.integers(1, 5))
+def test_mixed_automata_match_reference(seed: int, n_agents: int) -> None:
+    """A user Python feature among compiled ones, and SVMs (Python policies): the compiled
+    backend completes those nodes with numpy inside the same step."""
+    assert_same_run(seed, n_agents, 3, steps=150, world=Mixed, svm=True)
+
+
+@pytest.mark.skipif("numba" not in BACKENDS, reason="the compiled backend cannot run here")
+def test_the_compiled_backend_compiles_the_testbed() -> None:
+    """Every node of a testbed library runs compiled; with ``drift`` read, some do not."""
+    case = random_library(Testbed.VOCABULARY, 3, depth=3)
+    rt = VectorisedRuntime(Testbed(4, 3), case.root, case.catalog, backend="numba")
+    rt.step()
+    assert rt.compiled
+    engine = rt._engine
+    assert engine is not None
+    assert engine.packed is not None
+    assert engine.packed.compiled_nodes == len(rt.program.nodes)
+    assert not engine.packed.python_leaves
+    mixed = [random_library(Mixed.VOCABULARY, seed, depth=3, allow_svm=True) for seed in range(40)]
+    python_nodes = 0
+    for case in mixed:
+        rt = VectorisedRuntime(Mixed(3, 0), case.root, case.catalog, backend="numba")
+        rt.step()
+        if rt._engine is not None and rt._engine.packed is not None:
+            packed = rt._engine.packed
+            python_nodes += len(rt.program.nodes) - packed.compiled_nodes
+    assert python_nodes > 0

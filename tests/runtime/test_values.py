@@ -8,6 +8,7 @@ and the agent. Also: training mode's ``forced`` argument is checked with hitab's
 from __future__ import annotations
 
 import re
+from functools import partial
 from typing import ClassVar
 
 import numpy as np
@@ -20,9 +21,13 @@ from hitab.model.features import Domain, FeatureSpec, FloatArray, IntArray
 from hitab.model.refs import Ref
 from hitab.model.world import World
 from hitab.runtime import ReferenceInterpreter, VectorisedRuntime
+from hitab.runtime.backend import available_backends
 from hitab.runtime.base import Runtime
 
-RUNTIMES: list[type[Runtime]] = [ReferenceInterpreter, VectorisedRuntime]
+RUNTIMES: list[type[Runtime]] = [
+    ReferenceInterpreter,
+    *(partial(VectorisedRuntime, backend=b) for b in available_backends()),  # type: ignore[misc]
+]
 
 
 class Probed(Testbed):

@@ -26,6 +26,7 @@ from hitab.model.features import IntArray
 from hitab.model.refs import check_name
 
 if TYPE_CHECKING:
+    from hitab.model.compiled import CompiledBehavior
     from hitab.model.world import World
 
 
@@ -37,12 +38,15 @@ class BasicBehavior(ABC):
         params: parameter names; each is bound to a target when the behavior is used.
         one_shot: True if the behavior is meant to run exactly once per entry (kick, jump).
         doc: one line for humans.
+        compiled: the same behavior compiled (:mod:`hitab.model.compiled`), if the world has
+            it; the compiled backend then performs it inside its step.
     """
 
     name: str = ""
     params: tuple[str, ...] = ()
     one_shot: bool = False
     doc: str = ""
+    compiled: CompiledBehavior | None = None
 
     def start(self, world: World, idx: IntArray, args: tuple[str, ...]) -> None:  # noqa: B027
         """Called for the agents in ``idx`` that enter this behavior, before ``step``.
@@ -86,11 +90,13 @@ class FunctionBehavior(BasicBehavior):
         start: StepFn | None = None,
         stop: StepFn | None = None,
         doc: str = "",
+        compiled: CompiledBehavior | None = None,
     ) -> None:
         self.name = check_name(name, "behavior name")
         self.params = tuple(check_name(p, f"parameter of {name}") for p in params)
         self.one_shot = one_shot
         self.doc = doc
+        self.compiled = compiled
         self._step, self._start, self._stop = step, start, stop
 
     def start(self, world: World, idx: IntArray, args: tuple[str, ...]) -> None:

@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 from hitab.errors import DefinitionError
 
 if TYPE_CHECKING:
+    from hitab.model.compiled import CompiledFeature
     from hitab.model.world import World
 
 FloatArray = NDArray[np.float64]
@@ -272,6 +273,8 @@ class FeatureSpec:
         params: parameter names; each must be bound to a target (or to a parameter of the
             enclosing automaton) when the feature is used.
         doc: one line for humans.
+        compiled: the same function compiled (:mod:`hitab.model.compiled`), if the world has
+            one; the compiled backend then computes the feature inside its step.
     """
 
     name: str
@@ -279,3 +282,4 @@ class FeatureSpec:
     fn: FeatureFn = field(compare=False, repr=False)
     params: tuple[str, ...] = ()
     doc: str = ""
+    compiled: CompiledFeature | None = field(default=None, compare=False, repr=False)

@@ -25,6 +25,7 @@ Subclasses set :attr:`World.VOCABULARY` and implement :meth:`advance`, :meth:`sn
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -32,6 +33,7 @@ import numpy as np
 
 from hitab.errors import DefinitionError, HitabError
 from hitab.model.automaton import Vocabulary
+from hitab.model.compiled import Kernel
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
 
@@ -164,6 +166,35 @@ class World(ABC):
             HitabError: the world cannot move that kind of thing, or the index is out of range.
         """
         raise HitabError(f"world {self.name!r} does not support moving {kind}s")
+
+    def compiled_state(self) -> tuple[Any, ...] | None:
+        """The arrays compiled features and behaviors read and write, as a named tuple.
+
+        Optional: the default, None, means the world has no compiled forms (its features and
+        behaviors run through numpy). A world that declares compiled forms
+        (:mod:`hitab.model.compiled`) returns its arrays themselves, not copies, so that
+        compiled and numpy code see each other's writes; the runtime asks again every step, so
+        arrays may be replaced between steps. The tuple's types (dtype, dimensions) must not
+        change, or Numba compiles again.
+        """
+        return None
+
+    def compiled_targets(self) -> Mapping[str, Kernel]:
+        """Compiled forms of :meth:`resolve`, by target name: ``fn(state, idx, out)`` writing
+        positions of shape (len(idx), 2). Only targets a compiled behavior asks for need one
+        (a controller layer's, for its wrappers); the default has none."""
+        return {}
+
+    def target_code(self, target: str) -> int:
+        """The number compiled code knows ``target`` by: its position in the vocabulary.
+
+        Raises:
+            HitabError: unknown target.
+        """
+        names = list(self.vocabulary().targets)
+        if target not in names:
+            raise HitabError(f"world {self.name!r} has no target {target!r}")
+        return names.index(target)
 
     @abstractmethod
     def resolve(self, target: str, idx: IntArray) -> FloatArray:

@@ -169,6 +169,7 @@ class Runtime(ABC):
         old.classifiers = fresh.classifiers
         old.features = fresh.features
         self.program.root = new.root
+        self.program.changed()
 
     def run(self, steps: int) -> None:
         """Run ``steps`` timesteps."""

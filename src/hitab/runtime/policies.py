@@ -50,6 +50,8 @@ class Decision:
 
 RuleFn = Callable[[str, Features], Decision]
 """``rule(state, features) -> Decision``: the next state of rows that are in ``state``."""
+CompiledRule = Callable[[int, FloatArray], int]
+"""``compiled(state, x) -> next state``: a rule for one row, by state index (a Numba kernel)."""
 
 
 @dataclass(frozen=True)
@@ -65,6 +67,11 @@ class Script:
         stateless: the rule ignores its ``state`` argument (a ``mix`` always does). Hand-coded,
             such a script gives every state of a node one shared classifier, which the
             vectorised runtime calls once for all of the node's agents.
+        compiled: the rule compiled (:func:`hitab.runtime.jit.kernel`), for the compiled
+            backend: ``compiled(state, x) -> next state``, with state indices of the draft and
+            ``x`` one feature row (array of shape (n_features,), in the draft's feature order).
+            It must choose exactly as ``rule`` does (``hitab.domains.check_scripts`` checks it).
+            A mix needs none: the compiled backend draws from it itself.
     """
 
     draft: Automaton
@@ -72,6 +79,7 @@ class Script:
     mix: Mapping[str, float] | None = field(default=None, hash=False)
     keep_every: int | None = None
     stateless: bool = False
+    compiled: CompiledRule | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if (self.rule is None) == (self.mix is None):
@@ -253,4 +261,5 @@ def install_hand_coded(runtimes: Iterable[Runtime], scripts: Iterable[Script]) -
                 for s in a.states
             )
             changed += 1
+            rt.program.changed()
     return changed

@@ -255,6 +255,12 @@ class Program:
         self._add(automaton, dict(zip(automaton.params, args, strict=True)), 0, -1, -1)
         self.depth = 1 + max(n.depth for n in self.nodes)
         self.max_flags = max((len(n.flags) for n in self.nodes), default=0)
+        self.version = 0
+        """Raised by :meth:`changed`: the compiled backend lays the program out again."""
+
+    def changed(self) -> None:
+        """Say that nodes' classifiers or features were replaced (training, hand-coding)."""
+        self.version += 1
 
     def _classifiers(self, a: Automaton) -> dict[str, Policy]:
         key = id(a)

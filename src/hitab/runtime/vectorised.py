@@ -10,6 +10,8 @@ The only Python loops are over nodes, states and leaves, never over agents.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -18,8 +20,12 @@ from hitab.model.automaton import Automaton, Catalog, StateKind
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
 from hitab.model.world import World
+from hitab.runtime.backend import resolve_backend
 from hitab.runtime.base import Runtime
 from hitab.runtime.program import KIND_CODES, Node, Policy
+
+if TYPE_CHECKING:
+    from hitab.runtime.compiled import CompiledEngine
 
 _FLAG = KIND_CODES[StateKind.FLAG]
 _INC = KIND_CODES[StateKind.INCREMENT_COUNTER]
@@ -73,12 +79,29 @@ def _classify(
 
 
 class VectorisedRuntime(Runtime):
-    """Steps all agents of a world at once (see the module docstring)."""
+    """Steps all agents of a world at once (see the module docstring).
+
+    Args:
+        world: the world; its agents all run the automaton.
+        root: the automaton, or a reference to a library automaton with bound parameters.
+        catalog: resolves names; defaults to the world's vocabulary with an empty library.
+        backend: ``"numba"`` (compiled: :mod:`hitab.runtime.compiled`, with numpy for the
+            parts that have no compiled form), ``"numpy"`` (this module's loop alone), or
+            None for the default (:func:`hitab.runtime.backend.resolve_backend`). Both give
+            the same trajectories.
+    """
 
     def __init__(
-        self, world: World, root: Automaton | Ref | str, catalog: Catalog | None = None
+        self,
+        world: World,
+        root: Automaton | Ref | str,
+        catalog: Catalog | None = None,
+        *,
+        backend: str | None = None,
     ) -> None:
         super().__init__(world, root, catalog)
+        self.backend = resolve_backend(backend)
+        """The backend asked for: ``"numba"`` or ``"numpy"``."""
         p = self.program
         n_nodes, n = len(p.nodes), self.n_agents
         self.state = np.zeros((n_nodes, n), dtype=np.intp)
@@ -119,6 +142,16 @@ class VectorisedRuntime(Runtime):
         self._flag_index = [
             np.cumsum(node.kinds == _FLAG) - 1 for node in p.nodes
         ]  # state index -> flag slot
+        self._engine: CompiledEngine | None = None
+        if self.backend == "numba":
+            from hitab.runtime.compiled import CompiledEngine  # imports Numba: only if used
+
+            self._engine = CompiledEngine(self)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the compiled step runs (the numba backend, with some compiled part)."""
+        return self._engine is not None and self._engine.active
 
     def _features(self, node: Node, idx: IntArray, cur: IntArray) -> FloatArray:
         X = np.empty((len(idx), len(node.features)))
@@ -185,6 +218,10 @@ class VectorisedRuntime(Runtime):
         return self.flags.reshape(-1).take(np.maximum(at, 0) + idx * width), at
 
     def _decide(self, u: FloatArray, forced: IntArray | None) -> IntArray:
+        if self._engine is not None:
+            done = self._engine.decide(u, forced)
+            if done is not None:
+                return done
         p = self.program
         self.leaf[:] = -1
         self._feature_cache = {}
@@ -291,6 +328,9 @@ class VectorisedRuntime(Runtime):
         return np.concatenate(out)
 
     def _act(self) -> None:
+        if self._engine is not None and self._engine.active:
+            self._engine.act()
+            return
         leaves = self.program.leaves
         world = self.world
         leaf, prev = self.leaf, self.prev_leaf
@@ -354,22 +394,44 @@ class VectorisedRuntime(Runtime):
                 lf = leaves[lid - 1]
                 lf.behavior.stop(self.world, idx[g], lf.args)
         self.prev_leaf[idx] = -1
+        compiled = self.compiled
         for node in self.program.nodes:
             k = node.index
             self.state[k][idx] = node.start
             self.counter[k][idx] = 0
             self.flags[k][idx] = False
-            if k:  # the root keeps every agent; children lose the restarted ones
+            if k and not compiled:  # the root keeps every agent; children lose the restarted
                 self._active[k] = np.setdiff1d(self._active[k], idx, assume_unique=True)
+        if self._engine is not None and compiled:
+            self._engine.restarted()
+        self._forget()
+
+    def _forget(self) -> None:
+        """States changed outside the numpy loop: nothing remembered about last step holds."""
         n_nodes = len(self.program.nodes)
-        # States changed outside _decide: nothing remembered about last step still holds.
         self._seen_idx = [_NEVER] * n_nodes
         self._seen_groups = [None] * n_nodes
         self._settled = [None] * n_nodes
         self._leaf_groups = None
         self._child_flags.clear()
 
+    def _rebuild_active(self) -> None:
+        """Every node's agents from the states (the compiled backend stepped until now)."""
+        self._active[1:] = [_EMPTY] * (len(self.program.nodes) - 1)
+        self._walk(self.program.nodes[0], self._all)
+        self._forget()
+
+    def _walk(self, node: Node, idx: IntArray) -> None:
+        cur = self.state[node.index][idx]
+        for s, k in node.children.items():
+            sub = idx[cur == s]
+            self._active[k] = sub
+            if sub.size:
+                self._walk(self.program.nodes[k], sub)
+
     def stacks(self) -> IntArray:
+        if self.compiled and self._engine is not None:
+            return self._engine.stacks()
         p = self.program
         out = np.full((self.n_agents, p.depth), -1, dtype=np.intp)
         for node in p.nodes:

@@ -20,6 +20,7 @@ import numpy as np
 from hitab.errors import HitabError
 from hitab.model.automaton import Vocabulary
 from hitab.model.behaviors import FunctionBehavior, TargetSpec
+from hitab.model.compiled import CompiledBehavior, CompiledFeature, Kernel
 from hitab.model.features import Domain, FeatureSpec, FloatArray, IntArray
 from hitab.model.world import SUPERIOR_TARGET, Drawing, World
 
@@ -64,6 +65,13 @@ class Testbed(World):
         self.jumps = np.zeros(self.n_agents, dtype=np.int64)
         self.beacon_angle = 0.0
         self.beacon = HOME + np.array([6.0, 0.0])
+
+    def compiled_state(self) -> tuple[Any, ...]:
+        """The arrays the compiled forms (:mod:`hitab.domains.testbed.kernels`) use."""
+        return kernels.TestbedState(
+            self.pos, self.heading, self.energy, self.vel, self.starts, self.stops, self.jumps,
+            self.beacon, self.superior_target, self.step_uniforms,
+        )  # fmt: skip
 
     def resolve(self, target: str, idx: IntArray) -> FloatArray:
         if target == "home":
@@ -227,6 +235,20 @@ def _jump(w: World, idx: IntArray, args: tuple[str, ...]) -> None:
     tb.jumps[idx] += 1
 
 
+# The compiled forms read this module's constants, so they are imported once those exist.
+from hitab.domains.testbed import kernels  # noqa: E402
+
+_k = kernels
+
+
+def _f(fn: Kernel) -> CompiledFeature:
+    return CompiledFeature(fn)
+
+
+def _b(fn: Kernel, **hooks: Kernel) -> CompiledBehavior:
+    return CompiledBehavior(fn, **hooks)
+
+
 Testbed.VOCABULARY = Vocabulary.build(
     features=[
         FeatureSpec(
@@ -235,6 +257,7 @@ Testbed.VOCABULARY = Vocabulary.build(
             _distance_to,
             ("X",),
             "distance to X on the torus",
+            _f(_k.distance_to),
         ),
         FeatureSpec(
             "direction-to",
@@ -242,18 +265,32 @@ Testbed.VOCABULARY = Vocabulary.build(
             _direction_to,
             ("X",),
             "bearing of X relative to the heading, radians",
+            _f(_k.direction_to),
         ),
-        FeatureSpec("near", Domain.boolean(), _near, ("X",), "X is within 2 units"),
+        FeatureSpec("near", Domain.boolean(), _near, ("X",), "X is within 2 units", _f(_k.near)),
         FeatureSpec(
-            "zone", Domain.categorical(["ne", "nw", "sw", "se"]), _zone, (), "quadrant around home"
+            "zone",
+            Domain.categorical(["ne", "nw", "sw", "se"]),
+            _zone,
+            (),
+            "quadrant around home",
+            _f(_k.zone),
         ),
-        FeatureSpec("energy", Domain.continuous(0.0, 1.0), _energy, (), "internal energy"),
-        FeatureSpec("heading", Domain.toroidal(TWO_PI), _heading, (), "heading, radians"),
+        FeatureSpec(
+            "energy", Domain.continuous(0.0, 1.0), _energy, (), "internal energy", _f(_k.energy)
+        ),
+        FeatureSpec(
+            "heading", Domain.toroidal(TWO_PI), _heading, (), "heading, radians", _f(_k.heading)
+        ),
     ],
     behaviors=[
-        FunctionBehavior("forward", _forward, doc="move forward"),
-        FunctionBehavior("turn-left", _turn_left, doc="turn left in place"),
-        FunctionBehavior("turn-right", _turn_right, doc="turn right in place"),
+        FunctionBehavior("forward", _forward, doc="move forward", compiled=_b(_k.forward)),
+        FunctionBehavior(
+            "turn-left", _turn_left, doc="turn left in place", compiled=_b(_k.turn_left)
+        ),
+        FunctionBehavior(
+            "turn-right", _turn_right, doc="turn right in place", compiled=_b(_k.turn_right)
+        ),
         FunctionBehavior(
             "goto",
             _goto,
@@ -261,11 +298,20 @@ Testbed.VOCABULARY = Vocabulary.build(
             start=_goto_start,
             stop=_goto_stop,
             doc="steer toward X and move",
+            compiled=_b(_k.goto, start=_k.goto_start, stop=_k.goto_stop),
         ),
-        FunctionBehavior("flee", _flee, params=("X",), doc="steer away from X and move"),
-        FunctionBehavior("wander", _wander, doc="random walk"),
-        FunctionBehavior("rest", _rest, doc="stand still and regain energy"),
-        FunctionBehavior("jump", _jump, one_shot=True, doc="leap 2 units forward (one-shot)"),
+        FunctionBehavior(
+            "flee", _flee, params=("X",), doc="steer away from X and move", compiled=_b(_k.flee)
+        ),
+        FunctionBehavior("wander", _wander, doc="random walk", compiled=_b(_k.wander)),
+        FunctionBehavior("rest", _rest, doc="stand still and regain energy", compiled=_b(_k.rest)),
+        FunctionBehavior(
+            "jump",
+            _jump,
+            one_shot=True,
+            doc="leap 2 units forward (one-shot)",
+            compiled=_b(_k.jump),
+        ),
     ],
     targets=[
         TargetSpec("home", "the centre of the field"),

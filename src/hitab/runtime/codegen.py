@@ -1,0 +1,139 @@
+"""Kernel modules: the compiled step specialised to one set of compiled forms, kept on disk.
+
+The step (:mod:`hitab.runtime.step`) calls a world's compiled features, behaviors, targets and
+hand-coded rules by code through four dispatchers. Numba cannot call a function chosen at run
+time from a list without a slow indirect call, and does not cache closures, so the dispatchers
+are written out as Python: for each set of forms, :func:`kernel_module` writes one module, the
+step's source followed by the four dispatchers (an ``if`` per code calling the form directly),
+into ``<cache dir>/kernels/`` and imports it. Numba compiles it on first use and caches the
+machine code beside it; later processes load it.
+
+The module's name is a digest of everything its machine code depends on: the step's source,
+the dispatchers, the source files of the modules holding the forms and of the runtime's kernels,
+and the Numba and Python versions. Numba's own cache checks only a function's file, not its
+callees', so an edited world kernel gets a new module rather than stale machine code.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import inspect
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+from hitab.errors import DefinitionError
+from hitab.runtime import kernels, step
+from hitab.runtime.jit import UNAVAILABLE, cache_dir
+
+_PARAMS = {
+    "features": ("w, idx, args, out", ""),
+    "behave": ("w, idx, args, pos", ""),
+    "target": ("w, idx, out", ""),
+    "rule": ("state, x", "return "),
+}
+"""Each dispatcher's parameters after ``code``, and whether it returns its form's value."""
+
+
+@dataclass(frozen=True)
+class Forms:
+    """One set of compiled forms, in code order (a form's code is its index in its list)."""
+
+    features: tuple[Callable[..., Any], ...] = ()
+    behave: tuple[Callable[..., Any], ...] = ()
+    target: tuple[Callable[..., Any], ...] = ()
+    rule: tuple[Callable[..., Any], ...] = ()
+
+
+def _where(fn: Callable[..., Any]) -> tuple[str, str]:
+    """The module and name a form is imported by; module-level functions only."""
+    py = getattr(fn, "py_func", fn)
+    module, name = py.__module__, py.__qualname__
+    if "<" in name or "." in name:
+        raise DefinitionError(
+            f"compiled form {module}.{name} must be a module-level function (a generated "
+            "kernel module imports it by name)"
+        )
+    return module, name
+
+
+def dispatchers(forms: Forms) -> str:
+    """The Python source of the four dispatchers of ``forms``."""
+    lines = ["", "", "# -- generated: the dispatchers of one set of compiled forms --", ""]
+    for kind in _PARAMS:
+        for i, fn in enumerate(getattr(forms, kind)):
+            module, name = _where(fn)
+            lines.append(f"from {module} import {name} as _{kind}_{i}  # noqa: E402")
+    for kind, (params, ret) in _PARAMS.items():
+        lines += ["", "", "@kernel", f"def {kind}(code, {params}):  # noqa: F811"]
+        for i, _ in enumerate(getattr(forms, kind)):
+            lines.append(f"    {'if' if i == 0 else 'elif'} code == {i}:")
+            lines.append(f"        {ret}_{kind}_{i}({params})")
+        lines.append("    return -1" if ret else "    return None")
+    return "\n".join(lines) + "\n"
+
+
+def _digest(source: str, forms: Forms) -> str:
+    import numba
+
+    h = hashlib.sha256(source.encode())
+    modules = {_where(fn)[0] for kind in _PARAMS for fn in getattr(forms, kind)}
+    files = sorted({inspect.getfile(sys.modules[m]) for m in modules} | {kernels.__file__})
+    for f in files:
+        h.update(Path(f).read_bytes())
+    h.update(f"{numba.__version__} {sys.version}".encode())
+    return h.hexdigest()[:20]
+
+
+_loaded: dict[Forms, ModuleType] = {}
+
+
+def kernel_module(forms: Forms) -> ModuleType:
+    """The generated kernel module of ``forms``, written and imported on first use.
+
+    Raises:
+        RuntimeError: Numba cannot be used here (:data:`hitab.runtime.jit.UNAVAILABLE`).
+    """
+    if UNAVAILABLE is not None:
+        raise RuntimeError(UNAVAILABLE)
+    module = _loaded.get(forms)
+    if module is not None:
+        return module
+    source = Path(inspect.getfile(step)).read_text() + dispatchers(forms)
+    name = f"hitab_kernel_{_digest(source, forms)}"
+    folder = cache_dir() / "kernels"
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{name}.py"
+    if not path.exists():
+        # Written once: a rewrite would change the file's time, which Numba's cache checks.
+        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
+        with os.fdopen(fd, "w") as f:
+            f.write(source)
+        try:
+            os.link(tmp, path)  # atomic, and never replaces a file another process wrote
+        except FileExistsError:
+            pass
+        finally:
+            os.unlink(tmp)
+    spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:
+        raise RuntimeError(f"cannot import the kernel module {path}")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    _loaded[forms] = module
+    return module
+
+
+def forms_of(groups: Sequence[Sequence[Callable[..., Any]]]) -> Forms:
+    """:class:`Forms` from the four lists (features, behave, target, rule)."""
+    return Forms(*(tuple(g) for g in groups))
+
+
+__all__ = ["Forms", "dispatchers", "forms_of", "kernel_module"]

@@ -1,0 +1,176 @@
+"""The compiled backend of the vectorised runtime: one kernel call per runtime and step.
+
+:class:`CompiledEngine` runs a :class:`~hitab.runtime.vectorised.VectorisedRuntime` whose
+``backend`` is ``"numba"``. It lays the program out as arrays (:func:`hitab.runtime.tables.pack`),
+shares the runtime's own state arrays (so ``child_flag``, counters and hooks read the same
+values) and calls the generated kernel module's :func:`~hitab.runtime.step.run` once per step.
+Where a node has a part without a compiled form, the kernel stops there and this module
+completes the node with numpy (its Python feature columns, then its Python policies' choices),
+and the kernel goes on; leaves without compiled forms are performed with numpy after the kernel.
+A program with nothing compiled is left to the numpy backend altogether.
+
+The tables are rebuilt when the program changes (:attr:`Program.version`: a training session's
+new classifiers, hand-coded rules installed), and are built at the first step rather than at
+construction, because a hierarchy registers its commands after building each level's runtime.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from hitab.errors import HitabError
+from hitab.model.features import FloatArray, IntArray
+from hitab.runtime import kernels as kn
+from hitab.runtime import step
+from hitab.runtime.codegen import kernel_module
+from hitab.runtime.tables import Packed, pack
+
+if TYPE_CHECKING:
+    from hitab.runtime.vectorised import VectorisedRuntime
+
+
+class CompiledEngine:
+    """The compiled step of one vectorised runtime (see the module docstring).
+
+    Args:
+        runtime: the runtime; its state arrays are used in place.
+    """
+
+    def __init__(self, runtime: VectorisedRuntime) -> None:
+        self.runtime = runtime
+        p = runtime.program
+        n, n_nodes = runtime.n_agents, len(p.nodes)
+        act = np.zeros((n_nodes, n), dtype=np.int64)
+        act[0] = np.arange(n)
+        act_n = np.zeros(n_nodes, dtype=np.int64)
+        act_n[0] = n
+        self.S = kn.State(
+            runtime.state, runtime.counter, runtime.flags, runtime.leaf, runtime.prev_leaf,
+            runtime.prev_leaf.copy(), act, act_n,
+        )  # fmt: skip
+        width = max((len(node.features) for node in p.nodes), default=0)
+        self.B = kn.Buffers(
+            np.zeros((n, max(width, 1))), np.zeros(n), np.zeros(n, dtype=np.int64),
+            np.zeros(n, dtype=np.int64), np.zeros((n * p.depth, 4), dtype=np.int64),
+            np.zeros(4, dtype=np.int64), np.zeros(n, dtype=np.int64), np.zeros((n, 2)),
+        )  # fmt: skip
+        self.no_force = np.full(n, -1, dtype=np.int64)
+        self.packed: Packed | None = None
+        self.kernel: Any = None
+        self.version = -1
+        self.active = False
+        """Whether the compiled step runs (some node or leaf is compiled); else numpy does."""
+
+    def _pack(self) -> None:
+        rt = self.runtime
+        was = self.active
+        self.packed = packed = pack(rt.program, rt.world)
+        self.version = rt.program.version
+        leaves = len(rt.program.leaves)
+        self.active = packed.compiled_nodes > 0 or len(packed.python_leaves) < leaves
+        if self.active:
+            self.kernel = kernel_module(packed.forms)
+        if self.active and not was:
+            # The numpy backend may have run so far: take its agents from the states.
+            kn.active_lists(packed.tables, self.S)
+        elif was and not self.active:
+            rt._rebuild_active()
+
+    def decide(self, u: FloatArray, forced: IntArray | None) -> IntArray | None:
+        """Decide and perform the compiled leaves; None when the numpy backend is to step.
+
+        Returns:
+            the transitions, rows ``(agent, depth, from, to)``.
+        """
+        rt = self.runtime
+        if self.version != rt.program.version:
+            self._pack()
+        if not self.active:
+            return None
+        packed, S, B = self.packed, self.S, self.B
+        assert packed is not None  # packed together with active
+        f = self.no_force if forced is None else forced
+        w = rt.world.compiled_state()
+        run, entry = self.kernel.run, 0
+        while True:
+            r = run(packed.tables, S, B, u, f, w, entry, rt.keep_transitions)
+            if r == step.DONE:
+                break
+            if r == step.BAD_VALUE:
+                raise self._bad_value()
+            self._python_node(r, u)
+            entry = r + 1
+        rt._child_flags.clear()
+        out: IntArray = B.trans[: B.info[0]].copy()
+        return out
+
+    def _python_node(self, k: int, u: FloatArray) -> None:
+        """Complete node ``k`` with numpy: its Python columns, then its Python policies."""
+        rt, packed, B = self.runtime, self.packed, self.B
+        assert packed is not None
+        node = rt.program.nodes[k]
+        cnt = int(self.S.act_n[k])
+        idx = self.S.act[k, :cnt]
+        cur = B.cur[:cnt]
+        for j in packed.python_columns[k]:
+            f = node.features[j]
+            values = f.evaluate(rt.world, idx)
+            f.check(values, node, idx, cur)
+            B.X[:cnt, j] = values
+        nf = len(node.features)
+        for s, policy in packed.python_policies[k]:
+            rows = (cur == s).nonzero()[0]
+            if rows.size:
+                X = B.X[rows, :nf]
+                B.newst[rows] = policy.choose(X, u[idx[rows], node.depth])
+
+    def _bad_value(self) -> HitabError:
+        k, r, j = (int(v) for v in self.B.info[1:4])
+        node = self.runtime.program.nodes[k]
+        agent, state = int(self.S.act[k, r]), int(self.B.cur[r])
+        return node.features[j].error(node, agent, state, float(self.B.X[r, j]))
+
+    def act(self) -> None:
+        """Perform the leaves without compiled forms (the kernel performed the others)."""
+        packed = self.packed
+        if packed is None or not packed.python_leaves:
+            return
+        rt = self.runtime
+        leaf, prev = self.S.leaf, self.S.prev_copy
+        moved = leaf != prev
+        for lid in packed.python_leaves:
+            lf = rt.program.leaves[lid]
+            b, world = lf.behavior, rt.world
+            left = (moved & (prev == lid)).nonzero()[0]
+            if left.size:
+                b.stop(world, left, lf.args)
+            here = leaf == lid
+            entered = (moved & here).nonzero()[0]
+            if entered.size:
+                b.start(world, entered, lf.args)
+            idx = entered if b.one_shot else here.nonzero()[0]
+            if idx.size:
+                b.step(world, idx, lf.args)
+
+    def stacks(self) -> IntArray:
+        """Every agent's state per depth, -1 padded (see :meth:`Runtime.stacks`)."""
+        rt = self.runtime
+        out = np.full((rt.n_agents, rt.program.depth), -1, dtype=np.int64)
+        if self.packed is not None:
+            kn.stacks(self.packed.tables, self.S, out)
+            return out
+        for node in rt.program.nodes:  # not stepped yet: the root's agents only
+            cnt = int(self.S.act_n[node.index])
+            idx = self.S.act[node.index, :cnt]
+            out[idx, node.depth] = rt.state[node.index][idx]
+        return out
+
+    def restarted(self) -> None:
+        """Agents' states were reset outside a step: rebuild every node's agents."""
+        if self.packed is not None:
+            kn.active_lists(self.packed.tables, self.S)
+
+
+__all__ = ["CompiledEngine"]

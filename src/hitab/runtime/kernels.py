@@ -1,0 +1,289 @@
+"""Compiled building blocks of the compiled step, shared by every world: the program's tables,
+the runtime's arrays, classifiers row by row, the domain rule, and numpy's own arctan2.
+
+Written by hand for Numba (:func:`hitab.runtime.jit.kernel`): each function redoes, one row at a
+time, exactly the arithmetic of its numpy counterpart, so that both backends give the same
+bits: :func:`c45_choose` is :meth:`hitab.learn.c45.C45.choose`, :func:`knn_choose`
+:meth:`hitab.learn.knn.KNN.choose`, :func:`mix_choose` a hand-coded mix's
+:meth:`~hitab.runtime.policies.HandCoded.choose`, :func:`contains`
+:meth:`~hitab.model.features.Domain.contains` (tests check each pair on the same inputs).
+
+:func:`arctan2` calls numpy's own arctan2 loop instead of libm's: numpy's (vectorised with
+AVX-512 where the processor has it) differs from libm's in the last bit for some inputs, and a
+bearing one bit off can turn an agent a step earlier. The loop is found through the public
+``PyUFuncObject`` layout (``functions``, ``types``) and registered with LLVM under a symbol name,
+so compiled code that calls it can still be cached (an address baked into machine code would
+not survive the process).
+"""
+
+from __future__ import annotations
+
+import ctypes
+from collections import namedtuple
+from typing import Any
+
+import numpy as np
+
+from hitab.model.automaton import StateKind
+from hitab.runtime.jit import UNAVAILABLE, kernel
+from hitab.runtime.program import KIND_CODES
+
+FLAG, INC, RESET = (
+    KIND_CODES[k] for k in (StateKind.FLAG, StateKind.INCREMENT_COUNTER, StateKind.RESET_COUNTER)
+)
+"""State kind codes the step tests for (the program's :data:`KIND_CODES`)."""
+
+CONTINUOUS, TOROIDAL, CATEGORICAL, BOOLEAN = 0, 1, 2, 3
+"""Domain kind codes of feature columns and K-NN columns."""
+WORLD, PYTHON, COUNTER, CHILD_COUNTER, CHILD_FLAG = 0, 1, 2, 3, 4
+"""Where a feature column comes from: a compiled world feature, Python (numpy), the built-ins."""
+C45, KNN, RULE, MIX, PYTHON_POLICY = 0, 1, 2, 3, 4
+"""Policy kinds: the two compiled classifiers, compiled and mixed hand-coded rules, Python."""
+THRESHOLD, ARC = 1, 2
+"""C4.5 split kinds (:class:`hitab.learn.c45.SplitKind`); anything else is a discrete split."""
+
+Tables = namedtuple(
+    "Tables",
+    [
+        # per node
+        "node_depth", "node_start", "node_soff", "node_foff", "node_nfeat", "node_python",
+        # per state (node_soff[k] + s)
+        "st_kind", "st_child", "st_leaf", "st_flag", "st_policy",
+        # per feature column (node_foff[k] + j)
+        "col_src", "col_code", "col_aoff", "col_an", "col_kind", "col_nv", "col_period",
+        "flag_slot", "args",
+        # per policy: kind and eight integers (see hitab.runtime.tables)
+        "pol_kind", "pol",
+        # C4.5 tree nodes, leaf distributions, classes
+        "tr_feat", "tr_kind", "tr_first", "tr_lo", "tr_hi", "tr_cum", "cum", "classes",
+        # K-NN training rows and column domains
+        "kx", "ky", "kd_kind", "kd_low", "kd_width", "kd_period",
+        # per leaf (basic behavior at a place): hook codes, -1 for none
+        "leaf_step", "leaf_start", "leaf_stop", "leaf_oneshot", "leaf_aoff", "leaf_an",
+        "leaf_target",
+    ],
+)  # fmt: skip
+"""A compiled program as arrays (built by :mod:`hitab.runtime.compiled`)."""
+
+State = namedtuple(
+    "State",
+    ["state", "counter", "flags", "leaf", "prev_leaf", "prev_copy", "act", "act_n"],
+)
+"""A runtime's arrays: the numpy runtime's ``state``, ``counter``, ``flags``, ``leaf`` and
+``prev_leaf``, the leaves before this step's act (``prev_copy``), and each node's agents
+(``act[k, :act_n[k]]``, ascending)."""
+
+Buffers = namedtuple("Buffers", ["X", "col", "cur", "newst", "trans", "info", "order", "pos"])
+"""Scratch space: the feature rows of the node being decided (``X``), one feature column
+(``col``), its agents' states before and after (``cur``, ``newst``: Python writes the choices of
+Python policies there), the transitions (``trans``, ``info[0]`` rows), where a bad value was
+(``info[1:4]``: node, row, column), agents grouped by leaf (``order``) and target positions."""
+
+
+@kernel
+def contains(kind: int, n_values: int, x: float) -> bool:
+    """:meth:`hitab.model.features.Domain.contains` for one (wrapped) value."""
+    if kind == CONTINUOUS:
+        return bool(np.isfinite(x))
+    if kind == TOROIDAL:
+        return bool(np.isfinite(x))  # wrapped first: a finite angle is then in [0, period)
+    return bool(x == np.floor(x) and x >= 0 and x < n_values)
+
+
+@kernel
+def normalise(period: float, x: float) -> float:
+    """:meth:`hitab.model.features.Domain.normalise` of one toroidal value."""
+    wrapped = np.mod(x, period)
+    return 0.0 if wrapped >= period else wrapped
+
+
+@kernel
+def clip(x: float, lo: float, hi: float) -> float:
+    """``np.clip(x, lo, hi)`` for one value (its comparisons, so signed zeros come out alike)."""
+    m = x if x > lo else lo
+    return m if m < hi else hi
+
+
+@kernel
+def c45_choose(T: Any, p: int, x: Any, u: float) -> int:
+    """The state C4.5 policy ``p`` draws for feature row ``x`` with uniform ``u``."""
+    node = T.pol[p, 0]
+    while T.tr_feat[node] >= 0:
+        v = x[T.tr_feat[node]]
+        kind = T.tr_kind[node]
+        first = T.tr_first[node]
+        if kind == THRESHOLD:
+            node = first + (1 if v > T.tr_lo[node] else 0)
+        elif kind == ARC:
+            lo, hi = T.tr_lo[node], T.tr_hi[node]
+            inside = (v >= lo and v < hi) if lo <= hi else (v >= lo or v < hi)
+            node = first + (0 if inside else 1)
+        else:
+            node = first + int(np.floor(v + 0.5))
+    return mix_choose(T, T.tr_cum[node], T.pol[p, 1], T.pol[p, 2], u)
+
+
+@kernel
+def mix_choose(T: Any, cum: int, n: int, classes: int, u: float) -> int:
+    """The first class whose cumulative probability (``T.cum[cum:cum + n]``) exceeds ``u``;
+    ``classes < 0``: the class index itself (a hand-coded mix's states)."""
+    c = 0
+    while c < n - 1 and not T.cum[cum + c] > u:
+        c += 1
+    return c if classes < 0 else int(T.classes[classes + c])
+
+
+@kernel
+def knn_choose(T: Any, p: int, x: Any, nf: int, u: float, dist: Any, votes: Any) -> int:
+    """The state K-NN policy ``p`` draws for row ``x`` (``dist``, ``votes``: scratch)."""
+    x0, n_train, k, cls, n_cls, dom, y0 = T.pol[p, 0], T.pol[p, 1], T.pol[p, 2], T.pol[p, 3], \
+        T.pol[p, 4], T.pol[p, 5], T.pol[p, 6]  # fmt: skip
+    for i in range(n_train):
+        acc = 0.0
+        base = x0 + i * nf
+        for j in range(nf):
+            a, b = x[j], T.kx[base + j]
+            kind = T.kd_kind[dom + j]
+            if kind == CONTINUOUS:
+                low, width = T.kd_low[dom + j], T.kd_width[dom + j]
+                diff = (a - low) / width - (b - low) / width
+            elif kind == TOROIDAL:
+                period = T.kd_period[dom + j]
+                d = abs(a - b)
+                diff = min(d, period - d) / (period / 2.0)
+            else:
+                diff = 1.0 if a != b else 0.0
+            acc += diff * diff
+        dist[i] = np.sqrt(acc)
+    kk = min(k, n_train)
+    for c in range(n_cls):
+        votes[c] = 0.0
+    # The kk nearest, ties to the lower index (a stable sort's first kk): pick minima in turn.
+    for _ in range(kk):
+        best = -1
+        for i in range(n_train):
+            if dist[i] >= 0 and (best < 0 or dist[i] < dist[best]):
+                best = i
+        votes[T.ky[y0 + best]] += 1.0
+        dist[best] = -1.0  # taken (distances are never negative)
+    total = 0.0
+    for c in range(n_cls - 1):
+        total += votes[c] / float(kk)
+        if total > u:
+            return int(T.classes[cls + c])
+    return int(T.classes[cls + n_cls - 1])
+
+
+def _numpy_arctan2_loop() -> int:
+    """Address of numpy's float64 arctan2 inner loop (``PyUFuncObject.functions``)."""
+    c = ctypes
+
+    class UFunc(c.Structure):
+        _fields_ = [  # noqa: RUF012 - ctypes reads the layout from this class attribute
+            ("ob_refcnt", c.c_ssize_t), ("ob_type", c.c_void_p), ("nin", c.c_int),
+            ("nout", c.c_int), ("nargs", c.c_int), ("identity", c.c_int),
+            ("functions", c.POINTER(c.c_void_p)), ("data", c.POINTER(c.c_void_p)),
+            ("ntypes", c.c_int), ("reserved1", c.c_int), ("name", c.c_char_p),
+            ("types", c.POINTER(c.c_char)),
+        ]  # fmt: skip
+
+    uf = UFunc.from_address(id(np.arctan2))
+    if (uf.nin, uf.nout, uf.name) != (2, 1, b"arctan2"):
+        raise RuntimeError("numpy's arctan2 does not have the documented ufunc layout")
+    d = np.dtype(np.float64).num
+    for i in range(uf.ntypes):
+        if [ord(uf.types[3 * i + j]) for j in range(3)] == [d, d, d]:
+            address = uf.functions[i]
+            if address:
+                return int(address)
+    raise RuntimeError("numpy's arctan2 has no float64 loop")
+
+
+_ARCTAN2 = "hitab_numpy_arctan2_loop"
+_call_arctan2: Any = None
+"""``_call_arctan2(args, dims, steps)``: the loop on three addresses (a Numba intrinsic)."""
+if UNAVAILABLE is None:
+    import llvmlite.binding as llvm
+    from llvmlite import ir
+    from numba import types
+    from numba.core import cgutils
+    from numba.extending import intrinsic
+
+    llvm.add_symbol(_ARCTAN2, _numpy_arctan2_loop())
+
+    def _loop_call(typingctx: Any, args: Any, dims: Any, steps: Any) -> Any:
+        """Call the loop registered as :data:`_ARCTAN2` (numpy's calling convention)."""
+        sig = types.void(types.intp, types.intp, types.intp)
+
+        def codegen(context: Any, builder: Any, signature: Any, values: Any) -> Any:
+            i8p = ir.IntType(8).as_pointer()
+            fnty = ir.FunctionType(ir.VoidType(), [i8p] * 4)
+            fn = cgutils.get_or_insert_function(builder.module, fnty, _ARCTAN2)  # type: ignore[no-untyped-call]
+            builder.call(fn, [*(builder.inttoptr(v, i8p) for v in values), ir.Constant(i8p, None)])
+            return context.get_dummy_value()
+
+        return sig, codegen
+
+    _call_arctan2 = intrinsic(_loop_call)
+
+
+@kernel
+def arctan2(y: Any, x: Any, out: Any) -> None:
+    """``out[:] = np.arctan2(y, x)`` by numpy's own loop (see the module docstring).
+
+    Args:
+        y: array of shape (n,) of float64.
+        x: array of shape (n,) of float64.
+        out: array of shape (n,) of float64, written.
+    """
+    ptrs = np.empty(3, np.intp)
+    ptrs[0], ptrs[1], ptrs[2] = y.ctypes.data, x.ctypes.data, out.ctypes.data
+    dims = np.empty(1, np.intp)
+    dims[0] = out.size
+    steps = np.empty(3, np.intp)
+    steps[0], steps[1], steps[2] = y.strides[0], x.strides[0], out.strides[0]
+    _call_arctan2(ptrs.ctypes.data, dims.ctypes.data, steps.ctypes.data)
+
+
+@kernel
+def active_lists(T: Any, S: Any) -> None:
+    """Rebuild every node's agents from the states (after agents were restarted)."""
+    n = S.state.shape[1]
+    S.act_n[:] = 0
+    S.act_n[0] = n
+    for a in range(n):
+        S.act[0, a] = a
+    for k in range(S.act_n.size):
+        soff = T.node_soff[k]
+        for r in range(S.act_n[k]):
+            a = S.act[k, r]
+            c = T.st_child[soff + S.state[k, a]]
+            if c >= 0:
+                S.act[c, S.act_n[c]] = a
+                S.act_n[c] += 1
+
+
+@kernel
+def stacks(T: Any, S: Any, out: Any) -> None:
+    """``out[a, depth]``: agent ``a``'s state at each depth (``out`` filled with -1 first)."""
+    for k in range(S.act_n.size):
+        d = T.node_depth[k]
+        for r in range(S.act_n[k]):
+            a = S.act[k, r]
+            out[a, d] = S.state[k, a]
+
+
+__all__ = [
+    "Buffers",
+    "State",
+    "Tables",
+    "active_lists",
+    "arctan2",
+    "c45_choose",
+    "clip",
+    "contains",
+    "knn_choose",
+    "mix_choose",
+    "normalise",
+    "stacks",
+]
