@@ -293,6 +293,7 @@ def test_settled_nodes_skip_classification_exactly(monkeypatch: pytest.MonkeyPat
     from hitab.runtime import vectorised
     from hitab.runtime.program import Node
 
+    monkeypatch.setenv("HITAB_BACKEND", "numpy")  # the numpy backend's loop skips nodes
     calls = [0]
     classify = vectorised._classify
 

@@ -22,7 +22,7 @@ import inspect
 import os
 import sys
 import tempfile
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
@@ -41,14 +41,47 @@ _PARAMS = {
 """Each dispatcher's parameters after ``code``, and whether it returns its form's value."""
 
 
+Shape = tuple[type, tuple[tuple[int, "Shape"], ...]]
+"""A named tuple class and, by field index, the shapes of its fields that are named tuples."""
+
+
 @dataclass(frozen=True)
 class Forms:
-    """One set of compiled forms, in code order (a form's code is its index in its list)."""
+    """One set of compiled forms, in code order (a form's code is its index in its list), and
+    the shape of the world's compiled state (None: a plain value)."""
 
     features: tuple[Callable[..., Any], ...] = ()
     behave: tuple[Callable[..., Any], ...] = ()
     target: tuple[Callable[..., Any], ...] = ()
     rule: tuple[Callable[..., Any], ...] = ()
+    state: Shape | None = None
+
+
+def shape_of(value: object) -> Shape | None:
+    """The :data:`Shape` of a compiled state (None if it is no named tuple)."""
+    if not (isinstance(value, tuple) and hasattr(value, "_fields")):
+        return None
+    inner = tuple((i, sh) for i, v in enumerate(value) if (sh := shape_of(v)) is not None)
+    return type(value), inner
+
+
+def flatten(value: Any) -> Any:
+    """A compiled state with every named tuple in it made a plain tuple."""
+    if isinstance(value, tuple) and hasattr(value, "_fields"):
+        return tuple(flatten(v) for v in value)
+    return value
+
+
+def _rebuild(shape: Shape, expr: str, imports: list[str]) -> str:
+    cls, inner = shape
+    alias = f"_state_{len(imports)}"
+    imports.append(f"from {cls.__module__} import {cls.__qualname__} as {alias}  # noqa: E402")
+    nested = dict(inner)
+    parts = [
+        _rebuild(nested[i], f"{expr}[{i}]", imports) if i in nested else f"{expr}[{i}]"
+        for i in range(len(cls._fields))  # type: ignore[attr-defined]
+    ]
+    return f"{alias}({', '.join(parts)})"
 
 
 def _where(fn: Callable[..., Any]) -> tuple[str, str]:
@@ -76,6 +109,9 @@ def dispatchers(forms: Forms) -> str:
             lines.append(f"    {'if' if i == 0 else 'elif'} code == {i}:")
             lines.append(f"        {ret}_{kind}_{i}({params})")
         lines.append("    return -1" if ret else "    return None")
+    imports: list[str] = []
+    body = "w" if forms.state is None else _rebuild(forms.state, "w", imports)
+    lines += ["", *imports, "", "", "@kernel", "def named(w):  # noqa: F811", f"    return {body}"]
     return "\n".join(lines) + "\n"
 
 
@@ -84,6 +120,11 @@ def _digest(source: str, forms: Forms) -> str:
 
     h = hashlib.sha256(source.encode())
     modules = {_where(fn)[0] for kind in _PARAMS for fn in getattr(forms, kind)}
+    todo = [forms.state] if forms.state is not None else []
+    while todo:
+        cls, inner = todo.pop()
+        modules.add(cls.__module__)
+        todo += [sh for _, sh in inner]
     files = sorted({inspect.getfile(sys.modules[m]) for m in modules} | {kernels.__file__})
     for f in files:
         h.update(Path(f).read_bytes())
@@ -131,9 +172,4 @@ def kernel_module(forms: Forms) -> ModuleType:
     return module
 
 
-def forms_of(groups: Sequence[Sequence[Callable[..., Any]]]) -> Forms:
-    """:class:`Forms` from the four lists (features, behave, target, rule)."""
-    return Forms(*(tuple(g) for g in groups))
-
-
-__all__ = ["Forms", "dispatchers", "forms_of", "kernel_module"]
+__all__ = ["Forms", "Shape", "dispatchers", "flatten", "kernel_module", "shape_of"]

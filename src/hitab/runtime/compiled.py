@@ -24,7 +24,7 @@ from hitab.errors import HitabError
 from hitab.model.features import FloatArray, IntArray
 from hitab.runtime import kernels as kn
 from hitab.runtime import step
-from hitab.runtime.codegen import kernel_module
+from hitab.runtime.codegen import flatten, kernel_module
 from hitab.runtime.tables import Packed, pack
 
 if TYPE_CHECKING:
@@ -58,6 +58,7 @@ class CompiledEngine:
         )  # fmt: skip
         self.no_force = np.full(n, -1, dtype=np.int64)
         self.packed: Packed | None = None
+        self.plain: tuple[tuple[Any, ...], ...] = ()
         self.kernel: Any = None
         self.version = -1
         self.active = False
@@ -72,6 +73,8 @@ class CompiledEngine:
         self.active = packed.compiled_nodes > 0 or len(packed.python_leaves) < leaves
         if self.active:
             self.kernel = kernel_module(packed.forms)
+            # Plain tuples: Numba's dispatcher types them far faster than named ones.
+            self.plain = (tuple(packed.tables), tuple(self.S), tuple(self.B))
         if self.active and not was:
             # The numpy backend may have run so far: take its agents from the states.
             kn.active_lists(packed.tables, self.S)
@@ -89,13 +92,13 @@ class CompiledEngine:
             self._pack()
         if not self.active:
             return None
-        packed, S, B = self.packed, self.S, self.B
+        packed, B = self.packed, self.B
         assert packed is not None  # packed together with active
         f = self.no_force if forced is None else forced
-        w = rt.world.compiled_state()
-        run, entry = self.kernel.run, 0
+        w = flatten(rt.world.compiled_state())
+        run, entry, plain = self.kernel.run, 0, self.plain
         while True:
-            r = run(packed.tables, S, B, u, f, w, entry, rt.keep_transitions)
+            r = run(plain[0], plain[1], plain[2], u, f, w, entry, rt.keep_transitions)
             if r == step.DONE:
                 break
             if r == step.BAD_VALUE:

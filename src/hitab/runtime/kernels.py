@@ -105,50 +105,60 @@ def clip(x: float, lo: float, hi: float) -> float:
 
 
 @kernel
-def c45_choose(T: Any, p: int, x: Any, u: float) -> int:
-    """The state C4.5 policy ``p`` draws for feature row ``x`` with uniform ``u``."""
-    node = T.pol[p, 0]
-    while T.tr_feat[node] >= 0:
-        v = x[T.tr_feat[node]]
-        kind = T.tr_kind[node]
-        first = T.tr_first[node]
-        if kind == THRESHOLD:
-            node = first + (1 if v > T.tr_lo[node] else 0)
-        elif kind == ARC:
-            lo, hi = T.tr_lo[node], T.tr_hi[node]
-            inside = (v >= lo and v < hi) if lo <= hi else (v >= lo or v < hi)
-            node = first + (0 if inside else 1)
+def c45_choose(
+    feat: Any, kind: Any, first: Any, lo: Any, hi: Any, at: Any, cum: Any, classes: Any,
+    node: int, n_cls: int, cls: int, x: Any, u: float,
+) -> int:  # fmt: skip
+    """The state a C4.5 tree draws for feature row ``x`` with uniform ``u``.
+
+    The tree is the rows of ``feat`` (split column, -1 at leaves), ``kind``, ``first`` (first
+    child), ``lo``, ``hi`` from ``node`` (its root) on; a leaf's cumulative class distribution
+    is ``cum[at[leaf]:at[leaf] + n_cls]``; the classes are ``classes[cls:cls + n_cls]``.
+    """
+    while feat[node] >= 0:
+        v = x[feat[node]]
+        k = kind[node]
+        if k == THRESHOLD:
+            node = first[node] + (1 if v > lo[node] else 0)
+        elif k == ARC:
+            a, b = lo[node], hi[node]
+            inside = (v >= a and v < b) if a <= b else (v >= a or v < b)
+            node = first[node] + (0 if inside else 1)
         else:
-            node = first + int(np.floor(v + 0.5))
-    return mix_choose(T, T.tr_cum[node], T.pol[p, 1], T.pol[p, 2], u)
+            node = first[node] + int(np.floor(v + 0.5))
+    return mix_choose(cum, at[node], n_cls, classes, cls, u)
 
 
 @kernel
-def mix_choose(T: Any, cum: int, n: int, classes: int, u: float) -> int:
-    """The first class whose cumulative probability (``T.cum[cum:cum + n]``) exceeds ``u``;
-    ``classes < 0``: the class index itself (a hand-coded mix's states)."""
+def mix_choose(cum: Any, at: int, n: int, classes: Any, cls: int, u: float) -> int:
+    """The first class whose cumulative probability (``cum[at:at + n]``, the last infinite)
+    exceeds ``u``: ``classes[cls + c]``, or ``c`` itself when ``cls < 0`` (a hand-coded mix,
+    whose classes are the states)."""
     c = 0
-    while c < n - 1 and not T.cum[cum + c] > u:
+    while c < n - 1 and not cum[at + c] > u:
         c += 1
-    return c if classes < 0 else int(T.classes[classes + c])
+    return c if cls < 0 else int(classes[cls + c])
 
 
 @kernel
-def knn_choose(T: Any, p: int, x: Any, nf: int, u: float, dist: Any, votes: Any) -> int:
-    """The state K-NN policy ``p`` draws for row ``x`` (``dist``, ``votes``: scratch)."""
-    x0, n_train, k, cls, n_cls, dom, y0 = T.pol[p, 0], T.pol[p, 1], T.pol[p, 2], T.pol[p, 3], \
-        T.pol[p, 4], T.pol[p, 5], T.pol[p, 6]  # fmt: skip
+def knn_choose(
+    kx: Any, ky: Any, dom_kind: Any, dom_low: Any, dom_width: Any, dom_period: Any,
+    classes: Any, pol: Any, x: Any, nf: int, u: float, dist: Any, votes: Any,
+) -> int:  # fmt: skip
+    """The state a K-NN policy draws for row ``x`` (``pol``: its row of the policy table;
+    ``dist`` and ``votes``: scratch at least as long as its examples and classes)."""
+    x0, n_train, k, cls, n_cls, dom, y0 = pol[0], pol[1], pol[2], pol[3], pol[4], pol[5], pol[6]
     for i in range(n_train):
         acc = 0.0
         base = x0 + i * nf
         for j in range(nf):
-            a, b = x[j], T.kx[base + j]
-            kind = T.kd_kind[dom + j]
+            a, b = x[j], kx[base + j]
+            kind = dom_kind[dom + j]
             if kind == CONTINUOUS:
-                low, width = T.kd_low[dom + j], T.kd_width[dom + j]
+                low, width = dom_low[dom + j], dom_width[dom + j]
                 diff = (a - low) / width - (b - low) / width
             elif kind == TOROIDAL:
-                period = T.kd_period[dom + j]
+                period = dom_period[dom + j]
                 d = abs(a - b)
                 diff = min(d, period - d) / (period / 2.0)
             else:
@@ -164,14 +174,14 @@ def knn_choose(T: Any, p: int, x: Any, nf: int, u: float, dist: Any, votes: Any)
         for i in range(n_train):
             if dist[i] >= 0 and (best < 0 or dist[i] < dist[best]):
                 best = i
-        votes[T.ky[y0 + best]] += 1.0
+        votes[ky[y0 + best]] += 1.0
         dist[best] = -1.0  # taken (distances are never negative)
     total = 0.0
     for c in range(n_cls - 1):
         total += votes[c] / float(kk)
         if total > u:
-            return int(T.classes[cls + c])
-    return int(T.classes[cls + n_cls - 1])
+            return int(classes[cls + c])
+    return int(classes[cls + n_cls - 1])
 
 
 def _numpy_arctan2_loop() -> int:

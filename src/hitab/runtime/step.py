@@ -38,6 +38,9 @@ from hitab.runtime.kernels import (
     RULE,
     TOROIDAL,
     WORLD,
+    Buffers,
+    State,
+    Tables,
     c45_choose,
     contains,
     knn_choose,
@@ -74,15 +77,25 @@ def rule(code: int, state: int, x: Any) -> int:
 
 
 @kernel
+def named(w: Any) -> Any:
+    """The world's compiled state as its named tuple again (generated per state's type): it
+    is passed as a plain tuple, which Numba's dispatcher types far faster."""
+    raise RuntimeError("only a generated kernel module rebuilds the world's state")
+
+
+@kernel
 def _columns(T: Any, S: Any, B: Any, w: Any, k: int, idx: Any, cnt: int) -> bool:
     """Node ``k``'s compiled and built-in feature columns into ``B.X``; False on a bad value
     (where it is in ``B.info[1:4]``). Python columns are left for Python."""
+    # Arrays are taken out of the named tuples once: Numba passes tuples by value.
+    X, cur, col_out, counter, flags = B.X, B.cur, B.col, S.counter, S.flags
+    st_child, flag_slot = T.st_child, T.flag_slot
     foff, soff = T.node_foff[k], T.node_soff[k]
     for j in range(T.node_nfeat[k]):
         col = foff + j
         src = T.col_src[col]
         if src == WORLD:
-            out = B.col[:cnt]
+            out = col_out[:cnt]
             a0 = T.col_aoff[col]
             features(T.col_code[col], w, idx, T.args[a0 : a0 + T.col_an[col]], out)
             kind, nv, period = T.col_kind[col], T.col_nv[col], T.col_period[col]
@@ -92,41 +105,26 @@ def _columns(T: Any, S: Any, B: Any, w: Any, k: int, idx: Any, cnt: int) -> bool
                     v = normalise(period, v)
                 if not contains(kind, nv, v):
                     B.info[1], B.info[2], B.info[3] = k, r, j
-                    B.X[r, j] = out[r]
+                    X[r, j] = out[r]
                     return False
-                B.X[r, j] = v
+                X[r, j] = v
         elif src == COUNTER:
             for r in range(cnt):
-                B.X[r, j] = S.counter[k, idx[r]]
+                X[r, j] = counter[k, idx[r]]
         elif src in (CHILD_COUNTER, CHILD_FLAG):
+            fid = T.col_code[col]
             for r in range(cnt):
                 a = idx[r]
-                c = T.st_child[soff + B.cur[r]]
+                c = st_child[soff + cur[r]]
                 v = 0.0
                 if c >= 0 and src == CHILD_COUNTER:
-                    v = S.counter[c, a]
+                    v = counter[c, a]
                 elif c >= 0:
-                    slot = T.flag_slot[c, T.col_code[col]]
-                    if slot >= 0 and S.flags[c, a, slot]:
+                    slot = flag_slot[c, fid]
+                    if slot >= 0 and flags[c, a, slot]:
                         v = 1.0
-                B.X[r, j] = v
+                X[r, j] = v
     return True
-
-
-@kernel
-def _choose(T: Any, B: Any, p: int, r: int, nf: int, u: float, dist: Any, votes: Any) -> int:
-    """The state policy ``p`` chooses for row ``r`` of ``B.X``."""
-    kind = T.pol_kind[p]
-    x = B.X[r]
-    if kind == C45:
-        return c45_choose(T, p, x, u)
-    if kind == KNN:
-        return knn_choose(T, p, x, nf, u, dist, votes)
-    if kind == RULE:
-        return rule(T.pol[p, 0], T.pol[p, 1], x[:nf])
-    if kind == MIX:
-        return mix_choose(T, T.pol[p, 0], T.pol[p, 1], -1, u)
-    return int(B.newst[r])  # a Python policy: Python chose already
 
 
 @kernel
@@ -134,50 +132,81 @@ def _decide(
     T: Any, S: Any, B: Any, u: Any, forced: Any, k: int, idx: Any, cnt: int, keep: bool
 ) -> None:
     """Next states of node ``k``'s agents, the transitions' effects, the children's agents."""
-    soff, d, start, nf = T.node_soff[k], T.node_depth[k], T.node_start[k], T.node_nfeat[k]
-    dist = np.empty(T.ky.size + 1)
-    votes = np.empty(T.classes.size + 1)
+    # Arrays are taken out of the named tuples once: Numba passes tuples by value.
+    st_policy, st_kind, st_flag, st_child, st_leaf = (
+        T.st_policy, T.st_kind, T.st_flag, T.st_child, T.st_leaf
+    )  # fmt: skip
+    pol_kind, pol, node_start = T.pol_kind, T.pol, T.node_start
+    tr_feat, tr_kind, tr_first, tr_lo, tr_hi, tr_cum = (
+        T.tr_feat, T.tr_kind, T.tr_first, T.tr_lo, T.tr_hi, T.tr_cum
+    )  # fmt: skip
+    cum, classes, kx, ky = T.cum, T.classes, T.kx, T.ky
+    kd_kind, kd_low, kd_width, kd_period = T.kd_kind, T.kd_low, T.kd_width, T.kd_period
+    state, counter, flags, leaf, act, act_n = S.state, S.counter, S.flags, S.leaf, S.act, S.act_n
+    X, cur, newst, trans, info = B.X, B.cur, B.newst, B.trans, B.info
+    soff, d, start, nf = T.node_soff[k], T.node_depth[k], node_start[k], T.node_nfeat[k]
+    dist = np.empty(ky.size + 1)
+    votes = np.empty(classes.size + 1)
     for r in range(cnt):
         a = idx[r]
-        s = B.cur[r]
+        s = cur[r]
         new = s
-        p = T.st_policy[soff + s]
+        p = st_policy[soff + s]
         if p >= 0:
-            new = _choose(T, B, p, r, nf, u[a, d], dist, votes)
+            kind = pol_kind[p]
+            x = X[r]
+            if kind == C45:
+                new = c45_choose(
+                    tr_feat, tr_kind, tr_first, tr_lo, tr_hi, tr_cum, cum, classes,
+                    pol[p, 0], pol[p, 1], pol[p, 2], x, u[a, d],
+                )  # fmt: skip
+            elif kind == KNN:
+                new = knn_choose(
+                    kx, ky, kd_kind, kd_low, kd_width, kd_period, classes, pol[p], x, nf,
+                    u[a, d], dist, votes,
+                )  # fmt: skip
+            elif kind == RULE:
+                new = rule(pol[p, 0], pol[p, 1], x[:nf])
+            elif kind == MIX:
+                new = mix_choose(cum, pol[p, 0], pol[p, 1], classes, -1, u[a, d])
+            else:
+                new = newst[r]  # a Python policy: Python chose already
         if k == 0 and forced[a] >= 0:
             new = forced[a]
         if new != s:
             if keep:
-                t = B.info[0]
-                B.trans[t, 0], B.trans[t, 1], B.trans[t, 2], B.trans[t, 3] = a, d, s, new
-                B.info[0] = t + 1
-            kind = T.st_kind[soff + new]
+                t = info[0]
+                trans[t, 0], trans[t, 1], trans[t, 2], trans[t, 3] = a, d, s, new
+                info[0] = t + 1
+            kind = st_kind[soff + new]
             if kind == FLAG:
-                S.flags[k, a, T.st_flag[soff + new]] = True
+                flags[k, a, st_flag[soff + new]] = True
                 new = start
             elif kind == INC:
-                S.counter[k, a] += 1
+                counter[k, a] += 1
             elif kind == RESET:
-                S.counter[k, a] = 0
-            S.state[k, a] = new
-            c = T.st_child[soff + new]
+                counter[k, a] = 0
+            state[k, a] = new
+            c = st_child[soff + new]
             if c >= 0:  # a fresh instance of the child automaton
-                S.state[c, a] = T.node_start[c]
-                S.counter[c, a] = 0
-                S.flags[c, a, :] = False
-        lf = T.st_leaf[soff + new]
+                state[c, a] = node_start[c]
+                counter[c, a] = 0
+                for f in range(flags.shape[2]):
+                    flags[c, a, f] = False
+        lf = st_leaf[soff + new]
         if lf >= 0:
-            S.leaf[a] = lf
-        c = T.st_child[soff + new]
+            leaf[a] = lf
+        c = st_child[soff + new]
         if c >= 0:
-            S.act[c, S.act_n[c]] = a
-            S.act_n[c] += 1
+            act[c, act_n[c]] = a
+            act_n[c] += 1
 
 
 @kernel
-def _group(T: Any, B: Any, leaf: Any, take: Any, starts: Any) -> None:
+def _group(B: Any, leaf: Any, take: Any, starts: Any) -> None:
     """Agents ``a`` with ``take[a]`` into ``B.order``, grouped by ``leaf[a]`` (ascending within
     a group); group ``l`` is ``B.order[starts[l]:starts[l + 1]]``."""
+    order = B.order
     starts[:] = 0
     for a in range(leaf.size):
         if take[a]:
@@ -187,7 +216,7 @@ def _group(T: Any, B: Any, leaf: Any, take: Any, starts: Any) -> None:
     fill = starts[:-1].copy()
     for a in range(leaf.size):
         if take[a]:
-            B.order[fill[leaf[a]]] = a
+            order[fill[leaf[a]]] = a
             fill[leaf[a]] += 1
 
 
@@ -210,42 +239,43 @@ def _hooks(T: Any, B: Any, w: Any, codes: Any, starts: Any) -> None:
 def _act(T: Any, S: Any, B: Any, w: Any) -> None:
     """Every compiled leaf's hooks: ``stop`` for the agents that left it, ``start`` for those
     that entered, ``step`` for those performing it (one-shot: on entry only)."""
-    n = S.leaf.size
+    leaf, prev, prev_copy, oneshot = S.leaf, S.prev_leaf, S.prev_copy, T.leaf_oneshot
+    n = leaf.size
     starts = np.empty(T.leaf_step.size + 1, np.int64)
     moved = np.empty(n, np.bool_)
     take = np.empty(n, np.bool_)
     for a in range(n):
-        S.prev_copy[a] = S.prev_leaf[a]
-        moved[a] = S.leaf[a] != S.prev_leaf[a]
-    for a in range(n):
-        take[a] = moved[a] and S.prev_leaf[a] >= 0
-    _group(T, B, S.prev_leaf, take, starts)
+        prev_copy[a] = prev[a]
+        moved[a] = leaf[a] != prev[a]
+        take[a] = moved[a] and prev[a] >= 0
+    _group(B, prev, take, starts)
     _hooks(T, B, w, T.leaf_stop, starts)
     for a in range(n):
-        take[a] = moved[a] and S.leaf[a] >= 0
-    _group(T, B, S.leaf, take, starts)
+        take[a] = moved[a] and leaf[a] >= 0
+    _group(B, leaf, take, starts)
     _hooks(T, B, w, T.leaf_start, starts)
     for a in range(n):
-        lf = S.leaf[a]
-        take[a] = lf >= 0 and (moved[a] or not T.leaf_oneshot[lf])
-    _group(T, B, S.leaf, take, starts)
+        take[a] = leaf[a] >= 0 and (moved[a] or not oneshot[leaf[a]])
+    _group(B, leaf, take, starts)
     _hooks(T, B, w, T.leaf_step, starts)
     for a in range(n):
-        S.prev_leaf[a] = S.leaf[a]
+        prev[a] = leaf[a]
 
 
 @kernel
-def run(T: Any, S: Any, B: Any, u: Any, forced: Any, w: Any, entry: int, keep: bool) -> int:
+def run(t: Any, s: Any, b: Any, u: Any, forced: Any, wt: Any, entry: int, keep: bool) -> int:
     """Decide from node ``entry`` on, then act; see the module docstring.
 
+    The named tuples come as plain tuples (Numba's dispatcher types those far faster).
+
     Args:
-        T: the program's tables.
-        S: the runtime's arrays.
-        B: scratch space; after a return of a node's index, ``B.X`` holds its compiled columns
-            and ``B.cur`` its agents' states.
+        t: the program's tables (:class:`~hitab.runtime.kernels.Tables`).
+        s: the runtime's arrays (:class:`~hitab.runtime.kernels.State`).
+        b: scratch space (:class:`~hitab.runtime.kernels.Buffers`); after a return of a
+            node's index, ``X`` holds its compiled columns and ``cur`` its agents' states.
         u: array of shape (n_agents, depth), this step's transition uniforms.
         forced: array of shape (n_agents,), the root states forced (-1: the policy decides).
-        w: the world's compiled state.
+        wt: the world's compiled state, flattened to plain tuples.
         entry: 0 to start the step; ``k + 1`` to go on with node ``k``, which Python has
             completed (its Python columns in ``B.X``, its Python policies' choices in
             ``B.newst``).
@@ -255,28 +285,30 @@ def run(T: Any, S: Any, B: Any, u: Any, forced: Any, w: Any, entry: int, keep: b
         :data:`DONE`; :data:`BAD_VALUE` (a feature value outside its domain, where in
         ``B.info``); or the index of a node for Python to complete.
     """
-    n = S.state.shape[1]
+    T, S, B, w = Tables(*t), State(*s), Buffers(*b), named(wt)
+    state, act, act_n, cur, st_policy = S.state, S.act, S.act_n, B.cur, T.st_policy
+    n = state.shape[1]
     first = 0
     if entry == 0:
         B.info[0] = 0
         S.leaf[:] = -1
-        S.act_n[:] = 0
-        S.act_n[0] = n
+        act_n[:] = 0
+        act_n[0] = n
         for a in range(n):
-            S.act[0, a] = a
+            act[0, a] = a
     else:
         first = entry - 1
-    for k in range(first, S.act_n.size):
-        cnt = S.act_n[k]
+    for k in range(first, act_n.size):
+        cnt = act_n[k]
         if cnt == 0:
             continue
-        idx = S.act[k, :cnt]
+        idx = act[k, :cnt]
         if k != first or entry == 0:
             soff = T.node_soff[k]
             decides = False
             for r in range(cnt):
-                B.cur[r] = S.state[k, idx[r]]
-                decides = decides or T.st_policy[soff + B.cur[r]] >= 0
+                cur[r] = state[k, idx[r]]
+                decides = decides or st_policy[soff + cur[r]] >= 0
             if decides:
                 if not _columns(T, S, B, w, k, idx, cnt):
                     return BAD_VALUE

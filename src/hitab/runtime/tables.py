@@ -28,7 +28,7 @@ from hitab.model.compiled import target_codes
 from hitab.model.features import Domain, FeatureKind
 from hitab.model.world import World
 from hitab.runtime import kernels as kn
-from hitab.runtime.codegen import Forms
+from hitab.runtime.codegen import Forms, shape_of
 from hitab.runtime.policies import HandCoded
 from hitab.runtime.program import Leaf, Node, Policy, Program
 
@@ -279,7 +279,11 @@ def pack(program: Program, world: World) -> Packed:
             values = b.floats.get(name, []) if name in _FLOATS else b.ints.get(name, [])
             arrays[name] = np.array(values, dtype=np.float64 if name in _FLOATS else np.int64)
     forms = Forms(
-        tuple(b.features.items), tuple(b.behave.items), tuple(b.target.items), tuple(b.rule.items)
+        tuple(b.features.items),
+        tuple(b.behave.items),
+        tuple(b.target.items),
+        tuple(b.rule.items),
+        shape_of(world.compiled_state()),
     )
     return Packed(kn.Tables(**arrays), forms, py_cols, py_pols, py_leaves, compiled)
 

@@ -26,8 +26,8 @@ through unchanged (``goto(deposit)`` commands ``goto(deposit)``).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
@@ -36,11 +36,13 @@ from numpy.typing import NDArray
 from hitab.errors import DefinitionError, HitabError
 from hitab.model.automaton import Automaton, Catalog, State, StateKind, Vocabulary
 from hitab.model.behaviors import BasicBehavior, TargetSpec
+from hitab.model.compiled import CompiledBehavior, Kernel
 from hitab.model.features import BOOLEAN, Domain, FeatureSpec, FloatArray, IntArray
 from hitab.model.refs import Ref
 from hitab.model.world import SUPERIOR_TARGET, World
 from hitab.runtime.base import Runtime
 from hitab.runtime.vectorised import VectorisedRuntime
+from hitab.teams import kernels
 
 TargetFn = Callable[["ControllerLayer", IntArray], FloatArray]
 """``fn(layer, controller_idx) -> positions of shape (len(idx), 2)``."""
@@ -76,11 +78,21 @@ class Wrapper(BasicBehavior):
         self.name = name
         self.params = params
         self.doc = f"all subordinates run {name}"
+        self.compiled = CompiledBehavior(
+            kernels.command, args=self._compiled_args, target=self._compiled_target
+        )
 
     def step(self, world: World, idx: IntArray, args: tuple[str, ...]) -> None:
         if not isinstance(world, ControllerLayer):
             raise HitabError(f"wrapper {self.name!r} run outside a controller layer")
         world.command(idx, self.name, args)
+
+    def _compiled_args(self, world: World, args: tuple[str, ...]) -> list[int]:
+        code, pointed = controller_layer(world).command_of(self.name, args)
+        return [code, int(pointed is not None)]
+
+    def _compiled_target(self, world: World, args: tuple[str, ...]) -> str | None:
+        return controller_layer(world).command_of(self.name, args)[1]
 
 
 @dataclass(frozen=True)
@@ -91,11 +103,15 @@ class ControllerSpec:
         features: statistical (or local) features, functions of ``(layer, idx, args)``.
         targets: controller targets, by name, with their position functions.
         behaviors: the controller's own basic behaviors (rarely needed).
+        compiled_targets: compiled forms of the targets, by name (``fn(state, idx, out)``,
+            :meth:`World.compiled_targets`): wrappers pointing at a target without one run
+            through numpy.
     """
 
     features: Sequence[FeatureSpec] = ()
     targets: Sequence[tuple[TargetSpec, TargetFn]] = ()
     behaviors: Sequence[BasicBehavior] = ()
+    compiled_targets: Mapping[str, Kernel] = field(default_factory=dict)
 
 
 def controller_vocabulary(
@@ -162,6 +178,11 @@ class ControllerLayer(World):
         self.agents_runtime: Runtime | None = None
         """The runtime of the world agents at the bottom (set with the attachments)."""
         self._targets = {t.name: fn for t, fn in spec.targets}
+        self._compiled_targets = dict(spec.compiled_targets)
+        if has_superior:
+            self._compiled_targets[SUPERIOR_TARGET] = kernels.superior
+        self.flag_rows: dict[str, int] = {}
+        """The agents' flags compiled statistics read, by row of the layer's ``leaf_flags``."""
         self.vocab = controller_vocabulary(below, spec, has_superior=has_superior)
         self.own_targets = {t.name for t, _ in spec.targets}
         if has_superior:
@@ -217,8 +238,9 @@ class ControllerLayer(World):
                 sub_args.append(a)
         return name, tuple(sub_args), pointed
 
-    def command(self, idx: IntArray, name: str, args: tuple[str, ...]) -> None:
-        """Make the subordinates of controllers ``idx`` run ``name(args)`` (wrapper hook)."""
+    def command_of(self, name: str, args: tuple[str, ...]) -> tuple[int, str | None]:
+        """The commanded state wrapper ``name(args)`` forces below, and the controller target
+        it points subordinates to (None if it points them nowhere)."""
         hit = self._commands.get((name, args))
         if hit is None:
             sub_name, sub_args, pointed = self.translate(name, args)
@@ -226,7 +248,11 @@ class ControllerLayer(World):
             if code is None:
                 raise HitabError(f"no commanded state for {sub_name}({', '.join(sub_args)})")
             hit = self._commands[(name, args)] = (code, pointed)
-        code, pointed = hit
+        return hit
+
+    def command(self, idx: IntArray, name: str, args: tuple[str, ...]) -> None:
+        """Make the subordinates of controllers ``idx`` run ``name(args)`` (wrapper hook)."""
+        code, pointed = self.command_of(name, args)
         commands: NDArray[Any]
         command_pos: NDArray[Any]
         if self._sub_blocks:  # row i of these views is controller i's subordinates
@@ -252,6 +278,35 @@ class ControllerLayer(World):
 
     def advance(self) -> None:
         self.t += 1
+
+    def flag_row(self, flag: str) -> int:
+        """The row of :meth:`compiled_state`'s ``leaf_flags`` that holds ``flag``."""
+        return self.flag_rows.setdefault(flag, len(self.flag_rows))
+
+    def compiled_state(self) -> tuple[Any, ...]:
+        """The layer's arrays for compiled statistics and wrappers (:data:`LayerState`)."""
+        rt = self.agents_runtime
+        names = tuple(self.flag_rows)
+        n = self.base.n_agents
+
+        def raised() -> NDArray[np.bool_]:
+            if rt is None or not names:
+                return np.zeros((max(len(names), 1), n), dtype=bool)
+            return np.stack([rt.child_flag(f) for f in names])
+
+        base = self.base.compiled_state()
+        return kernels.LayerState(
+            self.leaves,
+            self.subordinates,
+            self.commands,
+            self.command_pos,
+            self.superior_target,
+            self.per_pass(("leaf-flags", names), raised),
+            () if base is None else base,
+        )
+
+    def compiled_targets(self) -> Mapping[str, Kernel]:
+        return self._compiled_targets
 
     def subordinate_values(self, values: NDArray[Any], idx: IntArray) -> NDArray[Any]:
         """Rows of a per-subordinate array for controllers ``idx``: shape (len(idx), branching)."""

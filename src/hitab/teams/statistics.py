@@ -19,9 +19,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hitab.errors import HitabError
+from hitab.model.compiled import CompiledFeature
 from hitab.model.features import BOOLEAN, FeatureSpec, FloatArray, IntArray
 from hitab.model.world import World
 from hitab.runtime.base import Runtime
+from hitab.teams import kernels
 from hitab.teams.hierarchy import ControllerLayer, controller_layer
 
 AgentMask = Callable[[World], NDArray[np.bool_]]
@@ -35,37 +37,46 @@ def agent_runtime(layer: ControllerLayer) -> Runtime:
     return layer.agents_runtime
 
 
-def any_leaf_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
-    """Controller feature: some agent under me runs a behavior that has raised ``flag``."""
+def _leaf_flag(name: str, flag: str, every: bool, doc: str) -> FeatureSpec:
+    """Controller feature: some (``every``: every) agent under me raised ``flag``."""
 
     def fn(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
         layer = controller_layer(world)
-        raised = agent_runtime(layer).child_flag(flag)
-        return np.asarray(layer.leaf_values(raised, idx).any(axis=1), dtype=np.float64)
+        rows = layer.leaf_values(agent_runtime(layer).child_flag(flag), idx)
+        return np.asarray(rows.all(axis=1) if every else rows.any(axis=1), dtype=np.float64)
 
-    return FeatureSpec(name, BOOLEAN, fn, (), doc or f"an agent under me raised {flag}")
+    def row(world: World, args: tuple[str, ...]) -> list[int]:
+        return [controller_layer(world).flag_row(flag)]
+
+    compiled = CompiledFeature(kernels.all_leaf_flag if every else kernels.any_leaf_flag, row)
+    return FeatureSpec(name, BOOLEAN, fn, (), doc, compiled)
+
+
+def any_leaf_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
+    """Controller feature: some agent under me runs a behavior that has raised ``flag``."""
+    return _leaf_flag(name, flag, False, doc or f"an agent under me raised {flag}")
 
 
 def all_leaf_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
     """Controller feature: every agent under me runs a behavior that has raised ``flag``."""
-
-    def fn(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        layer = controller_layer(world)
-        raised = agent_runtime(layer).child_flag(flag)
-        return np.asarray(layer.leaf_values(raised, idx).all(axis=1), dtype=np.float64)
-
-    return FeatureSpec(name, BOOLEAN, fn, (), doc or f"every agent under me raised {flag}")
+    return _leaf_flag(name, flag, True, doc or f"every agent under me raised {flag}")
 
 
-def any_leaf(name: str, mask: AgentMask, doc: str) -> FeatureSpec:
-    """Controller feature: ``mask`` holds for some agent under me."""
+def any_leaf(
+    name: str, mask: AgentMask, doc: str, compiled: CompiledFeature | None = None
+) -> FeatureSpec:
+    """Controller feature: ``mask`` holds for some agent under me.
+
+    ``compiled`` is the whole statistic's compiled form, if the domain writes one (the mask is
+    the domain's own, so only the domain can).
+    """
 
     def fn(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
         layer = controller_layer(world)
         values = layer.per_pass(("mask", mask), lambda: mask(layer.base))
         return np.asarray(layer.leaf_values(values, idx).any(axis=1), dtype=np.float64)
 
-    return FeatureSpec(name, BOOLEAN, fn, (), doc)
+    return FeatureSpec(name, BOOLEAN, fn, (), doc, compiled)
 
 
 def agents_per_subordinate(layer: ControllerLayer) -> int:

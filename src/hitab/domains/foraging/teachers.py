@@ -38,12 +38,15 @@ import math
 
 import numpy as np
 
+from hitab.domains.foraging import kernels
 from hitab.domains.foraging.world import BOX, DEPOSIT, Foraging
 from hitab.model.automaton import Automaton, State, StateKind
 from hitab.model.behaviors import TargetSpec
+from hitab.model.compiled import CompiledFeature
 from hitab.model.features import BOOLEAN, FeatureSpec, FloatArray, IntArray
 from hitab.model.refs import Ref
 from hitab.model.world import SUPERIOR_TARGET, World
+from hitab.runtime.jit import kernel
 from hitab.runtime.policies import Decision, Features, Script
 from hitab.teams import statistics
 from hitab.teams.hierarchy import ControllerSpec
@@ -74,6 +77,11 @@ def _signed(angle: FloatArray) -> FloatArray:
 
 def _on(f: Features, name: str) -> np.ndarray:
     return np.asarray(f[name] > 0.5)
+
+
+def _ix(draft: Automaton, *names: str) -> tuple[int, ...]:
+    """State indices of ``draft``, for the compiled rules (which choose by index)."""
+    return tuple(draft.index(n) for n in names)
 
 
 # -- agents ----------------------------------------------------------------------------------
@@ -115,6 +123,20 @@ def goto_rule(state: str, f: Features) -> Decision:
     return Decision(((d < ARRIVE, "done"), (np.abs(a) <= AIM, "forward"), (a > 0, "left")), "right")
 
 
+_G_FORWARD, _G_LEFT, _G_RIGHT, _G_DONE = _ix(goto_draft(), "forward", "left", "right", "done")
+
+
+@kernel
+def goto_compiled(state: int, x: FloatArray) -> int:
+    """:func:`goto_rule` for one row ``(distance-to(X), direction-to(X))``."""
+    a = x[1] - 2 * math.pi if x[1] > math.pi else x[1]
+    if x[0] < ARRIVE:
+        return _G_DONE
+    if abs(a) <= AIM:
+        return _G_FORWARD
+    return _G_LEFT if a > 0 else _G_RIGHT
+
+
 def return_with_box_draft() -> Automaton:
     """``return-with-box``: approach, grab, pull home, release and finish."""
     return Automaton(
@@ -150,6 +172,28 @@ def return_with_box_rule(state: str, f: Features) -> Decision:
     return Decision(((held, "pull"), (~see, "failed"), (close, "grab")), "approach")
 
 
+_R_APPROACH, _R_GRAB, _R_PULL, _R_RELEASE, _R_FINISHED, _R_FAILED = _ix(
+    return_with_box_draft(), "approach", "grab", "pull", "release", "finished", "failed"
+)
+
+
+@kernel
+def return_with_box_compiled(state: int, x: FloatArray) -> int:
+    """:func:`return_with_box_rule` for one row (see, held, distance-to box, to deposit)."""
+    see, held = x[0] > 0.5, x[1] > 0.5
+    if state == _R_PULL:
+        if not held and x[3] > NEAR_HOME:
+            return _R_FAILED
+        return _R_RELEASE if not held else _R_PULL
+    if state == _R_RELEASE:
+        return _R_FINISHED
+    if held:
+        return _R_PULL
+    if not see:
+        return _R_FAILED
+    return _R_GRAB if x[2] <= GRAB_AT else _R_APPROACH
+
+
 def join_draft() -> Automaton:
     """``join(X)``: let go of a box held away from X, then go to X."""
     return Automaton(
@@ -176,6 +220,24 @@ def join_rule(state: str, f: Features) -> Decision:
     return Decision(((held & (d <= REACH), "done"), (held, "release"), (d < ARRIVE, "done")), "go")
 
 
+_J_RELEASE, _J_GO, _J_DONE = _ix(join_draft(), "release", "go", "done")
+
+
+@kernel
+def join_compiled(state: int, x: FloatArray) -> int:
+    """:func:`join_rule` for one row (held, distance-to(X), done)."""
+    held, d = x[0] > 0.5, x[1]
+    if state == _J_GO:
+        return _J_DONE if x[2] > 0.5 else _J_GO
+    if state == _J_RELEASE:
+        return _J_DONE if d < ARRIVE else _J_GO
+    if held and d <= REACH:
+        return _J_DONE
+    if held:
+        return _J_RELEASE
+    return _J_DONE if d < ARRIVE else _J_GO
+
+
 def forage_draft() -> Automaton:
     """``forage``: wander, and return with any box seen."""
     return Automaton(
@@ -197,12 +259,23 @@ def forage_rule(state: str, f: Features) -> Decision:
     return Decision(((_on(f, "i-can-see-a-box"), "return"),), "wander")
 
 
+_F_WANDER, _F_RETURN = _ix(forage_draft(), "wander", "return")
+
+
+@kernel
+def forage_compiled(state: int, x: FloatArray) -> int:
+    """:func:`forage_rule` for one row (see, flag(finished), failed)."""
+    if state == _F_RETURN:
+        return _F_WANDER if x[1] > 0.5 or x[2] > 0.5 else _F_RETURN
+    return _F_RETURN if x[0] > 0.5 else _F_WANDER
+
+
 AGENT_SCRIPTS: tuple[Script, ...] = (
     Script(wander_draft(), mix=WANDER_MIX, keep_every=1),
-    Script(goto_draft(), goto_rule, stateless=True),
-    Script(return_with_box_draft(), return_with_box_rule),
-    Script(join_draft(), join_rule),
-    Script(forage_draft(), forage_rule),
+    Script(goto_draft(), goto_rule, stateless=True, compiled=goto_compiled),
+    Script(return_with_box_draft(), return_with_box_rule, compiled=return_with_box_compiled),
+    Script(join_draft(), join_rule, compiled=join_compiled),
+    Script(forage_draft(), forage_rule, compiled=forage_compiled),
 )
 """The agents' scripts, in training order (each automaton runs only earlier ones)."""
 
@@ -252,6 +325,28 @@ def control_forage_1_rule(state: str, f: Features) -> Decision:
     return Decision((), "forage")  # start and release
 
 
+_C_FORAGE, _C_JOIN, _C_RETURN, _C_RELEASE = _ix(
+    control_forage_1_draft(), "forage", "join", "return", "release"
+)
+
+
+@kernel
+def control_forage_1_compiled(state: int, x: FloatArray) -> int:
+    """:func:`control_forage_1_rule` for one row (attached, done, finished, failed)."""
+    held, done, finished, failed = x[0] > 0.5, x[1] > 0.5, x[2] > 0.5, x[3] > 0.5
+    if state == _C_JOIN:
+        return _C_FORAGE if not held else (_C_RETURN if done else _C_JOIN)
+    if state == _C_RETURN:
+        if finished:
+            return _C_RELEASE
+        if failed:
+            return _C_JOIN if held else _C_FORAGE
+        return _C_RETURN
+    if state == _C_FORAGE:
+        return _C_JOIN if held else _C_FORAGE
+    return _C_FORAGE
+
+
 def control_forage_upper_draft(level: int = 2) -> Automaton:
     """``control-forage-N`` for a level N >= 2."""
     if level < 2:
@@ -287,6 +382,22 @@ def control_forage_upper_rule(state: str, f: Features) -> Decision:
     return Decision((), "control")
 
 
+_U_CONTROL, _U_JOIN, _U_RETURN = _ix(control_forage_upper_draft(), "control", "join", "return")
+
+
+@kernel
+def control_forage_upper_compiled(state: int, x: FloatArray) -> int:
+    """:func:`control_forage_upper_rule` for one row (help, done, finished, failed)."""
+    help_, done, over = x[0] > 0.5, x[1] > 0.5, x[2] > 0.5 or x[3] > 0.5
+    if state == _U_JOIN:
+        return _U_CONTROL if not help_ else (_U_RETURN if done else _U_JOIN)
+    if state == _U_RETURN:
+        return _U_CONTROL if not help_ else (_U_JOIN if over else _U_RETURN)
+    if state == _U_CONTROL:
+        return _U_JOIN if help_ else _U_CONTROL
+    return _U_CONTROL
+
+
 def for_level(upper: Automaton, level: int) -> Automaton:
     """The level-2 form of ``control-forage-N`` renamed for ``level`` (examples unchanged)."""
     states = tuple(
@@ -298,9 +409,15 @@ def for_level(upper: Automaton, level: int) -> Automaton:
 
 def controller_scripts(levels: int) -> tuple[Script, ...]:
     """The controllers' scripts for a hierarchy with ``levels`` controller levels."""
-    out = [Script(control_forage_1_draft(), control_forage_1_rule)]
+    out = [
+        Script(control_forage_1_draft(), control_forage_1_rule, compiled=control_forage_1_compiled)
+    ]
     out += [
-        Script(control_forage_upper_draft(k), control_forage_upper_rule)
+        Script(
+            control_forage_upper_draft(k),
+            control_forage_upper_rule,
+            compiled=control_forage_upper_compiled,
+        )
         for k in range(2, levels + 1)
     ]
     return tuple(out)
@@ -364,7 +481,10 @@ def controller_spec() -> ControllerSpec:
     return ControllerSpec(
         features=(
             statistics.any_leaf(
-                "someone-is-attached-to-a-box", _held, "an agent under me holds a box"
+                "someone-is-attached-to-a-box",
+                _held,
+                "an agent under me holds a box",
+                CompiledFeature(kernels.someone_attached),
             ),
             statistics.all_leaf_flag(
                 "everyone-is-done", "done", "every agent under me finished its goto or join"
@@ -382,6 +502,7 @@ def controller_spec() -> ControllerSpec:
                 (),
                 "an agent under me holds a box needing more agents than one subordinate has, "
                 "and fewer than it needs hold it",
+                CompiledFeature(kernels.needs_help),
             ),
         ),
         targets=(
@@ -394,6 +515,10 @@ def controller_spec() -> ControllerSpec:
                 lambda layer, idx: _pick(layer, idx, True),
             ),
         ),
+        compiled_targets={
+            CLOSEST: kernels.closest_attached,
+            BIGGEST: kernels.biggest_attached,
+        },
     )
 
 

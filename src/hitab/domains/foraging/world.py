@@ -46,6 +46,7 @@ from numpy.typing import NDArray
 from hitab.errors import HitabError
 from hitab.model.automaton import Vocabulary
 from hitab.model.behaviors import FunctionBehavior, TargetSpec
+from hitab.model.compiled import CompiledBehavior, CompiledFeature
 from hitab.model.features import Domain, FeatureSpec, FloatArray, IntArray
 from hitab.model.world import SUPERIOR_TARGET, Drawing, World
 
@@ -135,7 +136,6 @@ class Foraging(World):
             self.box_pos[b] = self._spawn_point(float(self.box_r[b]))
         self.collected = 0
         self.collected_by_need: dict[int, int] = {int(k): 0 for k in np.unique(need)}
-        self._seen_at = -1  # self.t when the vision cache was last brought up to date
         self._recheck = np.zeros(self.n_agents, dtype=np.int64)  # step to recompute each agent
         self._vis_box = np.full(self.n_agents, -1, dtype=np.intp)
         self._vis_dist = np.full(self.n_agents, NO_BOX)
@@ -164,37 +164,34 @@ class Foraging(World):
             shape (n_agents,), :data:`NO_BOX` where none is visible; only the rows of ``idx``
             are current.
         """
-        if self._seen_at != self.t:
-            if idx is None:
-                due = (self._recheck <= self.t).nonzero()[0]
-                self._seen_at = self.t
-            else:
-                due = idx[self._recheck[idx] <= self.t]
-            if due.size == 0:
-                return self._vis_box, self._vis_dist
-            holding = self.attached[due] >= 0
-            held = due[holding]  # a holder sees the box it holds: one distance each
-            if held.size:
-                b = self.attached[held]
-                dx = self.pos[:, 0].take(held) - self.box_pos[:, 0].take(b)
-                dy = self.pos[:, 1].take(held) - self.box_pos[:, 1].take(b)
-                self._vis_box[held] = b
-                self._vis_dist[held] = np.maximum(np.sqrt(dx * dx + dy * dy) - self.box_r[b], 0.0)
-                self._recheck[held] = self.t + 1
-            free = due[~holding]
-            if free.size:
-                pos = self.pos.take(free, axis=0)  # take: far cheaper than pos[free]
-                dx2 = pos[:, 0:1] - self.box_pos[None, :, 0]
-                dy2 = pos[:, 1:2] - self.box_pos[None, :, 1]
-                edge = np.sqrt(dx2 * dx2 + dy2 * dy2) - self.box_r[None, :]
-                nearest = edge.argmin(axis=1)
-                gap = edge.min(axis=1)  # the value at nearest
-                dist = np.maximum(gap, 0.0)
-                seen = dist <= VISION
-                self._vis_box[free] = np.where(seen, nearest, -1)
-                self._vis_dist[free] = np.where(seen, dist, NO_BOX)
-                safe = np.floor((gap - VISION) / (2 * SPEED) - 1e-9).astype(np.int64)
-                self._recheck[free] = self.t + np.where(seen, 1, np.maximum(safe, 1))
+        if idx is None:
+            idx = np.arange(self.n_agents)
+        due = idx[self._recheck[idx] <= self.t]
+        if due.size == 0:
+            return self._vis_box, self._vis_dist
+        holding = self.attached[due] >= 0
+        held = due[holding]  # a holder sees the box it holds: one distance each
+        if held.size:
+            b = self.attached[held]
+            dx = self.pos[:, 0].take(held) - self.box_pos[:, 0].take(b)
+            dy = self.pos[:, 1].take(held) - self.box_pos[:, 1].take(b)
+            self._vis_box[held] = b
+            self._vis_dist[held] = np.maximum(np.sqrt(dx * dx + dy * dy) - self.box_r[b], 0.0)
+            self._recheck[held] = self.t + 1
+        free = due[~holding]
+        if free.size:
+            pos = self.pos.take(free, axis=0)  # take: far cheaper than pos[free]
+            dx2 = pos[:, 0:1] - self.box_pos[None, :, 0]
+            dy2 = pos[:, 1:2] - self.box_pos[None, :, 1]
+            edge = np.sqrt(dx2 * dx2 + dy2 * dy2) - self.box_r[None, :]
+            nearest = edge.argmin(axis=1)
+            gap = edge.min(axis=1)  # the value at nearest
+            dist = np.maximum(gap, 0.0)
+            seen = dist <= VISION
+            self._vis_box[free] = np.where(seen, nearest, -1)
+            self._vis_dist[free] = np.where(seen, dist, NO_BOX)
+            safe = np.floor((gap - VISION) / (2 * SPEED) - 1e-9).astype(np.int64)
+            self._recheck[free] = self.t + np.where(seen, 1, np.maximum(safe, 1))
         return self._vis_box, self._vis_dist
 
     def waiting(self) -> NDArray[np.bool_]:
@@ -210,7 +207,14 @@ class Foraging(World):
             self._recheck[:] = 0
         else:
             self._recheck[agents] = 0
-        self._seen_at = -1
+
+    def compiled_state(self) -> tuple[Any, ...]:
+        """The arrays the compiled forms (:mod:`hitab.domains.foraging.kernels`) use."""
+        return kernels.ForagingState(
+            self.pos, self.heading, self.attached, self.moving, self.box_pos, self.box_r,
+            self.box_need, self.size, self.deposit, self.superior_target, self._recheck,
+            self._vis_box, self._vis_dist, self.t,
+        )  # fmt: skip
 
     def resolve(self, target: str, idx: IntArray) -> FloatArray:
         if target == DEPOSIT:
@@ -291,7 +295,6 @@ class Foraging(World):
         self.moving[:] = False
         self._deliver()
         self.t += 1
-        self._seen_at = -1
 
     def _deliver(self) -> None:
         gap = np.hypot(*(self.box_pos - self.deposit).T) - self.box_r
@@ -419,6 +422,11 @@ def _release(world: World, idx: IntArray, args: tuple[str, ...]) -> None:
     w._invalidate(idx)
 
 
+# The compiled forms read this module's constants, so they are imported once those exist.
+from hitab.domains.foraging import kernels  # noqa: E402
+
+_k = kernels
+
 Foraging.VOCABULARY = Vocabulary.build(
     features=[
         FeatureSpec(
@@ -427,6 +435,7 @@ Foraging.VOCABULARY = Vocabulary.build(
             _distance_to,
             ("X",),
             "distance to X (to the edge of a box); 350 when X is the box and none is seen",
+            CompiledFeature(_k.distance_to),
         ),
         FeatureSpec(
             "direction-to",
@@ -434,25 +443,64 @@ Foraging.VOCABULARY = Vocabulary.build(
             _direction_to,
             ("X",),
             "bearing of X relative to the heading, radians (counter-clockwise)",
+            CompiledFeature(_k.direction_to),
         ),
-        FeatureSpec("i-can-see-a-box", Domain.boolean(), _can_see, (), "a box is within 10 units"),
         FeatureSpec(
-            "i-am-attached-to-a-box", Domain.boolean(), _attached, (), "I am holding a box"
+            "i-can-see-a-box",
+            Domain.boolean(),
+            _can_see,
+            (),
+            "a box is within 10 units",
+            CompiledFeature(_k.can_see),
+        ),
+        FeatureSpec(
+            "i-am-attached-to-a-box",
+            Domain.boolean(),
+            _attached,
+            (),
+            "I am holding a box",
+            CompiledFeature(_k.attached),
         ),
     ],
     behaviors=[
-        FunctionBehavior("forward", _forward, doc="step 0.1 units along the heading"),
-        FunctionBehavior("rotate-left", _rotate_left, doc="turn left in place"),
-        FunctionBehavior("rotate-right", _rotate_right, doc="turn right in place"),
         FunctionBehavior(
-            "grab-box", _grab, one_shot=True, doc="take hold of the visible box if within 5"
+            "forward",
+            _forward,
+            doc="step 0.1 units along the heading",
+            compiled=CompiledBehavior(_k.forward),
         ),
-        FunctionBehavior("release-box", _release, one_shot=True, doc="let go of the box"),
+        FunctionBehavior(
+            "rotate-left",
+            _rotate_left,
+            doc="turn left in place",
+            compiled=CompiledBehavior(_k.rotate_left),
+        ),
+        FunctionBehavior(
+            "rotate-right",
+            _rotate_right,
+            doc="turn right in place",
+            compiled=CompiledBehavior(_k.rotate_right),
+        ),
+        FunctionBehavior(
+            "grab-box",
+            _grab,
+            one_shot=True,
+            doc="take hold of the visible box if within 5",
+            compiled=CompiledBehavior(_k.grab),
+        ),
+        FunctionBehavior(
+            "release-box",
+            _release,
+            one_shot=True,
+            doc="let go of the box",
+            compiled=CompiledBehavior(_k.release),
+        ),
         FunctionBehavior(
             "release-box-and-finish",
             _release,
             one_shot=True,
             doc="let go of the box (the automaton then raises finished)",
+            compiled=CompiledBehavior(_k.release),
         ),
     ],
     targets=[

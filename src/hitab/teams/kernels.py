@@ -1,0 +1,67 @@
+"""Compiled forms of the controllers' parts every world shares: wrappers' commands, the
+statistics over the flags of the agents under a controller, and ``from-controller``.
+
+Each redoes the numpy code it stands for in :mod:`hitab.teams.hierarchy` and
+:mod:`hitab.teams.statistics` (the hierarchy tests run both backends side by side). Written by
+hand for Numba: see :mod:`hitab.model.compiled` for what the forms receive; ``w`` is a
+:data:`LayerState`.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+from typing import Any
+
+from hitab.runtime.jit import kernel
+
+LayerState = namedtuple(
+    "LayerState",
+    ["leaves", "subordinates", "commands", "command_pos", "superior", "leaf_flags", "base"],
+)
+"""A controller layer's arrays (:meth:`ControllerLayer.compiled_state`): who is under whom,
+the commands being written for the level below, where each controller is pointed, the raised
+flags of the agents' current behaviors (a row per flag the statistics read, a column per agent)
+and the agents' world's own compiled state."""
+
+
+@kernel
+def command(w: Any, idx: Any, args: Any, pos: Any) -> None:
+    """A wrapper (:meth:`ControllerLayer.command`): ``args`` is ``(code, pointed)``; with
+    ``pointed``, every subordinate is pointed to its controller's target (``pos``)."""
+    code, pointed = args[0], args[1]
+    for r in range(idx.size):
+        for b in w.subordinates[idx[r]]:
+            w.commands[b] = code
+            if pointed:
+                w.command_pos[b, 0], w.command_pos[b, 1] = pos[r, 0], pos[r, 1]
+
+
+@kernel
+def superior(w: Any, idx: Any, out: Any) -> None:
+    """Target ``from-controller``: where this controller's own controller points it."""
+    for r in range(idx.size):
+        out[r, 0], out[r, 1] = w.superior[idx[r], 0], w.superior[idx[r], 1]
+
+
+@kernel
+def any_leaf_flag(w: Any, idx: Any, args: Any, out: Any) -> None:
+    """Some agent under the controller raised the flag of row ``args[0]``."""
+    raised = w.leaf_flags[args[0]]
+    for r in range(idx.size):
+        out[r] = 0.0
+        for a in w.leaves[idx[r]]:
+            if raised[a]:
+                out[r] = 1.0
+                break
+
+
+@kernel
+def all_leaf_flag(w: Any, idx: Any, args: Any, out: Any) -> None:
+    """Every agent under the controller raised the flag of row ``args[0]``."""
+    raised = w.leaf_flags[args[0]]
+    for r in range(idx.size):
+        out[r] = 1.0
+        for a in w.leaves[idx[r]]:
+            if not raised[a]:
+                out[r] = 0.0
+                break
