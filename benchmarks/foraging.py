@@ -6,7 +6,8 @@ level running its automaton (the hand-coded foraging: the scripts' rules as tran
 functions, over the same compiled programs the trained behaviors run in). Timed in one process,
 one after the other, from the same start:
 
-- hitab's vectorised runtime;
+- hitab's vectorised runtime on each backend that can run here: ``numba`` (compiled) and
+  ``numpy``;
 - hitab's reference interpreter (one agent at a time), on the same hierarchy;
 - a Mesa 3 model of the same hand-coded foraging (``benchmarks/mesa_foraging.py``).
 
@@ -15,9 +16,8 @@ wandering, are cheaper than the rest, when groups gather and pull), then timed o
 ``--steps`` (4,000), in windows of ``--window`` steps whose rates are printed too: the cost per
 step changes as the agents' activities do, and the Mesa model's much more than hitab's. The
 reference interpreter is timed over the first ``--ref-steps`` (200) of those steps only (it is
-about 30 times slower), and its ratio is taken over the same steps, which the vectorised runtime
-runs identically (200 steps rather than fewer: the vectorised runtime does them in a fraction of
-a second, where a hiccup of the shared machine shows).
+far slower), and its ratios are taken over the same steps, which every backend runs
+identically.
 
 Times are the process's CPU time (``time.process_time``), so that other work on a shared machine
 does not count against either side; wall-clock rates and ratios are printed too (``*_wall`` in
@@ -25,12 +25,21 @@ the JSON).
 
 Agent-steps count every agent of the hierarchy, controllers included (781 per step). With
 ``--trained FILE`` (a ``behaviors.json`` written by ``hitab experiment foraging``) the trained
-automata's vectorised rate is reported too.
+automata's rate per backend is reported too.
 
-Scaling (``--scales 1,4,16``): the same setup tiled ``k`` times (``625 k`` agents under ``k``
-four-level hierarchies, a field ``sqrt(k)`` times as wide, ``k`` times the boxes, so density and
-logic are unchanged), timed with the vectorised runtime and with Mesa. The targets are for
-``k = 1``; the scaling rows show how each cost grows with the number of agents.
+Also measured:
+
+- scaling (``--scales 1,4,16``): the same setup tiled ``k`` times (``625 k`` agents under ``k``
+  four-level hierarchies, a field ``sqrt(k)`` times as wide, ``k`` times the boxes, so density
+  and logic are unchanged), timed on each backend and with Mesa;
+- the compile time of the compiled backend (``compile_cold_s``: a new process with an empty
+  cache directory builds the hand-coded hierarchy and runs its first step, so every kernel is
+  compiled; ``compile_warm_s``: the same again, loading them from that cache);
+- ``exp1_run_s``: one run of the first experiment's hand-coded ten controllers of five (60
+  agents), 100,000 steps, as ``hitab experiment foraging`` runs it (``--exp1-steps``);
+- ``value_check_cost``: the numpy backend's rate without the run-time domain checks of feature
+  values over its rate with them, minus one (the compiled backend's checks are a few
+  comparisons per value inside the kernel).
 
 Usage: ``python benchmarks/foraging.py [--steps 4000] [--ref-steps 200] [--trained FILE]``.
 The last line printed is a JSON object with the figures.
@@ -41,22 +50,31 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
+from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from hitab.domains.foraging.teams import ForagingBehaviors, build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import Foraging
 from hitab.experiments.foraging import SETUPS
-from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
+from hitab.experiments.foraging.runs import RunTask, run_task
+from hitab.runtime import ReferenceInterpreter, VectorisedRuntime
+from hitab.runtime.backend import available_backends
+from hitab.runtime.program import GroundFeature
 from mesa_foraging import ForagingModel
 
 BRANCHING = (5, 5, 5, 5)
 SETUP = SETUPS["exp3"]
+RuntimeFactory = Callable[..., Any]
 
 
 def tiled(k: int) -> tuple[int, tuple[float, float], tuple[int, ...]]:
@@ -92,7 +110,7 @@ def _overall(rates: list[float], sizes: list[int]) -> float:
 
 def hitab_rates(
     behaviors: ForagingBehaviors,
-    runtime: type[Runtime],
+    runtime: RuntimeFactory,
     sizes: list[int],
     warmup: int,
     seed: int,
@@ -121,6 +139,58 @@ def mesa_rates(sizes: list[int], warmup: int, seed: int, k: int = 1) -> Timed:
     return _windows(run, n, sizes)
 
 
+_COMPILE = """
+import time
+t0 = time.perf_counter()
+from hitab.domains.foraging.teams import build_hierarchy, hand_coded_behaviors
+from hitab.domains.foraging.world import Foraging
+world = Foraging(625, 1, size=(225.0, 225.0), boxes=(5,) * 25 + (25,) * 5 + (125,))
+h = build_hierarchy(world, hand_coded_behaviors(), (5, 5, 5, 5))
+h.step()
+assert all(rt.compiled for rt in h.runtimes)
+print(time.perf_counter() - t0)
+"""
+
+
+def compile_times() -> tuple[float, float]:
+    """Seconds for a new process to import hitab, build the hand-coded hierarchy and run its
+    first step: with an empty cache (everything compiled) and again (loaded from the cache)."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "HITAB_CACHE_DIR": cache, "NUMBA_CACHE_DIR": f"{cache}/numba"}
+        env.pop("HITAB_BACKEND", None)
+        out = []
+        for _ in range(2):
+            done = subprocess.run(
+                [sys.executable, "-c", _COMPILE], env=env, capture_output=True, text=True
+            )
+            if done.returncode:
+                raise RuntimeError(f"the compile-time run failed: {done.stderr[-2000:]}")
+            out.append(float(done.stdout.split()[-1]))
+        return out[0], out[1]
+
+
+def exp1_run(steps: int) -> tuple[float, float]:
+    """Wall and CPU seconds of one hand-coded exp1 run of ten controllers of five."""
+    task = RunTask("exp1", "10 controllers x 5, hand-coded", 0, 0, steps, max(1, steps // 100))
+    run_task(RunTask(task.setup, task.treatment, 0, 0, 10, 1))  # kernels loaded first
+    c0 = time.process_time()
+    result = run_task(task)
+    return result.seconds, time.process_time() - c0
+
+
+def value_check_cost(hand: ForagingBehaviors, sizes: list[int], warmup: int, seed: int) -> float:
+    """How much faster the numpy backend runs without the domain checks of feature values."""
+    numpy = partial(VectorisedRuntime, backend="numpy")
+    with_checks = _overall(hitab_rates(hand, numpy, sizes, warmup, seed)[0].cpu, sizes)
+    check = GroundFeature.check
+    GroundFeature.check = lambda *a, **k: None  # type: ignore[method-assign]
+    try:
+        without = _overall(hitab_rates(hand, numpy, sizes, warmup, seed)[0].cpu, sizes)
+    finally:
+        GroundFeature.check = check  # type: ignore[method-assign]
+    return without / with_checks - 1
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=4000, help="timed steps after the warm-up")
@@ -130,6 +200,8 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--trained", type=Path, default=None)
     ap.add_argument("--scales", default="1,4,16", help="tilings for the scaling rows ('' for none)")
+    ap.add_argument("--exp1-steps", type=int, default=100_000, help="0: no exp1 run")
+    ap.add_argument("--no-compile-times", action="store_true", help="skip the compile runs")
     args = ap.parse_args()
     scales = [int(x) for x in args.scales.split(",") if x.strip()]
     if args.ref_steps >= args.steps:
@@ -140,61 +212,96 @@ def main() -> None:
         return out + ([total % args.window] if total % args.window else [])
 
     hand = hand_coded_behaviors()
-    # The reference interpreter follows exactly the vectorised trajectory (the runtime tests
-    # check it), so both are timed over the same first --ref-steps steps of the window.
+    backends = available_backends()
+    fastest = backends[0]
+    figures: dict[str, Any] = {
+        "setup": "5x5x5x5, 625 agents + 156 controllers, hand-coded, 225 x 225, 31 boxes",
+        "clock": "process CPU time (wall-clock figures under *_wall)",
+        "backends": list(backends),
+    }
+    t0, t1 = args.warmup, args.warmup + args.steps
+    # Every backend and the reference interpreter follow the same trajectory (the runtime
+    # tests check it), so the reference is timed over the same first --ref-steps steps.
     vec_sizes = [args.ref_steps, *sizes(args.steps - args.ref_steps)]
-    vec_t, n = hitab_rates(hand, VectorisedRuntime, vec_sizes, args.warmup, args.seed)
+    rates: dict[str, Timed] = {}
+    for b in backends:
+        rt = partial(VectorisedRuntime, backend=b)
+        rates[b], n = hitab_rates(hand, rt, vec_sizes, args.warmup, args.seed)
     ref_t, _ = hitab_rates(hand, ReferenceInterpreter, [args.ref_steps], args.warmup, args.seed)
     mesa_sizes = sizes(args.steps)
     mesa_t = mesa_rates(mesa_sizes, args.warmup, args.seed)
-    vec_w, (ref,), mesa_w = vec_t.cpu, ref_t.cpu, mesa_t.cpu
-    vec, mesa = _overall(vec_w, vec_sizes), _overall(mesa_w, mesa_sizes)
-    vec_wall, mesa_wall = _overall(vec_t.wall, vec_sizes), _overall(mesa_t.wall, mesa_sizes)
-    t0, t1 = args.warmup, args.warmup + args.steps
-    figures: dict[str, object] = {
-        "setup": "5x5x5x5, 625 agents + 156 controllers, hand-coded, 225 x 225, 31 boxes",
-        "clock": "process CPU time (wall-clock figures under *_wall)",
+    ref, mesa = ref_t.cpu[0], _overall(mesa_t.cpu, mesa_sizes)
+    mesa_wall = _overall(mesa_t.wall, mesa_sizes)
+    figures |= {
         "agents_counted": n,
         "timed_steps": [t0, t1],
-        "vectorised_agent_steps_per_s": round(vec),
         "reference_agent_steps_per_s": round(ref),
         "mesa_agent_steps_per_s": round(mesa),
-        "ratio_over_reference": round(vec_w[0] / ref, 1),
-        "ratio_over_mesa": round(vec / mesa, 1),
-        "vectorised_windows": [round(r) for r in vec_w[1:]],
-        "mesa_windows": [round(r) for r in mesa_w],
-        "vectorised_agent_steps_per_s_wall": round(vec_wall),
-        "ratio_over_reference_wall": round(vec_t.wall[0] / ref_t.wall[0], 1),
-        "ratio_over_mesa_wall": round(vec_wall / mesa_wall, 1),
+        "mesa_windows": [round(r) for r in mesa_t.cpu],
     }
+    print(f"steps {t0:,} to {t1:,} after a {args.warmup:,}-step warm-up, by process CPU time:")
+    for b in backends:
+        r = rates[b]
+        rate, wall = _overall(r.cpu, vec_sizes), _overall(r.wall, vec_sizes)
+        figures |= {
+            f"{b}_agent_steps_per_s": round(rate),
+            f"{b}_windows": [round(x) for x in r.cpu[1:]],
+            f"{b}_over_reference": round(r.cpu[0] / ref, 1),
+            f"{b}_over_mesa": round(rate / mesa, 1),
+            f"{b}_agent_steps_per_s_wall": round(wall),
+            f"{b}_over_reference_wall": round(r.wall[0] / ref_t.wall[0], 1),
+            f"{b}_over_mesa_wall": round(wall / mesa_wall, 1),
+        }
+        print(
+            f"{b:<6} {rate:>11,.0f} agent-steps/s: {r.cpu[0] / ref:.1f} times the reference "
+            f"(same {args.ref_steps} steps), {rate / mesa:.1f} times Mesa (wall clock {wall:,.0f})"
+        )
+    print(f"reference {ref:,.0f} agent-steps/s over steps {t0:,}-{t0 + args.ref_steps:,}")
+    print(f"mesa 3    {mesa:,.0f} agent-steps/s")
     if args.trained is not None:
         trained = ForagingBehaviors.from_dict(json.loads(args.trained.read_text()))
-        tw, _ = hitab_rates(trained, VectorisedRuntime, sizes(args.steps), args.warmup, args.seed)
-        figures["trained_vectorised_agent_steps_per_s"] = round(_overall(tw.cpu, sizes(args.steps)))
-    print(f"steps {t0:,} to {t1:,} after a {args.warmup:,}-step warm-up, by process CPU time:")
-    print(f"vectorised {vec:,.0f} agent-steps/s (target >= 1,000,000; wall clock {vec_wall:,.0f})")
-    print(
-        f"reference  {ref:,.0f} agent-steps/s over steps {t0:,}-{t0 + args.ref_steps:,}, "
-        f"where the vectorised runtime did {vec_w[0]:,.0f}: ratio {vec_w[0] / ref:.1f} "
-        "(target >= 30)"
-    )
-    print(f"mesa 3     {mesa:,.0f} agent-steps/s: ratio {vec / mesa:.1f} (target >= 10)")
+        for b in backends:
+            rt = partial(VectorisedRuntime, backend=b)
+            tw, _ = hitab_rates(trained, rt, sizes(args.steps), args.warmup, args.seed)
+            rate = _overall(tw.cpu, sizes(args.steps))
+            figures[f"trained_{b}_agent_steps_per_s"] = round(rate)
+            print(f"trained, {b}: {rate:,.0f} agent-steps/s, {rate / mesa:.1f} times Mesa")
     rows = []
     for k in scales:
+        row: dict[str, Any] = {"tiles": k}
         if k == 1:
-            v, m, agents = vec, mesa, n
+            row["agents"] = n
+            row |= {b: figures[f"{b}_agent_steps_per_s"] for b in backends}
+            row["mesa"] = round(mesa)
         else:
             few = sizes(max(args.steps // k, args.window))
-            vw, agents = hitab_rates(hand, VectorisedRuntime, few, args.warmup, args.seed, k)
-            v = _overall(vw.cpu, few)
-            m = _overall(mesa_rates(few, args.warmup, args.seed, k).cpu, few)
-        rows.append({"tiles": k, "agents": agents, "vectorised": round(v), "mesa": round(m)})
+            for b in backends:
+                rt = partial(VectorisedRuntime, backend=b)
+                vw, row["agents"] = hitab_rates(hand, rt, few, args.warmup, args.seed, k)
+                row[b] = round(_overall(vw.cpu, few))
+            row["mesa"] = round(_overall(mesa_rates(few, args.warmup, args.seed, k).cpu, few))
+        row[f"{fastest}_over_mesa"] = round(row[fastest] / row["mesa"], 1)
+        rows.append(row)
         print(
-            f"x{k:<3} {agents:>6} agents: vectorised {v:>10,.0f}, mesa {m:>9,.0f} "
-            f"agent-steps/s, ratio {v / m:.1f}"
+            f"x{k:<3} {row['agents']:>6} agents: "
+            + ", ".join(f"{b} {row[b]:,}" for b in backends)
+            + f", mesa {row['mesa']:,} agent-steps/s: {fastest} {row[fastest] / row['mesa']:.1f}"
+            " times Mesa"
         )
     if rows:
         figures["scaling"] = rows
+    if "numba" in backends and not args.no_compile_times:
+        cold, warm = compile_times()
+        figures |= {"compile_cold_s": round(cold, 2), "compile_warm_s": round(warm, 2)}
+        print(f"compile: {cold:.1f} s in a new process with an empty cache, {warm:.2f} s warm")
+    if args.exp1_steps:
+        wall, cpu = exp1_run(args.exp1_steps)
+        figures |= {"exp1_run_s": round(wall, 2), "exp1_run_cpu_s": round(cpu, 2)}
+        figures["exp1_steps"] = args.exp1_steps
+        print(f"exp1, 60 agents, {args.exp1_steps:,} steps ({fastest}): {wall:.2f} s")
+    cost = value_check_cost(hand, sizes(args.steps), args.warmup, args.seed)
+    figures["value_check_cost_numpy"] = round(cost, 4)
+    print(f"the numpy backend runs {100 * cost:.1f} % faster without the value checks")
     print(json.dumps(figures))
 
 

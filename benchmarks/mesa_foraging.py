@@ -18,8 +18,8 @@ from typing import ClassVar
 
 import mesa
 
-from hitab.domains import foraging as fw
-from hitab.domains import foraging_teachers as ft
+from hitab.domains.foraging import world as fw
+from hitab.domains.foraging import teachers as ft
 
 Point = tuple[float, float]
 

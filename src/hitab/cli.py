@@ -7,6 +7,7 @@ with exit code 1, never as a traceback.
 from __future__ import annotations
 
 import importlib.util
+import os
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -30,6 +31,24 @@ app = typer.Typer(
 )
 err = Console(stderr=True, highlight=False)
 out = Console(highlight=False, soft_wrap=True)
+
+
+@app.callback()
+def _options(
+    backend: Annotated[
+        str | None,
+        typer.Option(
+            envvar="HITAB_BACKEND",
+            help="runtime backend: numba (compiled, the default where Numba imports) or numpy",
+        ),
+    ] = None,
+) -> None:
+    """Options of every command."""
+    if backend is not None:
+        from hitab.runtime.backend import ENV, resolve_backend
+
+        # The environment carries the choice to every runtime, worker processes included.
+        os.environ[ENV] = resolve_backend(backend)
 
 
 def _installed(module: str) -> bool:

@@ -2,17 +2,31 @@
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import inspect
 import pkgutil
+from typing import ClassVar
 
 import numpy as np
 import pytest
 
 import hitab.domains
 from hitab.domains import WorldCheckError, all_domains, check_world, get_world
+from hitab.domains.checks import check_scripts
+from hitab.domains.foraging.teachers import (
+    AGENT_SCRIPTS,
+    controller_scripts,
+    controller_spec,
+    forage_compiled,
+)
+from hitab.domains.foraging.world import Foraging
+from hitab.domains.testbed import kernels as testbed_kernels
 from hitab.domains.testbed.world import Testbed
+from hitab.model.automaton import Vocabulary
+from hitab.model.compiled import CompiledFeature
 from hitab.model.world import World
+from hitab.runtime.backend import available_backends
 
 
 @pytest.mark.parametrize("name", sorted(all_domains()))
@@ -73,3 +87,46 @@ def test_testbed_features_kinds() -> None:
     assert ((d >= 0) & (d < 2 * np.pi)).all()
     with pytest.raises(ValueError, match="no target 'moon'"):
         w.feature("near(moon)")
+
+
+needs_numba = pytest.mark.skipif(
+    "numba" not in available_backends(), reason="compiled forms cannot run here"
+)
+
+
+@needs_numba
+def test_foraging_compiled_rules_follow_their_rules() -> None:
+    features = [*Foraging.VOCABULARY.features.values(), *controller_spec().features]
+    check_scripts([*AGENT_SCRIPTS, *controller_scripts(3)], features)
+
+
+@needs_numba
+def test_check_scripts_catches_a_compiled_rule_that_differs() -> None:
+    goto = AGENT_SCRIPTS[1]
+    wrong = dataclasses.replace(goto, compiled=forage_compiled)  # reads the wrong columns
+    with pytest.raises(WorldCheckError, match="the compiled rule differs from the rule"):
+        check_scripts([wrong], Foraging.VOCABULARY.features.values())
+
+
+class _BadKernel(Testbed):
+    """The testbed whose compiled ``energy`` reads the heading instead."""
+
+    VOCABULARY: ClassVar[Vocabulary]
+
+
+_BadKernel.VOCABULARY = Vocabulary.build(
+    [
+        dataclasses.replace(f, compiled=CompiledFeature(testbed_kernels.heading))
+        if f.name == "energy"
+        else f
+        for f in Testbed.VOCABULARY.features.values()
+    ],
+    Testbed.VOCABULARY.behaviors.values(),
+    Testbed.VOCABULARY.targets.values(),
+)
+
+
+@needs_numba
+def test_check_world_catches_a_compiled_form_that_differs() -> None:
+    with pytest.raises(WorldCheckError, match="compiled feature energy differs"):
+        check_world(lambda n, s: _BadKernel(n, s))

@@ -2,18 +2,24 @@
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
+from functools import partial
+from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from hitab.domains.foraging.teams import ForagingBehaviors, build_hierarchy, hand_coded_behaviors
+from hitab.domains.foraging.world import Foraging
 from hitab.domains.testbed.world import Testbed
 from hitab.errors import HitabError
 from hitab.model import Automaton, Catalog, Example, Ref, State, StateKind
 from hitab.model.automaton import Vocabulary
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
+from hitab.runtime.backend import available_backends
 from hitab.teams.hierarchy import Hierarchy, controller_vocabulary, parse_structure
 from hitab.testing import controllers_for_testbed, random_library
 
@@ -54,14 +60,53 @@ def random_hierarchy(seed: int, branching: tuple[int, ...], runtime: type[Runtim
     branching=st.sampled_from([(), (3,), (2, 2), (2, 3), (2, 2, 2)]),
 )
 def test_hierarchy_runtimes_agree(seed: int, branching: tuple[int, ...]) -> None:
+    """The reference interpreter and every backend; the testbed's controller statistics and
+    group-centre target have no compiled forms, so controllers run mixed nodes and leaves."""
     ref = random_hierarchy(seed, branching, ReferenceInterpreter)
-    vec = random_hierarchy(seed, branching, VectorisedRuntime)
+    vecs = [
+        random_hierarchy(seed, branching, partial(VectorisedRuntime, backend=b))
+        for b in available_backends()
+    ]
     for t in range(120):
         ref.step()
-        vec.step()
-        for level, (a, b) in enumerate(zip(ref.stacks(), vec.stacks(), strict=True)):
+        for vec in vecs:
+            vec.step()
+            for level, (a, b) in enumerate(zip(ref.stacks(), vec.stacks(), strict=True)):
+                np.testing.assert_array_equal(a, b, err_msg=f"level {level} differs at step {t}")
+            np.testing.assert_array_equal(ref.world.pos, vec.world.pos)  # type: ignore[attr-defined]
+
+
+@pytest.mark.skipif("numba" not in available_backends(), reason="Numba cannot run here")
+@pytest.mark.parametrize("trained", [False, True])
+def test_foraging_hierarchies_compiled_match_numpy(trained: bool) -> None:
+    """Box foraging under three levels runs wholly compiled (features, behaviors, rules,
+    statistics, targets, wrappers) and step for step as the numpy backend runs it."""
+    if trained:
+        path = Path(__file__).parents[2] / "docs/results/foraging/behaviors.json"
+        behaviors = ForagingBehaviors.from_dict(json.loads(path.read_text()))
+    else:
+        behaviors = hand_coded_behaviors()
+    runs = []
+    for backend in ("numpy", "numba"):
+        world = Foraging(125, 4, size=(120.0, 120.0), boxes=(5,) * 8 + (25,) * 2)
+        rt = partial(VectorisedRuntime, backend=backend)
+        runs.append((world, build_hierarchy(world, behaviors, (5, 5, 5), runtime=rt)))
+    (wa, ha), (wb, hb) = runs
+    for t in range(600):
+        ha.step()
+        hb.step()
+        for level, (a, b) in enumerate(zip(ha.stacks(), hb.stacks(), strict=True)):
             np.testing.assert_array_equal(a, b, err_msg=f"level {level} differs at step {t}")
-        np.testing.assert_array_equal(ref.world.pos, vec.world.pos)  # type: ignore[attr-defined]
+        for attr in ("pos", "heading", "attached", "box_pos"):
+            np.testing.assert_array_equal(getattr(wa, attr), getattr(wb, attr), err_msg=attr)
+    assert all(rt.compiled for rt in hb.runtimes)
+    if not trained:  # hand-coded: every node and leaf has its compiled form
+        for rt in hb.runtimes:
+            packed = rt._engine.packed  # type: ignore[union-attr]
+            assert packed is not None
+            assert packed.compiled_nodes == len(rt.program.nodes)
+            assert not packed.python_leaves
+    assert wa.collected > 0
 
 
 def test_random_hierarchies_exercise_commands() -> None:

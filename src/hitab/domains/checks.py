@@ -3,20 +3,26 @@
 :func:`check_world` builds worlds from a factory and checks the world contract of
 :mod:`hitab.model.world`: a well-formed vocabulary, determinism under a seed, features that are
 finite, of the right shape and domain and elementwise (a row alone equals the row in a batch),
-behaviors whose hooks run on any subset, JSON-able snapshots.
+behaviors whose hooks run on any subset, JSON-able snapshots, and compiled forms
+(:mod:`hitab.model.compiled`) that give the numpy forms' values and world arrays bit for bit.
+:func:`check_scripts` checks that compiled hand-coded rules choose as their rules do.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 import numpy as np
 
-from hitab.model.features import FeatureKind
+from hitab.model.automaton import StateKind, builtin_domain
+from hitab.model.compiled import arguments
+from hitab.model.features import Domain, FeatureKind, FeatureSpec, FloatArray
 from hitab.model.refs import Ref
 from hitab.model.world import Drawing, World
+from hitab.runtime.jit import UNAVAILABLE
+from hitab.runtime.policies import Script
 
 WorldFactory = Callable[[int, int], World]
 """``factory(n_agents, seed) -> World``."""
@@ -30,8 +36,11 @@ def _fail(world: str, msg: str) -> WorldCheckError:
     return WorldCheckError(f"world {world!r}: {msg}")
 
 
-def _drive(world: World, steps: int, seed: int) -> list[dict[str, Any]]:
-    """Run every behavior on random agent subsets for some steps, collecting snapshots."""
+def _drive(world: World, steps: int, seed: int, compiled: bool = False) -> list[dict[str, Any]]:
+    """Run every behavior on random agent subsets for some steps, collecting snapshots.
+
+    With ``compiled``, behaviors that have compiled forms run those instead.
+    """
     vocab = world.vocabulary()
     targets = sorted(vocab.targets)
     choice = np.random.default_rng(seed)
@@ -45,12 +54,52 @@ def _drive(world: World, steps: int, seed: int) -> list[dict[str, Any]]:
             if idx.size == 0:
                 continue
             args = tuple(targets[int(choice.integers(len(targets)))] for _ in b.params)
-            b.start(world, idx, args)
-            b.step(world, idx, args)
-            b.stop(world, idx, args)
+            c = b.compiled if compiled else None
+            if c is None:
+                b.start(world, idx, args)
+                b.step(world, idx, args)
+                b.stop(world, idx, args)
+                continue
+            ints = np.asarray(arguments(c, world, args))
+            ints = ints.astype(np.int64)
+            pos = np.zeros((idx.size, 2))
+            name = c.target(world, args) if c.target is not None else None
+            if name is not None:
+                world.compiled_targets()[name](world.compiled_state(), idx, pos)
+            for hook in (c.start, c.step, c.stop):
+                if hook is not None:
+                    hook(world.compiled_state(), idx.astype(np.int64), ints, pos)
         world.advance()
         shots.append(world.snapshot())
     return shots
+
+
+def _check_compiled(name: str, factory: WorldFactory, n_agents: int, steps: int) -> None:
+    """Compiled forms give the numpy forms' values and world arrays, bit for bit."""
+    numpy_world, compiled_world = factory(n_agents, 13), factory(n_agents, 13)
+    vocab = numpy_world.vocabulary()
+    targets = sorted(vocab.targets)
+    idx = np.arange(n_agents, dtype=np.int64)
+    for t in range(steps):
+        for spec in vocab.features.values():
+            c = spec.compiled
+            if c is None:
+                continue
+            bindings = [()] if not spec.params else [(x,) * len(spec.params) for x in targets]
+            for args in bindings:
+                want = numpy_world.feature(Ref(spec.name, args), idx)
+                got = np.zeros(n_agents)
+                ints = arguments(c, compiled_world, args)
+                c.fn(compiled_world.compiled_state(), idx, np.asarray(ints, np.int64), got)
+                got = spec.domain.normalise(got)
+                if not np.array_equal(want, got):
+                    raise _fail(
+                        name, f"compiled feature {Ref(spec.name, args)} differs at step {t}"
+                    )
+        a = _drive(numpy_world, 1, 100 + t)
+        b = _drive(compiled_world, 1, 100 + t, compiled=True)
+        if json.dumps(a) != json.dumps(b):
+            raise _fail(name, f"compiled behaviors change the world otherwise at step {t}")
 
 
 def _check_scene(name: str, world: World) -> None:
@@ -150,3 +199,61 @@ def check_world(factory: WorldFactory, *, n_agents: int = 7, steps: int = 25) ->
             single = np.array([w1.feature(ref, np.array([i]))[0] for i in idx])
             if not np.array_equal(single, v):
                 raise _fail(name, f"feature {ref} differs when evaluated one agent at a time")
+    if UNAVAILABLE is None and w1.compiled_state() is not None:
+        _check_compiled(name, factory, n_agents, steps)
+
+
+def _sample(domain: Domain, n: int, rng: np.random.Generator) -> FloatArray:
+    """Values of ``domain`` a rule may meet: its values, or numbers across the range, near
+    its low end and on a grid of halves there (where rules' thresholds tend to be)."""
+    if domain.is_discrete:
+        return rng.integers(0, domain.n_values, size=n).astype(np.float64)
+    if domain.kind is FeatureKind.TOROIDAL:
+        period = float(domain.period or 1.0)
+        near = np.mod(rng.integers(-20, 21, size=n) * 0.05, period)
+        return np.where(rng.random(n) < 0.5, rng.uniform(0, period, size=n), near)
+    low, high = float(domain.low or 0.0), float(domain.high or 1.0)
+    wide = rng.uniform(low, high + 0.1 * (high - low), size=n)
+    small = rng.uniform(low, low + 0.1 * (high - low), size=n)
+    pick = rng.integers(0, 3, size=n)
+    return np.where(pick == 0, wide, np.where(pick == 1, small, np.round(small * 2) / 2))
+
+
+def check_scripts(
+    scripts: Sequence[Script], features: Iterable[FeatureSpec], *, rows: int = 600, seed: int = 0
+) -> None:
+    """Every compiled rule chooses as its script's rule does, in every state.
+
+    Args:
+        scripts: the scripts; those without a compiled rule are skipped.
+        features: the world features the drafts read (built-in ones are known).
+        rows: feature rows drawn per script (:func:`_sample`).
+        seed: seed of the draws.
+
+    Raises:
+        WorldCheckError: the first rule and state where they differ.
+    """
+    if UNAVAILABLE is not None:
+        return
+    known = {f.name: f.domain for f in features}
+    rng = np.random.default_rng(seed)
+    for script in scripts:
+        fn, draft = script.compiled, script.draft
+        if fn is None or script.rule is None:
+            continue
+        domains = [builtin_domain(f) or known[f.name] for f in draft.features]
+        X = np.zeros((rows, len(domains)))
+        for j, d in enumerate(domains):
+            X[:, j] = _sample(d, rows, rng)
+        cols = {str(f): X[:, j] for j, f in enumerate(draft.features)}
+        for s in draft.states:
+            if s.kind is StateKind.FLAG:
+                continue
+            want = script.decide(s.name, cols, rows)
+            got = np.array([fn(draft.index(s.name), x) for x in X])
+            if not np.array_equal(want, got):
+                row = int(np.argmax(want != got))
+                raise WorldCheckError(
+                    f"script of {draft.name!r}: the compiled rule differs from the rule in state "
+                    f"{s.name!r} for features {X[row].tolist()}"
+                )

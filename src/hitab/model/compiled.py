@@ -78,4 +78,19 @@ def target_codes(world: World, targets: tuple[str, ...]) -> list[int]:
     return [world.target_code(t) for t in targets]
 
 
-__all__ = ["ArgsFn", "CompiledBehavior", "CompiledFeature", "Kernel", "TargetFn", "target_codes"]
+def arguments(
+    form: CompiledFeature | CompiledBehavior, world: World, targets: tuple[str, ...]
+) -> list[int]:
+    """The ``args`` a compiled form is called with in ``world`` for the bound ``targets``."""
+    return list(form.args(world, targets)) if form.args else target_codes(world, targets)
+
+
+__all__ = [
+    "ArgsFn",
+    "CompiledBehavior",
+    "CompiledFeature",
+    "Kernel",
+    "TargetFn",
+    "arguments",
+    "target_codes",
+]

@@ -65,11 +65,16 @@ def shape_of(value: object) -> Shape | None:
     return type(value), inner
 
 
-def flatten(value: Any) -> Any:
-    """A compiled state with every named tuple in it made a plain tuple."""
-    if isinstance(value, tuple) and hasattr(value, "_fields"):
-        return tuple(flatten(v) for v in value)
-    return value
+def flatten(value: Any, shape: Shape | None) -> Any:
+    """A compiled state of shape ``shape`` with every named tuple in it made a plain tuple."""
+    if shape is None:
+        return value
+    if not shape[1]:
+        return tuple(value)
+    out = list(value)
+    for i, inner in shape[1]:
+        out[i] = flatten(out[i], inner)
+    return tuple(out)
 
 
 def _rebuild(shape: Shape, expr: str, imports: list[str]) -> str:

@@ -42,23 +42,34 @@ class CompiledEngine:
         self.runtime = runtime
         p = runtime.program
         n, n_nodes = runtime.n_agents, len(p.nodes)
+        width = max((len(node.features) for node in p.nodes), default=0)
         act = np.zeros((n_nodes, n), dtype=np.int64)
         act[0] = np.arange(n)
         act_n = np.zeros(n_nodes, dtype=np.int64)
         act_n[0] = n
-        self.S = kn.State(
-            runtime.state, runtime.counter, runtime.flags, runtime.leaf, runtime.prev_leaf,
-            runtime.prev_leaf.copy(), act, act_n,
-        )  # fmt: skip
-        width = max((len(node.features) for node in p.nodes), default=0)
-        self.B = kn.Buffers(
-            np.zeros((n, max(width, 1))), np.zeros(n), np.zeros(n, dtype=np.int64),
-            np.zeros(n, dtype=np.int64), np.zeros((n * p.depth, 4), dtype=np.int64),
-            np.zeros(4, dtype=np.int64), np.zeros(n, dtype=np.int64), np.zeros((n, 2)),
-        )  # fmt: skip
+        state = [
+            ("state", runtime.state), ("counter", runtime.counter), ("leaf", runtime.leaf),
+            ("prev_leaf", runtime.prev_leaf), ("prev_copy", runtime.prev_leaf.copy()),
+            ("act", act), ("act_n", act_n),
+        ]  # fmt: skip
+        buffers = [
+            ("X", np.zeros((n, max(width, 1)))), ("col", np.zeros(n)),
+            ("cur", np.zeros(n, dtype=np.int64)), ("newst", np.zeros(n, dtype=np.int64)),
+            ("trans", np.zeros((n * p.depth, 4), dtype=np.int64)),
+            ("info", np.zeros(4, dtype=np.int64)), ("order", np.zeros(n, dtype=np.int64)),
+            ("pos", np.zeros((n, 2))),
+        ]  # fmt: skip
+        self.block = block = kn.Block(state + buffers)
+        v = block.views
+        # The runtime's own arrays become the block's: both backends read and write the same.
+        runtime.state, runtime.counter = v["state"], v["counter"]
+        runtime.leaf, runtime.prev_leaf = v["leaf"], v["prev_leaf"]
+        self.S = kn.State(*(runtime.flags if f == "flags" else v[f] for f in kn.State._fields))
+        self.B = kn.Buffers(*(v[f] for f in kn.Buffers._fields))
+        self.args = (block.ints, block.floats, block.header, runtime.flags)
         self.no_force = np.full(n, -1, dtype=np.int64)
         self.packed: Packed | None = None
-        self.plain: tuple[tuple[Any, ...], ...] = ()
+        self.plain: tuple[Any, Any, Any, Any, Any, Any, Any] = (None,) * 7
         self.kernel: Any = None
         self.version = -1
         self.active = False
@@ -71,13 +82,13 @@ class CompiledEngine:
         self.version = rt.program.version
         leaves = len(rt.program.leaves)
         self.active = packed.compiled_nodes > 0 or len(packed.python_leaves) < leaves
+        t = packed.tables
+        self.plain = (t.ints, t.floats, t.header, *self.args)
         if self.active:
             self.kernel = kernel_module(packed.forms)
-            # Plain tuples: Numba's dispatcher types them far faster than named ones.
-            self.plain = (tuple(packed.tables), tuple(self.S), tuple(self.B))
         if self.active and not was:
             # The numpy backend may have run so far: take its agents from the states.
-            kn.active_lists(packed.tables, self.S)
+            kn.active_lists(*self.plain)
         elif was and not self.active:
             rt._rebuild_active()
 
@@ -95,10 +106,10 @@ class CompiledEngine:
         packed, B = self.packed, self.B
         assert packed is not None  # packed together with active
         f = self.no_force if forced is None else forced
-        w = flatten(rt.world.compiled_state())
-        run, entry, plain = self.kernel.run, 0, self.plain
+        w = flatten(rt.world.compiled_state(), packed.forms.state)
+        run, entry, (ti, tf, th, si, sf, sh, flags) = self.kernel.run, 0, self.plain
         while True:
-            r = run(plain[0], plain[1], plain[2], u, f, w, entry, rt.keep_transitions)
+            r = run(ti, tf, th, si, sf, sh, flags, u, f, w, entry, rt.keep_transitions)
             if r == step.DONE:
                 break
             if r == step.BAD_VALUE:
@@ -162,7 +173,7 @@ class CompiledEngine:
         rt = self.runtime
         out = np.full((rt.n_agents, rt.program.depth), -1, dtype=np.int64)
         if self.packed is not None:
-            kn.stacks(self.packed.tables, self.S, out)
+            kn.stacks(*self.plain, out)
             return out
         for node in rt.program.nodes:  # not stepped yet: the root's agents only
             cnt = int(self.S.act_n[node.index])
@@ -173,7 +184,7 @@ class CompiledEngine:
     def restarted(self) -> None:
         """Agents' states were reset outside a step: rebuild every node's agents."""
         if self.packed is not None:
-            kn.active_lists(self.packed.tables, self.S)
+            kn.active_lists(*self.plain)
 
 
 __all__ = ["CompiledEngine"]

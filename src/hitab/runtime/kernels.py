@@ -79,6 +79,141 @@ Buffers = namedtuple("Buffers", ["X", "col", "cur", "newst", "trans", "info", "o
 Python policies there), the transitions (``trans``, ``info[0]`` rows), where a bad value was
 (``info[1:4]``: node, row, column), agents grouped by leaf (``order``) and target positions."""
 
+TABLE_FLOATS = frozenset(
+    ["col_period", "cum", "kd_low", "kd_period", "kd_width", "kx", "tr_hi", "tr_lo"]
+)
+"""Fields of :data:`Tables` that hold floats (the others hold int64)."""
+TABLE_MATRICES = frozenset(["flag_slot", "pol"])
+"""Fields of :data:`Tables` that are 2-D."""
+STATE_MATRICES = frozenset(["act", "counter", "state"])
+BUFFER_FLOATS = frozenset(["X", "col", "pos"])
+BUFFER_MATRICES = frozenset(["X", "pos", "trans"])
+
+
+class Block:
+    """Arrays laid end to end in one int64 and one float64 array, with a header saying where
+    each is (rows ``offset, rows, columns``), so that a kernel takes three arguments instead of
+    one per array (Numba's dispatcher costs about a tenth of a microsecond per array).
+
+    Args:
+        arrays: the arrays by name, in the order the kernel's unpacking expects; ints and
+            floats, 1-D or 2-D. ``views`` holds the block's copies, which both sides share.
+    """
+
+    def __init__(self, arrays: list[tuple[str, Any]]) -> None:
+        sizes = {"i": 0, "f": 0}
+        spots = []
+        for _, a in arrays:
+            kind = "f" if a.dtype.kind == "f" else "i"
+            rows, cols = (a.shape[0], a.shape[1]) if a.ndim == 2 else (a.size, 1)
+            spots.append((kind, sizes[kind], rows, cols))
+            sizes[kind] += a.size
+        self.ints = np.zeros(sizes["i"], dtype=np.int64)
+        self.floats = np.zeros(sizes["f"], dtype=np.float64)
+        self.header = np.array([(o, r, c) for _, o, r, c in spots], dtype=np.int64).reshape(-1, 3)
+        self.views: dict[str, Any] = {}
+        for (name, a), (kind, o, _, _) in zip(arrays, spots, strict=True):
+            flat = (self.floats if kind == "f" else self.ints)[o : o + a.size]
+            view = flat.reshape(a.shape)
+            view[...] = a
+            self.views[name] = view
+
+
+@kernel
+def _i(ints: Any, H: Any, k: int) -> Any:
+    return ints[H[k, 0] : H[k, 0] + H[k, 1]]
+
+
+@kernel
+def _i2(ints: Any, H: Any, k: int) -> Any:
+    return ints[H[k, 0] : H[k, 0] + H[k, 1] * H[k, 2]].reshape((H[k, 1], H[k, 2]))
+
+
+@kernel
+def _f(F: Any, H: Any, k: int) -> Any:
+    return F[H[k, 0] : H[k, 0] + H[k, 1]]
+
+
+@kernel
+def _f2(F: Any, H: Any, k: int) -> Any:
+    return F[H[k, 0] : H[k, 0] + H[k, 1] * H[k, 2]].reshape((H[k, 1], H[k, 2]))
+
+
+@kernel
+def tables(ints: Any, F: Any, H: Any) -> Any:
+    """:data:`Tables` from its :class:`Block` (the fields in order)."""
+    return Tables(
+        _i(ints, H, 0),
+        _i(ints, H, 1),
+        _i(ints, H, 2),
+        _i(ints, H, 3),
+        _i(ints, H, 4),
+        _i(ints, H, 5),
+        _i(ints, H, 6),
+        _i(ints, H, 7),
+        _i(ints, H, 8),
+        _i(ints, H, 9),
+        _i(ints, H, 10),
+        _i(ints, H, 11),
+        _i(ints, H, 12),
+        _i(ints, H, 13),
+        _i(ints, H, 14),
+        _i(ints, H, 15),
+        _i(ints, H, 16),
+        _f(F, H, 17),
+        _i2(ints, H, 18),
+        _i(ints, H, 19),
+        _i(ints, H, 20),
+        _i2(ints, H, 21),
+        _i(ints, H, 22),
+        _i(ints, H, 23),
+        _i(ints, H, 24),
+        _f(F, H, 25),
+        _f(F, H, 26),
+        _i(ints, H, 27),
+        _f(F, H, 28),
+        _i(ints, H, 29),
+        _f(F, H, 30),
+        _i(ints, H, 31),
+        _i(ints, H, 32),
+        _f(F, H, 33),
+        _f(F, H, 34),
+        _f(F, H, 35),
+        _i(ints, H, 36),
+        _i(ints, H, 37),
+        _i(ints, H, 38),
+        _i(ints, H, 39),
+        _i(ints, H, 40),
+        _i(ints, H, 41),
+        _i(ints, H, 42),
+    )
+
+
+@kernel
+def state_and_buffers(ints: Any, F: Any, H: Any, flags: Any) -> Any:
+    """:data:`State` and :data:`Buffers` from their :class:`Block` and the flags."""
+    state = State(
+        _i2(ints, H, 0),
+        _i2(ints, H, 1),
+        flags,
+        _i(ints, H, 2),
+        _i(ints, H, 3),
+        _i(ints, H, 4),
+        _i2(ints, H, 5),
+        _i(ints, H, 6),
+    )
+    buffers = Buffers(
+        _f2(F, H, 7),
+        _f(F, H, 8),
+        _i(ints, H, 9),
+        _i(ints, H, 10),
+        _i2(ints, H, 11),
+        _i(ints, H, 12),
+        _i(ints, H, 13),
+        _f2(F, H, 14),
+    )
+    return state, buffers
+
 
 @kernel
 def contains(kind: int, n_values: int, x: float) -> bool:
@@ -256,34 +391,41 @@ def arctan2(y: Any, x: Any, out: Any) -> None:
 
 
 @kernel
-def active_lists(T: Any, S: Any) -> None:
+def active_lists(ti: Any, tf: Any, th: Any, si: Any, sf: Any, sh: Any, flags: Any) -> None:
     """Rebuild every node's agents from the states (after agents were restarted)."""
-    n = S.state.shape[1]
-    S.act_n[:] = 0
-    S.act_n[0] = n
+    T = tables(ti, tf, th)
+    S = state_and_buffers(si, sf, sh, flags)[0]
+    state, act, act_n, st_child, node_soff = S.state, S.act, S.act_n, T.st_child, T.node_soff
+    n = state.shape[1]
+    act_n[:] = 0
+    act_n[0] = n
     for a in range(n):
-        S.act[0, a] = a
-    for k in range(S.act_n.size):
-        soff = T.node_soff[k]
-        for r in range(S.act_n[k]):
-            a = S.act[k, r]
-            c = T.st_child[soff + S.state[k, a]]
+        act[0, a] = a
+    for k in range(act_n.size):
+        soff = node_soff[k]
+        for r in range(act_n[k]):
+            a = act[k, r]
+            c = st_child[soff + state[k, a]]
             if c >= 0:
-                S.act[c, S.act_n[c]] = a
-                S.act_n[c] += 1
+                act[c, act_n[c]] = a
+                act_n[c] += 1
 
 
 @kernel
-def stacks(T: Any, S: Any, out: Any) -> None:
+def stacks(ti: Any, tf: Any, th: Any, si: Any, sf: Any, sh: Any, flags: Any, out: Any) -> None:
     """``out[a, depth]``: agent ``a``'s state at each depth (``out`` filled with -1 first)."""
-    for k in range(S.act_n.size):
-        d = T.node_depth[k]
-        for r in range(S.act_n[k]):
-            a = S.act[k, r]
-            out[a, d] = S.state[k, a]
+    T = tables(ti, tf, th)
+    S = state_and_buffers(si, sf, sh, flags)[0]
+    state, act, act_n, node_depth = S.state, S.act, S.act_n, T.node_depth
+    for k in range(act_n.size):
+        d = node_depth[k]
+        for r in range(act_n[k]):
+            a = act[k, r]
+            out[a, d] = state[k, a]
 
 
 __all__ = [
+    "Block",
     "Buffers",
     "State",
     "Tables",
@@ -296,4 +438,6 @@ __all__ = [
     "mix_choose",
     "normalise",
     "stacks",
+    "state_and_buffers",
+    "tables",
 ]

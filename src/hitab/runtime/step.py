@@ -38,14 +38,13 @@ from hitab.runtime.kernels import (
     RULE,
     TOROIDAL,
     WORLD,
-    Buffers,
-    State,
-    Tables,
     c45_choose,
     contains,
     knn_choose,
     mix_choose,
     normalise,
+    state_and_buffers,
+    tables,
 )
 
 DONE, BAD_VALUE = -1, -2
@@ -263,29 +262,37 @@ def _act(T: Any, S: Any, B: Any, w: Any) -> None:
 
 
 @kernel
-def run(t: Any, s: Any, b: Any, u: Any, forced: Any, wt: Any, entry: int, keep: bool) -> int:
+def run(
+    ti: Any, tf: Any, th: Any, si: Any, sf: Any, sh: Any, flags: Any, u: Any, forced: Any,
+    wt: Any, entry: int, keep: bool,
+) -> int:  # fmt: skip
     """Decide from node ``entry`` on, then act; see the module docstring.
 
-    The named tuples come as plain tuples (Numba's dispatcher types those far faster).
+    Arguments come packed (:class:`~hitab.runtime.kernels.Block`, plain tuples): Numba's
+    dispatcher costs about a tenth of a microsecond per array and far more per named tuple.
 
     Args:
-        t: the program's tables (:class:`~hitab.runtime.kernels.Tables`).
-        s: the runtime's arrays (:class:`~hitab.runtime.kernels.State`).
-        b: scratch space (:class:`~hitab.runtime.kernels.Buffers`); after a return of a
-            node's index, ``X`` holds its compiled columns and ``cur`` its agents' states.
+        ti: the program's tables (:data:`~hitab.runtime.kernels.Tables`) as a block, with
+            ``tf`` and ``th``.
+        si: the runtime's arrays and scratch space (:data:`~hitab.runtime.kernels.State`,
+            :data:`~hitab.runtime.kernels.Buffers`) as a block, with ``sf``, ``sh`` and the
+            flags. After a return of a node's index, the buffers' ``X`` holds its compiled
+            columns and ``cur`` its agents' states.
         u: array of shape (n_agents, depth), this step's transition uniforms.
         forced: array of shape (n_agents,), the root states forced (-1: the policy decides).
         wt: the world's compiled state, flattened to plain tuples.
         entry: 0 to start the step; ``k + 1`` to go on with node ``k``, which Python has
-            completed (its Python columns in ``B.X``, its Python policies' choices in
-            ``B.newst``).
+            completed (its Python columns in ``X``, its Python policies' choices in
+            ``newst``).
         keep: whether to record the transitions.
 
     Returns:
-        :data:`DONE`; :data:`BAD_VALUE` (a feature value outside its domain, where in
-        ``B.info``); or the index of a node for Python to complete.
+        :data:`DONE`; :data:`BAD_VALUE` (a feature value outside its domain, where in the
+        buffers' ``info``); or the index of a node for Python to complete.
     """
-    T, S, B, w = Tables(*t), State(*s), Buffers(*b), named(wt)
+    T = tables(ti, tf, th)
+    S, B = state_and_buffers(si, sf, sh, flags)
+    w = named(wt)
     state, act, act_n, cur, st_policy = S.state, S.act, S.act_n, B.cur, T.st_policy
     n = state.shape[1]
     first = 0

@@ -24,7 +24,7 @@ import numpy as np
 
 from hitab.learn.c45 import C45
 from hitab.learn.knn import KNN
-from hitab.model.compiled import target_codes
+from hitab.model.compiled import arguments
 from hitab.model.features import Domain, FeatureKind
 from hitab.model.world import World
 from hitab.runtime import kernels as kn
@@ -60,7 +60,7 @@ class Packed:
     """A program's tables, the forms they call, and what is left to Python.
 
     Attributes:
-        tables: the arrays (:class:`hitab.runtime.kernels.Tables`).
+        tables: the arrays (:data:`hitab.runtime.kernels.Tables`) as one block.
         forms: the compiled forms the tables' codes refer to.
         python_columns: per node, the indices of its feature columns Python computes.
         python_policies: per node, ``(state, policy)`` pairs Python decides.
@@ -68,7 +68,7 @@ class Packed:
         compiled_nodes: how many nodes run wholly compiled.
     """
 
-    tables: Any
+    tables: kn.Block
     forms: Forms
     python_columns: list[list[int]]
     python_policies: list[list[tuple[int, Policy]]]
@@ -167,9 +167,7 @@ class _Builder:
             c = g.spec.compiled
             if c is not None and self.has_state:
                 src, code = kn.WORLD, self.features(c.fn)
-                args = list(
-                    c.args(self.world, g.args) if c.args else target_codes(self.world, g.args)
-                )
+                args = arguments(c, self.world, g.args)
         aoff, an = self.args(args)
         for name, v in (("col_src", src), ("col_code", code), ("col_aoff", aoff), ("col_an", an)):
             self.i(name).append(v)
@@ -193,9 +191,7 @@ class _Builder:
         args: list[int] = []
         codes = [-1, -1, -1]
         if c is not None and ok:
-            args = list(
-                c.args(self.world, lf.args) if c.args else target_codes(self.world, lf.args)
-            )
+            args = arguments(c, self.world, lf.args)
             codes = [self.behave(h) if h is not None else -1 for h in (c.step, c.start, c.stop)]
         aoff, an = self.args(args)
         for name, v in zip(("leaf_step", "leaf_start", "leaf_stop"), codes, strict=True):
@@ -230,9 +226,6 @@ def _canonical(b: _Builder, program: Program) -> None:
     }
     for r in sorted(rules.values(), key=lambda r: (r.__module__, r.__qualname__)):
         b.rule(r)
-
-
-_FLOATS = ("col_period", "tr_lo", "tr_hi", "cum", "kx", "kd_low", "kd_width", "kd_period")
 
 
 def pack(program: Program, world: World) -> Packed:
@@ -276,8 +269,9 @@ def pack(program: Program, world: World) -> Packed:
     arrays["pol"] = np.array(b.pol, dtype=np.int64).reshape(-1, 8)
     for name in kn.Tables._fields:
         if name not in arrays:
-            values = b.floats.get(name, []) if name in _FLOATS else b.ints.get(name, [])
-            arrays[name] = np.array(values, dtype=np.float64 if name in _FLOATS else np.int64)
+            floats = name in kn.TABLE_FLOATS
+            values = b.floats.get(name, []) if floats else b.ints.get(name, [])
+            arrays[name] = np.array(values, dtype=np.float64 if floats else np.int64)
     forms = Forms(
         tuple(b.features.items),
         tuple(b.behave.items),
@@ -285,7 +279,8 @@ def pack(program: Program, world: World) -> Packed:
         tuple(b.rule.items),
         shape_of(world.compiled_state()),
     )
-    return Packed(kn.Tables(**arrays), forms, py_cols, py_pols, py_leaves, compiled)
+    block = kn.Block([(name, arrays[name]) for name in kn.Tables._fields])
+    return Packed(block, forms, py_cols, py_pols, py_leaves, compiled)
 
 
 __all__ = ["Packed", "pack"]

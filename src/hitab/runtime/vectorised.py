@@ -359,7 +359,7 @@ class VectorisedRuntime(Runtime):
                 if not idx.size:
                     continue
             lf.behavior.step(world, idx, lf.args)
-        self.prev_leaf = leaf.copy()
+        self.prev_leaf[:] = leaf  # in place: the compiled backend shares the array
 
     def child_flag(self, flag: str) -> NDArray[np.bool_]:
         # Controllers read the same flags many times between two decisions of this runtime;
