@@ -130,3 +130,30 @@ _BadKernel.VOCABULARY = Vocabulary.build(
 def test_check_world_catches_a_compiled_form_that_differs() -> None:
     with pytest.raises(WorldCheckError, match="compiled feature energy differs"):
         check_world(lambda n, s: _BadKernel(n, s))
+
+
+@needs_numba
+def test_foraging_compiled_physics_is_numpys() -> None:
+    """Foraging steps its physics compiled where Numba runs: the same arrays as numpy's."""
+    from hitab.domains.foraging import kernels
+
+    a, b = Foraging(40, 5, size=(70.0, 70.0)), Foraging(40, 5, size=(70.0, 70.0))
+    for w in (a, b):  # crowd the boxes so that pulling and edges happen
+        w.pos[:] = w.box_pos[np.arange(40) % len(w.box_need)] + 1.0
+    behaviors = Foraging.VOCABULARY.behaviors
+    rng = np.random.default_rng(3)
+    for t in range(400):
+        pick = rng.integers(0, 5, size=40)
+        for w in (a, b):
+            for k, name in enumerate(["forward", "rotate-left", "grab-box", "release-box"]):
+                idx = np.flatnonzero(pick == k) if k != 0 else np.flatnonzero(pick >= 3)
+                if idx.size:
+                    behaviors[name].step(w, idx, ())
+        a._move()
+        kernels.advance(b.compiled_state(), *b._scratch)
+        for w in (a, b):
+            w._deliver()
+            w.t += 1
+        for attr in ("pos", "heading", "attached", "box_pos", "moving"):
+            np.testing.assert_array_equal(getattr(a, attr), getattr(b, attr), err_msg=f"{t}")
+    assert a.collected or (a.attached >= 0).any()

@@ -201,6 +201,15 @@ class VectorisedRuntime(Runtime):
         A table per node and column holds, per state, the flat offset of the child's value for
         agent 0; agent i's value sits i counters or i flag rows further on.
         """
+        at = self._child_lut(node, flag).take(cur)
+        if flag is None:
+            return self.counter.reshape(-1).take(np.maximum(at, 0) + idx), at
+        width = self.flags.shape[2]
+        return self.flags.reshape(-1).take(np.maximum(at, 0) + idx * width), at
+
+    def _child_lut(self, node: Node, flag: str | None) -> IntArray:
+        """The table of :meth:`_child_values`: per state of ``node``, the flat offset of the
+        child's counter (``flag`` None) or flag for agent 0, -1 where there is none."""
         key = (node.index, flag)
         lut = self._child_luts.get(key)
         n, width = self.flags.shape[1], self.flags.shape[2]
@@ -212,10 +221,13 @@ class VectorisedRuntime(Runtime):
                 elif (slot := self._flag_slot[k].get(flag)) is not None:
                     lut[s] = k * n * width + slot
             self._child_luts[key] = lut
-        at = lut.take(cur)
-        if flag is None:
-            return self.counter.reshape(-1).take(np.maximum(at, 0) + idx), at
-        return self.flags.reshape(-1).take(np.maximum(at, 0) + idx * width), at
+        return lut
+
+    def child_flag_table(self, flag: str) -> IntArray:
+        """Where :meth:`child_flag` reads ``flag``, for compiled statistics: per root state,
+        the offset of the flag of agent 0 in ``flags.ravel()`` (agent ``i``'s is ``i *
+        flags.shape[2]`` further on), -1 where the root's state has no such flag."""
+        return self._child_lut(self.program.nodes[0], flag)
 
     def _decide(self, u: FloatArray, forced: IntArray | None) -> IntArray:
         if self._engine is not None:

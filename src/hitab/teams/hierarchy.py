@@ -182,6 +182,7 @@ class ControllerLayer(World):
         if has_superior:
             self._compiled_targets[SUPERIOR_TARGET] = kernels.superior
         self.flag_rows: dict[str, int] = {}
+        self._flag_tables: tuple[object, NDArray[np.int64]] = (None, np.zeros((0, 0), np.int64))
         """The agents' flags compiled statistics read, by row of the layer's ``leaf_flags``."""
         self.vocab = controller_vocabulary(below, spec, has_superior=has_superior)
         self.own_targets = {t.name for t, _ in spec.targets}
@@ -290,9 +291,17 @@ class ControllerLayer(World):
         n = self.base.n_agents
 
         def raised() -> NDArray[np.bool_]:
-            if rt is None or not names:
-                return np.zeros((max(len(names), 1), n), dtype=bool)
-            return np.stack([rt.child_flag(f) for f in names])
+            out = np.zeros((max(len(names), 1), n), dtype=bool)
+            if isinstance(rt, VectorisedRuntime) and names:
+                key = (id(rt), names)
+                if self._flag_tables[0] != key:  # the root's states never change
+                    tables = [rt.child_flag_table(f) for f in names]
+                    self._flag_tables = (key, np.stack(tables).astype(np.int64))
+                flags, table = rt.flags, self._flag_tables[1]
+                kernels.gather_flags(table, rt.state[0], flags.reshape(-1), flags.shape[2], out)
+            elif rt is not None and names:
+                out[:] = [rt.child_flag(f) for f in names]
+            return out
 
         base = self.base.compiled_state()
         return kernels.LayerState(

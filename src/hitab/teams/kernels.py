@@ -65,3 +65,14 @@ def all_leaf_flag(w: Any, idx: Any, args: Any, out: Any) -> None:
             if not raised[a]:
                 out[r] = 0.0
                 break
+
+
+@kernel
+def gather_flags(tables: Any, root: Any, flags: Any, width: int, out: Any) -> None:
+    """``out[f, a]``: whether agent ``a``'s current behavior raised flag ``f``
+    (:meth:`VectorisedRuntime.child_flag` for several flags at once; ``tables[f]`` is
+    :meth:`~VectorisedRuntime.child_flag_table`, ``root`` the agents' root states)."""
+    for f in range(tables.shape[0]):
+        for a in range(root.size):
+            at = tables[f, root[a]]
+            out[f, a] = at >= 0 and flags[at + a * width]

@@ -244,3 +244,61 @@ def closest_attached(w: Any, idx: Any, out: Any) -> None:
 def biggest_attached(w: Any, idx: Any, out: Any) -> None:
     """Target ``biggest-attached-agent``."""
     _pick(w, idx, out, True)
+
+
+# -- physics ------------------------------------------------------------------------------
+
+
+@kernel
+def advance(w: Any, step: Any, holders: Any, push: Any) -> None:
+    """The movement of :meth:`Foraging.advance` (before deliveries), in place.
+
+    ``step`` (n, 2), ``holders`` (boxes,) and ``push`` (boxes, 2) are scratch. Sums run in
+    agent order, as ``np.bincount`` adds its weights.
+    """
+    pos, heading, attached, moving, box_pos, box_r, box_need, size = (
+        w.pos, w.heading, w.attached, w.moving, w.box_pos, w.box_r, w.box_need, w.size
+    )  # fmt: skip
+    n, held = pos.shape[0], False
+    for a in range(n):
+        if moving[a]:
+            step[a, 0], step[a, 1] = _w.SPEED * np.cos(heading[a]), _w.SPEED * np.sin(heading[a])
+        else:
+            step[a, 0], step[a, 1] = 0.0, 0.0
+    holders[:] = 0
+    push[:] = 0.0
+    for a in range(n):
+        b = attached[a]
+        if b >= 0:
+            held = True
+            holders[b] += 1
+            push[b, 0] += step[a, 0]
+            push[b, 1] += step[a, 1]
+    if held:
+        for b in range(box_r.size):  # push becomes each box's shift
+            for c in range(2):
+                shift = push[b, c] / max(holders[b], 1) if holders[b] >= box_need[b] else 0.0
+                moved = box_pos[b, c] + shift
+                lo, hi = box_r[b], size[c] - box_r[b]
+                moved = moved if moved >= lo else lo  # np.maximum, then np.minimum
+                moved = moved if moved <= hi else hi
+                push[b, c] = moved - box_pos[b, c]
+                box_pos[b, c] = moved
+        for a in range(n):
+            b = attached[a]
+            if b >= 0:  # holders move with their box (or wait)
+                step[a, 0], step[a, 1] = push[b, 0], push[b, 1]
+    for a in range(n):
+        hit = False
+        h = heading[a]
+        for c in range(2):
+            moved = pos[a, c] + step[a, c]
+            clamped = moved if moved >= 0.0 else 0.0
+            clamped = clamped if clamped <= size[c] else size[c]
+            pos[a, c] = clamped
+            if moved != clamped:  # an edge: the heading is mirrored
+                hit = True
+                h = np.pi - h if c == 0 else -h
+        if hit:
+            heading[a] = np.mod(h, _w.TWO_PI)
+        moving[a] = False

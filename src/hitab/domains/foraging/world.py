@@ -49,6 +49,7 @@ from hitab.model.behaviors import FunctionBehavior, TargetSpec
 from hitab.model.compiled import CompiledBehavior, CompiledFeature
 from hitab.model.features import Domain, FeatureSpec, FloatArray, IntArray
 from hitab.model.world import SUPERIOR_TARGET, Drawing, World
+from hitab.runtime.jit import UNAVAILABLE
 
 SPEED = 0.1
 """Units an agent moves per step of ``forward`` (the dissertation's figure)."""
@@ -139,6 +140,11 @@ class Foraging(World):
         self._recheck = np.zeros(self.n_agents, dtype=np.int64)  # step to recompute each agent
         self._vis_box = np.full(self.n_agents, -1, dtype=np.intp)
         self._vis_dist = np.full(self.n_agents, NO_BOX)
+        self._scratch = (
+            np.zeros((self.n_agents, 2)),
+            np.zeros(need.size, np.int64),
+            np.zeros((need.size, 2)),
+        )
 
     # -- geometry ----------------------------------------------------------------------------
 
@@ -256,6 +262,15 @@ class Foraging(World):
     # -- physics -----------------------------------------------------------------------------
 
     def advance(self) -> None:
+        if UNAVAILABLE is None:  # the same arithmetic compiled (tests compare the two)
+            kernels.advance(self.compiled_state(), *self._scratch)
+        else:
+            self._move()
+        self._deliver()
+        self.t += 1
+
+    def _move(self) -> None:
+        """The movement of a step (pulling, edges), with numpy."""
         step = np.zeros((self.n_agents, 2))
         mv = self.moving.nonzero()[0]  # trigonometry only for the agents stepping forward
         if mv.size:
@@ -293,8 +308,6 @@ class Foraging(World):
             h = np.where(hit[:, 1], -h, h)
             self.heading = np.mod(h, TWO_PI)
         self.moving[:] = False
-        self._deliver()
-        self.t += 1
 
     def _deliver(self) -> None:
         gap = np.hypot(*(self.box_pos - self.deposit).T) - self.box_r
