@@ -63,12 +63,16 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+# The compiled kernels are ready before anything is timed (not loaded while numpy steps).
+os.environ.setdefault("HITAB_COMPILE", "wait")
+
 from hitab.domains.foraging.teams import ForagingBehaviors, build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import Foraging
 from hitab.experiments.foraging import SETUPS
 from hitab.experiments.foraging.runs import RunTask, run_task
 from hitab.runtime import ReferenceInterpreter, VectorisedRuntime
 from hitab.runtime.backend import available_backends
+from hitab.runtime.codegen import flatten
 from hitab.runtime.program import GroundFeature
 from mesa_foraging import ForagingModel
 
@@ -157,6 +161,7 @@ def compile_times() -> tuple[float, float]:
     first step: with an empty cache (everything compiled) and again (loaded from the cache)."""
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, "HITAB_CACHE_DIR": cache, "NUMBA_CACHE_DIR": f"{cache}/numba"}
+        env["HITAB_COMPILE"] = "wait"
         env.pop("HITAB_BACKEND", None)
         out = []
         for _ in range(2):
@@ -189,6 +194,46 @@ def value_check_cost(hand: ForagingBehaviors, sizes: list[int], warmup: int, see
     finally:
         GroundFeature.check = check  # type: ignore[method-assign]
     return without / with_checks - 1
+
+
+def profile_step(
+    behaviors: ForagingBehaviors, warmup: int, seed: int, reps: int = 2000
+) -> dict[str, float]:
+    """Where a compiled step's time goes, in microseconds of CPU time per step: the whole step,
+    each level's kernel call (repeated on the state reached after ``warmup`` steps), the
+    physics, the transition uniforms, and the rest (Python between those)."""
+    agents, size, boxes = tiled(1)
+    world = Foraging(agents, seed, size=size, boxes=boxes)
+    h = build_hierarchy(world, behaviors, BRANCHING, runtime=partial(VectorisedRuntime))
+    h.run(warmup)
+
+    def per_call(fn: Callable[[], object]) -> float:
+        fn()
+        c0 = time.process_time()
+        for _ in range(reps):
+            fn()
+        return 1e6 * (time.process_time() - c0) / reps
+
+    out: dict[str, float] = {"step": per_call(h.step)}
+    for k, rt in enumerate(h.runtimes):
+        engine = rt._engine
+        if engine is None or not engine.active:
+            continue
+        u = rt.world.rng.random((rt.n_agents, rt.program.depth))
+        forced = h.layers[k].commands if k < len(h.layers) else engine.no_force
+        packed = engine.packed
+        assert packed is not None
+        state = flatten(rt.world.compiled_state(), packed.forms.state)
+        run, args = engine.kernel.run, engine.plain
+        name = "agents" if k == 0 else f"level {k}"
+        out[f"kernel, {name}"] = per_call(partial(run, *args, u, forced, state, 0, False))
+        out[f"compiled state, {name}"] = per_call(rt.world.compiled_state)
+    out["physics"] = per_call(world.advance)
+    out["uniforms"] = sum(
+        per_call(partial(world.rng.random, (rt.n_agents, rt.program.depth))) for rt in h.runtimes
+    )
+    out["rest"] = out["step"] - sum(v for k, v in out.items() if k != "step")
+    return {k: round(v, 1) for k, v in out.items()}
 
 
 def main() -> None:
@@ -299,6 +344,9 @@ def main() -> None:
         figures |= {"exp1_run_s": round(wall, 2), "exp1_run_cpu_s": round(cpu, 2)}
         figures["exp1_steps"] = args.exp1_steps
         print(f"exp1, 60 agents, {args.exp1_steps:,} steps ({fastest}): {wall:.2f} s")
+    if "numba" in backends:
+        figures["profile_us"] = prof = profile_step(hand, args.warmup, args.seed)
+        print("where a compiled step's time goes (us of CPU time):", prof)
     cost = value_check_cost(hand, sizes(args.steps), args.warmup, args.seed)
     figures["value_check_cost_numpy"] = round(cost, 4)
     print(f"the numpy backend runs {100 * cost:.1f} % faster without the value checks")

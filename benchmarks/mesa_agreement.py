@@ -25,7 +25,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from hitab.domains.foraging.teams import build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import Foraging
-from hitab.experiments.foraging import SETUPS, _half_width
+from hitab.experiments.foraging import SETUPS
+from hitab.experiments.stats import half_width
 from hitab.teams.hierarchy import parse_structure
 from mesa_foraging import ForagingModel
 
@@ -61,9 +62,9 @@ def main() -> None:
                 "hitab": pairs[:, 0].tolist(),
                 "mesa": pairs[:, 1].tolist(),
                 "hitab_mean": round(float(h.mean()), 2),
-                "hitab_ci": round(float(_half_width(h)), 2),
+                "hitab_ci": round(float(half_width(h)), 2),
                 "mesa_mean": round(float(m.mean()), 2),
-                "mesa_ci": round(float(_half_width(m)), 2),
+                "mesa_ci": round(float(half_width(m)), 2),
                 "p": round(p, 3) if not math.isnan(p) else 1.0,
             }
         )

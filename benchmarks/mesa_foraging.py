@@ -18,8 +18,8 @@ from typing import ClassVar
 
 import mesa
 
-from hitab.domains.foraging import world as fw
 from hitab.domains.foraging import teachers as ft
+from hitab.domains.foraging import world as fw
 
 Point = tuple[float, float]
 

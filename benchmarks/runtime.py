@@ -1,9 +1,10 @@
-"""Runtime speed: vectorised runtime over the reference interpreter, and classifier refit time.
+"""Runtime speed: each backend of the vectorised runtime over the reference interpreter, and
+classifier refit time.
 
 Workload: 1,000 testbed agents running a three-level automaton (``main`` runs ``patrol`` runs
 ``seek(X)``) whose transitions are C4.5 decision trees (:func:`hitab.testing.three_level_library`).
-Both runtimes are timed in the same process, one after the other, so the ratio is meaningful on a
-noisy machine even when the absolute rates are not.
+Every runtime is timed in the same process, one after the other, by process CPU time, so the
+ratios are meaningful on a noisy machine even when the absolute rates are not.
 
 Also: the median time to refit every classifier of an automaton holding 50 examples (``main``:
 five states, ten examples each), as happens each time the demonstrator switches to testing.
@@ -16,21 +17,26 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import time
+
+# The compiled kernels are ready before anything is timed (not loaded while numpy steps).
+os.environ.setdefault("HITAB_COMPILE", "wait")
 
 from hitab.domains.testbed.world import Testbed
 from hitab.learn.fitting import fit_transitions
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
+from hitab.runtime.backend import available_backends
 from hitab.testing import three_level_library
 
 
 def rate(runtime: Runtime, steps: int) -> float:
-    """Agent-steps per second over ``steps`` steps (after two warm-up steps)."""
+    """Agent-steps per second over ``steps`` steps (after two warm-up steps), by CPU time."""
     runtime.run(2)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     runtime.run(steps)
-    return runtime.n_agents * steps / (time.perf_counter() - t0)
+    return runtime.n_agents * steps / (time.process_time() - t0)
 
 
 def main() -> None:
@@ -42,9 +48,11 @@ def main() -> None:
     args = ap.parse_args()
 
     case = three_level_library(Testbed.VOCABULARY, seed=0, per_state=10)
-    vec = VectorisedRuntime(Testbed(args.agents, 1), case.root, case.catalog)
+    rates = {}
+    for b in available_backends():
+        vec = VectorisedRuntime(Testbed(args.agents, 1), case.root, case.catalog, backend=b)
+        rates[b] = rate(vec, args.steps)
     ref = ReferenceInterpreter(Testbed(args.agents, 1), case.root, case.catalog)
-    vec_rate = rate(vec, args.steps)
     ref_rate = rate(ref, args.ref_steps)
 
     main_automaton = case.root
@@ -56,18 +64,18 @@ def main() -> None:
         times.append(time.perf_counter() - t0)
     refit_ms = 1000 * statistics.median(times)
 
-    figures = {
-        "agents": args.agents,
-        "depth": vec.program.depth,
-        "vectorised_agent_steps_per_s": round(vec_rate),
+    figures: dict[str, object] = {"agents": args.agents, "depth": ref.program.depth}
+    for b, r in rates.items():
+        figures[f"{b}_agent_steps_per_s"] = round(r)
+        figures[f"{b}_over_reference"] = round(r / ref_rate, 1)
+        print(f"{b:<6} {r:,.0f} agent-steps/s: {r / ref_rate:.1f} times the reference")
+    figures |= {
         "reference_agent_steps_per_s": round(ref_rate),
-        "ratio": round(vec_rate / ref_rate, 1),
         "refit_examples": len(main_automaton.examples),
         "refit_classifiers": len(learned),
         "refit_median_ms": round(refit_ms, 3),
     }
-    print(f"vectorised {vec_rate:,.0f} agent-steps/s, reference {ref_rate:,.0f} agent-steps/s")
-    print(f"ratio {vec_rate / ref_rate:.1f} (target >= 30); refit median {refit_ms:.2f} ms (< 5)")
+    print(f"reference {ref_rate:,.0f} agent-steps/s; refit median {refit_ms:.2f} ms (< 5)")
     print(json.dumps(figures))
 
 

@@ -94,7 +94,7 @@ BAD: list[tuple[str, Callable[[], object], str]] = [
     (
         "behavior/automaton kind mismatch",
         lambda: check(uses(State("x", A, Ref("forward")))),
-        "is a behavior, but the state is declared as a automaton",
+        "is a behavior, but the state is declared as an automaton",
     ),
     ("unknown feature", lambda: check(uses(features=(Ref("altitude"),))), "unknown feature"),
     (

@@ -19,6 +19,20 @@ BACKENDS = ("numba", "numpy")
 """The vectorised runtime's backends, fastest first."""
 ENV = "HITAB_BACKEND"
 """The environment variable that chooses the backend of every runtime of a process."""
+COMPILE_ENV = "HITAB_COMPILE"
+"""The environment variable that says how a runtime waits for its kernels (:func:`compile_mode`)."""
+
+
+def compile_mode() -> str:
+    """How the compiled backend gets its kernels ready: ``"background"`` (the default: the
+    first steps run on numpy while a thread loads the kernels from the disk cache, or compiles
+    them, and the runtime switches over between two steps, which both backends take alike) or
+    ``"wait"`` (the first step waits for them: what tests and benchmarks of the compiled path
+    want). ``$HITAB_COMPILE`` chooses."""
+    mode = os.environ.get(COMPILE_ENV) or "background"
+    if mode not in ("background", "wait"):
+        raise HitabError(f"{COMPILE_ENV} must be 'background' or 'wait', got {mode!r}")
+    return mode
 
 
 def resolve_backend(backend: str | None = None) -> str:
@@ -47,4 +61,11 @@ def available_backends() -> tuple[str, ...]:
     return tuple(b for b in BACKENDS if b != "numba" or UNAVAILABLE is None)
 
 
-__all__ = ["BACKENDS", "ENV", "available_backends", "resolve_backend"]
+__all__ = [
+    "BACKENDS",
+    "COMPILE_ENV",
+    "ENV",
+    "available_backends",
+    "compile_mode",
+    "resolve_backend",
+]

@@ -16,6 +16,7 @@ construction, because a hierarchy registers its commands after building each lev
 
 from __future__ import annotations
 
+import threading
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -24,6 +25,7 @@ from hitab.errors import HitabError
 from hitab.model.features import FloatArray, IntArray
 from hitab.runtime import kernels as kn
 from hitab.runtime import step
+from hitab.runtime.backend import compile_mode
 from hitab.runtime.codegen import flatten, kernel_module
 from hitab.runtime.tables import Packed, pack
 
@@ -71,29 +73,55 @@ class CompiledEngine:
         self.packed: Packed | None = None
         self.plain: tuple[Any, Any, Any, Any, Any, Any, Any] = (None,) * 7
         self.kernel: Any = None
+        self._preparing: _Preparation | None = None
         self.version = -1
         self.active = False
         """Whether the compiled step runs (some node or leaf is compiled); else numpy does."""
 
     def _pack(self) -> None:
         rt = self.runtime
-        was = self.active
         self.packed = packed = pack(rt.program, rt.world)
         self.version = rt.program.version
-        leaves = len(rt.program.leaves)
-        self.active = packed.compiled_nodes > 0 or len(packed.python_leaves) < leaves
         t = packed.tables
         self.plain = (t.ints, t.floats, t.header, *self.args)
-        if self.active:
-            self.kernel = kernel_module(packed.forms)
+        leaves = len(rt.program.leaves)
+        if packed.compiled_nodes > 0 or len(packed.python_leaves) < leaves:
+            self._preparing = _Preparation(packed.forms, self._signature(packed), compile_mode())
+        else:
+            self._preparing = None
+            self._switch(None)
+
+    def _signature(self, packed: Packed) -> tuple[Any, ...]:
+        """The types :func:`step.run` is called with (a runtime's never change)."""
+        import numba
+
+        rt = self.runtime
+        u = np.zeros((rt.n_agents, rt.program.depth))
+        w = flatten(rt.world.compiled_state(), packed.forms.state)
+        values = (*self.plain, u, self.no_force, w, 0, True)
+        return tuple(numba.typeof(v) for v in values)  # type: ignore[no-untyped-call]
+
+    def _switch(self, kernel: Any) -> None:
+        """Run compiled from now on (``kernel``: the kernel module), or numpy (None)."""
+        was, self.kernel = self.active, kernel
+        self.active = kernel is not None
         if self.active and not was:
             # The numpy backend may have run so far: take its agents from the states.
             kn.active_lists(*self.plain)
         elif was and not self.active:
-            rt._rebuild_active()
+            self.runtime._rebuild_active()
+
+    def wait(self) -> None:
+        """Block until the kernels being prepared are ready (see :func:`compile_mode`)."""
+        if self.version != self.runtime.program.version:
+            self._pack()
+        if self._preparing is not None:
+            self._switch(self._preparing.result(block=True))
+            self._preparing = None
 
     def decide(self, u: FloatArray, forced: IntArray | None) -> IntArray | None:
-        """Decide and perform the compiled leaves; None when the numpy backend is to step.
+        """Decide and perform the compiled leaves; None when the numpy backend is to step
+        (nothing compiled, or the kernels still being prepared in the background).
 
         Returns:
             the transitions, rows ``(agent, depth, from, to)``.
@@ -101,6 +129,14 @@ class CompiledEngine:
         rt = self.runtime
         if self.version != rt.program.version:
             self._pack()
+        if self._preparing is not None:
+            ready = self._preparing.result(block=False)
+            if ready is None:
+                if self.active:  # the program changed: numpy until the new kernels are ready
+                    self._switch(None)
+                return None
+            self._switch(ready)
+            self._preparing = None
         if not self.active:
             return None
         packed, B = self.packed, self.B
@@ -185,6 +221,58 @@ class CompiledEngine:
         """Agents' states were reset outside a step: rebuild every node's agents."""
         if self.packed is not None:
             kn.active_lists(*self.plain)
+
+
+class _Preparation:
+    """The kernel module of a set of forms, loaded or compiled for one signature: at once
+    (``mode == "wait"``) or in a thread while numpy steps (``"background"``)."""
+
+    def __init__(self, forms: Any, signature: tuple[Any, ...], mode: str) -> None:
+        self.forms, self.signature = forms, signature
+        self._module: Any = None
+        self._error: BaseException | None = None
+        self._thread: threading.Thread | None = None
+        if mode == "wait" or forms in _READY:
+            self._prepare()
+        else:
+            self._thread = threading.Thread(target=self._prepare, daemon=True)
+            self._thread.start()
+
+    def _prepare(self) -> None:
+        try:
+            with _LOCK:  # one preparation at a time: the levels of a hierarchy share forms
+                module = kernel_module(self.forms)
+                module.run.compile(self.signature)  # loads the machine code if it is cached
+                # What switching over and records call, compiled here too.
+                active: Any = kn.active_lists
+                stacks: Any = kn.stacks
+                active.compile(self.signature[:7])
+                stacks.compile((*self.signature[:7], _OUT))
+            _READY.add(self.forms)
+            self._module = module
+        except BaseException as e:  # re-raised in the stepping thread
+            self._error = e
+
+    def result(self, block: bool) -> Any:
+        """The kernel module, or None if it is not ready yet (``block``: wait for it)."""
+        if self._thread is not None and (block or not self._thread.is_alive()):
+            self._thread.join()
+            self._thread = None
+        if self._thread is not None:
+            return None
+        if self._error is not None:
+            raise self._error
+        return self._module
+
+
+_READY: set[Any] = set()
+"""Forms whose kernel module this process has loaded (later runtimes need not wait)."""
+_LOCK = threading.Lock()
+_OUT: Any = None
+if kn.UNAVAILABLE is None:
+    from numba import types as _types
+
+    _OUT = _types.int64[:, ::1]  # the type of stacks' output
 
 
 __all__ = ["CompiledEngine"]

@@ -425,6 +425,7 @@ def stacks(ti: Any, tf: Any, th: Any, si: Any, sf: Any, sh: Any, flags: Any, out
 
 
 __all__ = [
+    "UNAVAILABLE",
     "Block",
     "Buffers",
     "State",

@@ -150,8 +150,15 @@ class VectorisedRuntime(Runtime):
 
     @property
     def compiled(self) -> bool:
-        """Whether the compiled step runs (the numba backend, with some compiled part)."""
+        """Whether the compiled step runs (the numba backend, with some compiled part, once its
+        kernels are ready: see :func:`hitab.runtime.backend.compile_mode`)."""
         return self._engine is not None and self._engine.active
+
+    def wait_compiled(self) -> bool:
+        """Wait until the compiled step's kernels are ready; whether it runs compiled then."""
+        if self._engine is not None:
+            self._engine.wait()
+        return self.compiled
 
     def _features(self, node: Node, idx: IntArray, cur: IntArray) -> FloatArray:
         X = np.empty((len(idx), len(node.features)))
