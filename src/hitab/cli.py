@@ -68,15 +68,28 @@ def _needs(extra: str, *modules: str) -> None:
         )
 
 
+def _read_document(path: Path) -> bytes:
+    """The bytes of a document file, reading no more than the size limit (``/dev/zero``, a
+    pipe or a huge file would otherwise be read until memory runs out)."""
+    from hitab.model.document import MAX_DOCUMENT_BYTES
+
+    try:
+        with path.open("rb") as fh:
+            data = fh.read(MAX_DOCUMENT_BYTES + 1)
+    except OSError as e:
+        raise HitabError(f"cannot read {path}: {e.strerror or e}") from None
+    if len(data) > MAX_DOCUMENT_BYTES:
+        raise HitabError(
+            f"{path} holds more than {MAX_DOCUMENT_BYTES} bytes, the limit of a document"
+        )
+    return data
+
+
 def _load(path: Path) -> tuple[Automaton, Catalog, str]:
     from hitab.learn import check_spec
     from hitab.model.document import loads, parse, world_of
 
-    try:
-        data = path.read_bytes()
-    except OSError as e:
-        raise HitabError(f"cannot read {path}: {e.strerror or e}") from None
-    doc = loads(data)
+    doc = loads(_read_document(path))
     world_name = world_of(doc)
     world = get_world(world_name)
     main, catalog = parse(doc, world.VOCABULARY, check_spec=check_spec)
@@ -125,12 +138,51 @@ def demo(
     run_demo(agents=agents, steps=steps, seed=seed, save=save, console=out)
 
 
+def _token(token: str | None, token_file: Path | None) -> tuple[str | None, str]:
+    """The access token of ``hitab serve`` and where it came from (for the banner)."""
+    import os
+
+    from hitab.app.access import check_token
+
+    from_env = token is not None and os.environ.get("HITAB_TOKEN") == token
+    if token is not None and token_file is not None and not from_env:
+        raise HitabError("give the access token once: --token or --token-file")
+    if token_file is not None:  # it wins over HITAB_TOKEN, as a command line option would
+        try:
+            with token_file.open("rb") as fh:  # the first line only (never all of /dev/zero)
+                lines = fh.read(4096).decode("utf-8").splitlines()
+        except (OSError, UnicodeDecodeError) as e:
+            raise HitabError(f"cannot read the token file {token_file}: {e}") from None
+        if not lines or not lines[0].strip():
+            raise HitabError(f"the token file {token_file} is empty (its first line is the token)")
+        return check_token(lines[0].strip()), f"the token in {token_file}"
+    if token is None:
+        return None, ""
+    return check_token(token), f"the token from {'HITAB_TOKEN' if from_env else '--token'}"
+
+
 @app.command()
 def serve(
     host: Annotated[str, typer.Option(help="address to listen on")] = "127.0.0.1",
     port: Annotated[int, typer.Option(help="port to listen on")] = 8765,
     token: Annotated[
-        str | None, typer.Option(help="access token; required to listen beyond this machine")
+        str | None,
+        typer.Option(
+            envvar="HITAB_TOKEN",
+            show_envvar=True,
+            help="access token, required to listen beyond this machine (HITAB_TOKEN or "
+            "--token-file keep it out of the process list)",
+        ),
+    ] = None,
+    token_file: Annotated[
+        Path | None, typer.Option(help="read the access token from the first line of this file")
+    ] = None,
+    allow_origin: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="also let pages from this origin use the trainer, e.g. "
+            "https://trainer.example.org (repeatable; the trainer's own names need none)"
+        ),
     ] = None,
     db: Annotated[
         Path, typer.Option(envvar="HITAB_DB", help="SQLite database of sessions and library")
@@ -139,13 +191,20 @@ def serve(
 ) -> None:
     """Run the web trainer at http://HOST:PORT (train, test, correct and save behaviors)."""
     _needs("app", "fastapi", "uvicorn", "websockets")
+    from hitab.app.access import Access
     from hitab.app.server import check_bind
     from hitab.app.server import serve as run_server
 
-    check_bind(host, token)
-    suffix = f"/?token={token}" if token else "/"
-    out.print(f"hitab trainer on http://{host}:{port}{suffix}  (database: {db})", markup=False)
-    run_server(db=db, host=host, port=port, token=token, world=world)
+    secret, where = _token(token, token_file)
+    origins = tuple(allow_origin or ())
+    check_bind(host, secret)
+    Access(host, port, secret, origins)  # a bad --allow-origin fails before anything starts
+    url = f"http://{'[' + host + ']' if ':' in host else host}:{port}/"
+    out.print(f"hitab trainer on {url}  (database: {db})", markup=False)
+    if secret:
+        # The token itself is never printed: terminals and logs keep what they show.
+        out.print(f"access token required: open {url}?token=... with {where}", markup=False)
+    run_server(db=db, host=host, port=port, token=secret, world=world, allow_origins=origins)
 
 
 DbOption = Annotated[
@@ -191,13 +250,39 @@ def train_servo(
         )
 
 
+@train_app.command("foraging")
+def train_foraging(
+    seed: Annotated[int, typer.Option(help="seed of the scenes and teachers", min=0)] = 0,
+    out_file: Annotated[
+        Path, typer.Option("--out", help="where to write the trained behaviors (JSON)")
+    ] = Path("hitab-results/foraging/behaviors.json"),
+) -> None:
+    """Train every box-foraging behavior (section 7.4) with its teacher; write behaviors.json."""
+    import json
+
+    from hitab.domains.foraging.training import sample_counts_table, train_behaviors
+
+    err.print(f"training the foraging behaviors (seed {seed}) ...", markup=False)
+    behaviors = train_behaviors(seed)
+    out_file.parent.mkdir(parents=True, exist_ok=True)
+    out_file.write_text(json.dumps(behaviors.to_dict()) + "\n")
+    for name, provided, total in sample_counts_table(behaviors):
+        out.print(f"  {name}: {total} samples, {provided} provided", markup=False)
+    out.print(f"wrote {out_file}", markup=False)
+
+
 @experiment_app.command("servo")
 def experiment_servo(
     db: DbOption = Path("hitab.sqlite"),
-    seed: Annotated[int, typer.Option(help="training seed")] = 0,
-    trials: Annotated[int, typer.Option(help="test trials per starting position")] = 10,
-    sweep: Annotated[int, typer.Option(help="extra training seeds to report")] = 9,
-    report: Annotated[Path, typer.Option(help="folder of the report")] = Path("docs/results"),
+    seed: Annotated[int, typer.Option(help="training seed", min=0)] = 0,
+    trials: Annotated[int, typer.Option(help="test trials per starting position", min=1)] = 10,
+    sweep: Annotated[int, typer.Option(help="extra training seeds to report", min=0)] = 9,
+    report: Annotated[
+        Path,
+        typer.Option(
+            "--out", "--report", help="folder of the report (the repository's: docs/results)"
+        ),
+    ] = Path("hitab-results/servo"),
 ) -> None:
     """Train the servo behaviors into the library, test them, and write the report."""
     import json
@@ -243,17 +328,17 @@ def experiment_unlearning(ctx: typer.Context) -> None:
 def experiment_foraging(
     ctx: typer.Context,
     setup: Annotated[str, typer.Option(help="exp1, exp2 or exp3 (section 7.4)")] = "exp1",
-    runs: Annotated[int, typer.Option(help="runs per treatment")] = 100,
-    steps: Annotated[int, typer.Option(help="timesteps per run")] = 100_000,
-    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)")] = 0,
+    runs: Annotated[int, typer.Option(help="runs per treatment", min=1)] = 100,
+    steps: Annotated[int, typer.Option(help="timesteps per run", min=1)] = 100_000,
+    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)] = 0,
     dask: Annotated[
         str | None, typer.Option(help="scheduler address of a Dask cluster, tcp://host:port")
     ] = None,
-    out_dir: Annotated[Path, typer.Option("--out", help="folder of the report")] = Path(
-        "docs/results"
-    ),
-    seed: Annotated[int, typer.Option(help="world seed of the first run")] = 0,
-    train_seed: Annotated[int, typer.Option(help="seed of the scripted teachers")] = 0,
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
+    ] = Path("hitab-results/foraging"),
+    seed: Annotated[int, typer.Option(help="world seed of the first run", min=0)] = 0,
+    train_seed: Annotated[int, typer.Option(help="seed of the scripted teachers", min=0)] = 0,
     behaviors: Annotated[
         Path | None, typer.Option(help="trained behaviors saved by an earlier run (no training)")
     ] = None,
@@ -278,15 +363,17 @@ def experiment_foraging_diagnostics(
     behaviors: Annotated[
         Path, typer.Option(help="trained behaviors (behaviors.json of a foraging run)")
     ] = Path("docs/results/foraging/behaviors.json"),
-    occupancy_steps: Annotated[int, typer.Option(help="steps of each occupancy run")] = 20_000,
+    occupancy_steps: Annotated[
+        int, typer.Option(help="steps of each occupancy run", min=1)
+    ] = 20_000,
     swap_setup: Annotated[str, typer.Option(help="setup of the swaps")] = "exp1",
     swap_structure: Annotated[str, typer.Option(help="structure of the swaps")] = "flat",
-    swap_steps: Annotated[int, typer.Option(help="steps of each swap run")] = 20_000,
-    seeds: Annotated[int, typer.Option(help="world seeds per swap")] = 5,
-    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)")] = 0,
-    out_dir: Annotated[Path, typer.Option("--out", help="folder of the report")] = Path(
-        "docs/results"
-    ),
+    swap_steps: Annotated[int, typer.Option(help="steps of each swap run", min=1)] = 20_000,
+    seeds: Annotated[int, typer.Option(help="world seeds per swap", min=1)] = 5,
+    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)] = 0,
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
+    ] = Path("hitab-results/foraging"),
 ) -> None:
     """Why the foraging results come out as they do: occupancy of the third setup, swaps."""
     from hitab.experiments.foraging import SETUPS
@@ -392,11 +479,7 @@ def import_(
     from hitab.training.library import Library
     from hitab.training.storage import Database
 
-    try:
-        data = file.read_bytes()
-    except OSError as e:
-        raise HitabError(f"cannot read {file}: {e.strerror or e}") from None
-    doc = loads(data)
+    doc = loads(_read_document(file))
     with Database(db) as database:
         done = Library(database, get_world(world_of(doc))).import_document(doc)
     for item in done:

@@ -42,7 +42,7 @@ def test_an_entry_point_domain_is_found_and_conforms() -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, env=_env(PLUGIN), timeout=120
     )
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split("\n")[0] == "['foraging', 'servo', 'testbed', 'tiny']"
+    assert done.stdout.split("\n")[0] == "['foraging', 'keepaway', 'servo', 'testbed', 'tiny']"
 
 
 def test_a_broken_entry_point_is_skipped_with_a_warning(tmp_path: Path) -> None:
@@ -104,7 +104,7 @@ def test_hitab_serve_lists_and_draws_a_plugin_domain(tmp_path: Path) -> None:
         server.terminate()
         server.wait(timeout=30)
     worlds = {w["name"]: w for w in hello["worlds"]}
-    assert set(worlds) == {"foraging", "servo", "testbed", "tiny"}
+    assert set(worlds) == {"foraging", "keepaway", "servo", "testbed", "tiny"}
     assert worlds["tiny"]["behaviors"] == ["left", "right"]
     assert worlds["tiny"]["controllers"] is False
     assert hello["session"]["world"] == "tiny"

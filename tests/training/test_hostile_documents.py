@@ -19,6 +19,7 @@ from hitab.errors import HitabError
 from hitab.model.automaton import Automaton, Example, State, StateKind
 from hitab.model.document import MAX_DOCUMENT_BYTES, dumps
 from hitab.model.refs import Ref
+from hitab.testing import chain_document
 from hitab.training.library import Library
 from hitab.training.storage import Database
 
@@ -180,7 +181,7 @@ HOSTILE: list[tuple[str, Callable[[], str | bytes], str]] = [
     (
         "an integer too long to convert",
         lambda: doc().replace("0.9", "9" * 5000, 1),
-        "not a valid JSON document",
+        "has 5000 digits, the limit is 18",
     ),
     (
         "duplicate keys",
@@ -255,6 +256,30 @@ HOSTILE: list[tuple[str, Callable[[], str | bytes], str]] = [
         "provided is not a boolean",
         lambda: doc(lambda d: errand(d)["examples"][0].update(provided="no")),
         "provided must be a boolean, got a string",
+    ),
+    (
+        "an integer of 401 digits",
+        lambda: doc().replace("0.9", "9" * 401, 1),
+        "has 401 digits, the limit is 18",
+    ),
+    (
+        "a chain of 1,000 automata",
+        lambda: json.dumps(chain_document(1_000)),
+        "nested 33 deep, the limit is 32",
+    ),
+    (
+        "a state name ending in a newline",
+        lambda: doc(lambda d: errand(d)["states"][2].update(name="rest\n")),
+        "'rest\\n' is not a valid name",
+    ),
+    (
+        "too many states",
+        lambda: doc(
+            lambda d: errand(d)["states"].extend(
+                {"name": f"r{i}", "run": "rest"} for i in range(1_000)
+            )
+        ),
+        "1003 states, the limit is 1000",
     ),
     (
         "an automaton named like a basic behavior",

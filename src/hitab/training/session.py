@@ -28,7 +28,7 @@ A :class:`TrainingSession` follows design section 4 and section 4.1 of the disse
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import TYPE_CHECKING, Any
@@ -184,6 +184,8 @@ class TrainingSession:
         self._learned: dict[str, TransitionClassifier] = {}
         self._mode = Mode.TRAINING
         self._selected = START
+        self._held: np.ndarray | None = None
+        self._record_when: Callable[[TrainingSession], bool] | None = None
         db = library.db
         if session_id is not None:
             self.id = db.session(session_id).id
@@ -370,6 +372,23 @@ class TrainingSession:
         """Sample counts of the session's examples (Table 4.3's two columns)."""
         return SampleCounts.of(self.automaton)
 
+    def dead_ends(self) -> list[str]:
+        """States the trainee can reach but never leave, by the examples so far.
+
+        A state is reachable if it is ``start`` or an example goes to it; it is a dead end if no
+        example leaves it (flag states return to ``start`` by themselves). Entering one, the
+        trainee stays there for ever: right for a final "stay" behavior, a trap for a counter
+        state or a behavior meant to end. The trainer warns about each.
+        """
+        a = self.automaton
+        leaving = {e.from_state for e in a.examples}
+        reached = {START} | {e.to_state for e in a.examples}
+        return [
+            s.name
+            for s in a.states
+            if s.name in reached and s.name not in leaving and s.kind is not StateKind.FLAG
+        ]
+
     def one_shot(self, state: str) -> bool:
         """Whether ``state`` is one-shot (no default example is recorded on entering it)."""
         return one_shot(self.catalog, self._draft, state)
@@ -419,6 +438,9 @@ class TrainingSession:
         cur = self._selected
         if target == cur:
             return []
+        if not self._recording():  # the demonstrator drives, but the moment is not relevant
+            self._selected = target
+            return []
         values = self.features()
         examples = [Example(cur, target, values, True)]
         if not self.one_shot(target):
@@ -427,10 +449,13 @@ class TrainingSession:
         self._selected = target
         return ids
 
-    def keep_doing(self) -> int:
-        """Record an explicit "keep doing this" example ``<S_t, f_t, S_t>``; return its id."""
+    def keep_doing(self) -> int | None:
+        """Record an explicit "keep doing this" example ``<S_t, f_t, S_t>``; return its id (None
+        when :attr:`record_when` says this is not a moment to record)."""
         self._require_training("keep_doing")
         cur = self._selected
+        if not self._recording():
+            return None
         return self._record([Example(cur, cur, self.features(), True)])[0]
 
     def delete(self, example_id: int) -> None:
@@ -562,10 +587,12 @@ class TrainingSession:
         Args:
             hold: optional boolean array of shape (n_agents,): agents kept in the start state
                 this step (idle), e.g. the rest of a team while only the trainee is trained. The
-                trainee is never held in training mode.
+                trainee is never held in training mode. Default: :attr:`held`.
         """
         n = self.world.n_agents
         forced = np.full(n, -1, dtype=np.intp)
+        if hold is None:
+            hold = self.held
         if hold is not None:
             mask = np.asarray(hold, dtype=bool)
             if mask.shape != (n,):
@@ -577,6 +604,39 @@ class TrainingSession:
         if self._mode is Mode.TRAINING:
             self._selected = self._runtime_state()  # a flag state returns to start at once
         return record
+
+    @property
+    def held(self) -> np.ndarray | None:
+        """Agents every :meth:`step` keeps in ``start`` unless told otherwise: boolean array of
+        shape (n_agents,), or None (nobody). Behavior bootstrapping's first round holds the
+        trainee's teammates this way (:mod:`hitab.teams.bootstrap`)."""
+        return self._held
+
+    @held.setter
+    def held(self, mask: np.ndarray | None) -> None:
+        if mask is not None:
+            mask = np.asarray(mask, dtype=bool)
+            if mask.shape != (self.world.n_agents,):
+                raise HitabError(f"held must have shape ({self.world.n_agents},), got {mask.shape}")
+        self._held = mask
+
+    @property
+    def record_when(self) -> Callable[[TrainingSession], bool] | None:
+        """The demonstrator's recording condition, or None (always record).
+
+        While it is false, :meth:`select` still changes the trainee's state but records no
+        example, and :meth:`keep_doing` records nothing: behavior bootstrapping waits for the
+        other agents to be in a relevant state before collecting an example (dissertation
+        section 6.1), so that the features describe the coordination being taught.
+        """
+        return self._record_when
+
+    @record_when.setter
+    def record_when(self, condition: Callable[[TrainingSession], bool] | None) -> None:
+        self._record_when = condition
+
+    def _recording(self) -> bool:
+        return self._record_when is None or bool(self._record_when(self))
 
     def set_trainee(self, agent: int) -> None:
         """Train another agent of the world from now on (its current state is kept)."""
@@ -661,8 +721,17 @@ class TrainingSession:
 
         Returns:
             the stored automaton, its version, what was trimmed and its sample counts.
+
+        Raises:
+            HitabError: no example leaves the start state (the automaton would idle in
+                ``start`` for ever: there is nothing to save yet).
         """
         a = self.automaton
+        if not any(e.from_state == START for e in a.examples):
+            raise HitabError(
+                f"nothing to save: no example of {a.name!r} leaves 'start', so it would idle "
+                "there for ever; demonstrate first (choose a state in training mode)"
+            )
         if name is not None and name != a.name:
             a = a.replace(name=name)
         result = trim(a, self.catalog)
