@@ -143,3 +143,38 @@ def test_the_command_line_chooses_the_backend(monkeypatch: pytest.MonkeyPatch) -
     monkeypatch.setenv("HITAB_BACKEND", "numba")  # restored afterwards by monkeypatch
     runner.invoke(app, ["--backend", "numpy", "check", "nothing.json"])
     assert os.environ["HITAB_BACKEND"] == "numpy"
+
+
+@pytest.mark.parametrize("backend", available_backends())
+def test_a_new_root_with_more_features_runs_alike(backend: str) -> None:
+    """Training replaces the root with one that reads more features than any node did: the
+    compiled backend lays itself out again and stays in step with the reference."""
+    from hitab.runtime import ReferenceInterpreter
+
+    def root(features: tuple[str, ...]) -> Automaton:
+        examples = tuple(
+            Example(s, t, {f: v if f in ("energy", "heading") else 1.0 for f in features})
+            for s, t, v in [("start", "go", 0.2), ("go", "rest", 0.9), ("rest", "go", 0.1)]
+        )
+        return Automaton(
+            "grow",
+            (
+                State("start", StateKind.START),
+                State("go", StateKind.BEHAVIOR, Ref("wander")),
+                State("rest", StateKind.BEHAVIOR, Ref("rest")),
+            ),
+            tuple(Ref.parse(f) for f in features),
+            examples=examples,
+        )
+
+    small, big = root(("energy",)), root(("energy", "heading", "zone", "near(home)"))
+    cat = Catalog(Testbed.VOCABULARY)
+    runs = [ReferenceInterpreter(Testbed(5, 1), small, cat)]
+    runs.append(VectorisedRuntime(Testbed(5, 1), small, cat, backend=backend))
+    for t in range(60):
+        if t == 20:
+            for rt in runs:
+                rt.replace_root(big)
+        a, b = (rt.step() for rt in runs)
+        np.testing.assert_array_equal(a.stacks, b.stacks, err_msg=f"step {t}")
+        np.testing.assert_array_equal(runs[0].world.energy, runs[1].world.energy)  # type: ignore[attr-defined]

@@ -12,6 +12,8 @@ A program with nothing compiled is left to the numpy backend altogether.
 The tables are rebuilt when the program changes (:attr:`Program.version`: a training session's
 new classifiers, hand-coded rules installed), and are built at the first step rather than at
 construction, because a hierarchy registers its commands after building each level's runtime.
+The kernels are loaded (or compiled) at that point too: in a thread while numpy takes the steps,
+or at once (:func:`hitab.runtime.backend.compile_mode`).
 """
 
 from __future__ import annotations
@@ -42,34 +44,9 @@ class CompiledEngine:
 
     def __init__(self, runtime: VectorisedRuntime) -> None:
         self.runtime = runtime
-        p = runtime.program
-        n, n_nodes = runtime.n_agents, len(p.nodes)
-        width = max((len(node.features) for node in p.nodes), default=0)
-        act = np.zeros((n_nodes, n), dtype=np.int64)
-        act[0] = np.arange(n)
-        act_n = np.zeros(n_nodes, dtype=np.int64)
-        act_n[0] = n
-        state = [
-            ("state", runtime.state), ("counter", runtime.counter), ("leaf", runtime.leaf),
-            ("prev_leaf", runtime.prev_leaf), ("prev_copy", runtime.prev_leaf.copy()),
-            ("act", act), ("act_n", act_n),
-        ]  # fmt: skip
-        buffers = [
-            ("X", np.zeros((n, max(width, 1)))), ("col", np.zeros(n)),
-            ("cur", np.zeros(n, dtype=np.int64)), ("newst", np.zeros(n, dtype=np.int64)),
-            ("trans", np.zeros((n * p.depth, 4), dtype=np.int64)),
-            ("info", np.zeros(4, dtype=np.int64)), ("order", np.zeros(n, dtype=np.int64)),
-            ("pos", np.zeros((n, 2))),
-        ]  # fmt: skip
-        self.block = block = kn.Block(state + buffers)
-        v = block.views
-        # The runtime's own arrays become the block's: both backends read and write the same.
-        runtime.state, runtime.counter = v["state"], v["counter"]
-        runtime.leaf, runtime.prev_leaf = v["leaf"], v["prev_leaf"]
-        self.S = kn.State(*(runtime.flags if f == "flags" else v[f] for f in kn.State._fields))
-        self.B = kn.Buffers(*(v[f] for f in kn.Buffers._fields))
-        self.args = (block.ints, block.floats, block.header, runtime.flags)
-        self.no_force = np.full(n, -1, dtype=np.int64)
+        self.width = 0
+        self._allocate(max((len(node.features) for node in runtime.program.nodes), default=1), None)
+        self.no_force = np.full(runtime.n_agents, -1, dtype=np.int64)
         self.packed: Packed | None = None
         self.plain: tuple[Any, Any, Any, Any, Any, Any, Any] = (None,) * 7
         self.kernel: Any = None
@@ -78,8 +55,47 @@ class CompiledEngine:
         self.active = False
         """Whether the compiled step runs (some node or leaf is compiled); else numpy does."""
 
+    def _allocate(self, width: int, old: Any) -> None:
+        """The block of the runtime's arrays and the buffers, for nodes of up to ``width``
+        features (again when a new root selects more: ``old``, the state so far, is carried
+        over)."""
+        rt = self.runtime
+        n, n_nodes, depth = rt.n_agents, len(rt.program.nodes), rt.program.depth
+        self.width = width = max(width, 1)
+        if old is not None:  # a reallocation: keep every node's agents
+            act, act_n, prev_copy = old.act, old.act_n, old.prev_copy
+        else:
+            act = np.zeros((n_nodes, n), dtype=np.int64)
+            act[0] = np.arange(n)
+            act_n = np.zeros(n_nodes, dtype=np.int64)
+            act_n[0] = n
+            prev_copy = rt.prev_leaf.copy()
+        state = [
+            ("state", rt.state), ("counter", rt.counter), ("leaf", rt.leaf),
+            ("prev_leaf", rt.prev_leaf), ("prev_copy", prev_copy), ("act", act),
+            ("act_n", act_n),
+        ]  # fmt: skip
+        buffers = [
+            ("X", np.zeros((n, width))), ("col", np.zeros(n)),
+            ("cur", np.zeros(n, dtype=np.int64)), ("newst", np.zeros(n, dtype=np.int64)),
+            ("trans", np.zeros((n * depth, 4), dtype=np.int64)),
+            ("info", np.zeros(4, dtype=np.int64)), ("order", np.zeros(n, dtype=np.int64)),
+            ("pos", np.zeros((n, 2))),
+        ]  # fmt: skip
+        self.block = block = kn.Block(state + buffers)
+        v = block.views
+        # The runtime's own arrays become the block's: both backends read and write the same.
+        rt.state, rt.counter = v["state"], v["counter"]
+        rt.leaf, rt.prev_leaf = v["leaf"], v["prev_leaf"]
+        self.S = kn.State(*(rt.flags if f == "flags" else v[f] for f in kn.State._fields))
+        self.B = kn.Buffers(*(v[f] for f in kn.Buffers._fields))
+        self.args = (block.ints, block.floats, block.header, rt.flags)
+
     def _pack(self) -> None:
         rt = self.runtime
+        width = max(len(node.features) for node in rt.program.nodes)
+        if width > self.width:  # replace_root selected more features than any node had
+            self._allocate(width, self.S)
         self.packed = packed = pack(rt.program, rt.world)
         self.version = rt.program.version
         t = packed.tables
