@@ -23,6 +23,10 @@ def chips(page: Any, group: str) -> list[str]:
 
 
 def palette_for(page: Any, world: str, structure: str) -> None:
+    # Emptied first, so that the wait below is for a palette asked for now: the one on show
+    # may be of the same world and level but older than the library (the page asks again
+    # 200 ms after a save).
+    page.evaluate("() => document.getElementById('palette').replaceChildren()")
     page.select_option("#nworld", world)
     if page.is_enabled("#nstructure"):  # a world without controllers is flat, and says so
         page.fill("#nstructure", structure)

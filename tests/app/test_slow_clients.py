@@ -145,6 +145,9 @@ def test_broadcasts_past_the_bound_close_a_slow_page(
     live_server: LiveServer, good: RawSocket, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setattr(outbox, "MAX_QUEUED", 16)
+    # The slow page reads only after the 200 round trips below, which can take longer than
+    # the close frame's usual wait on a loaded machine.
+    monkeypatch.setattr(outbox, "CLOSE_TIMEOUT", 120.0)
     good.send_json({"type": "continue", "name": "big", "agents": 1})
     good.until("session")
     slow = stall(live_server.port, 200)
