@@ -10,6 +10,8 @@ The only Python loops are over nodes, states and leaves, never over agents.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -18,8 +20,12 @@ from hitab.model.automaton import Automaton, Catalog, StateKind
 from hitab.model.features import FloatArray, IntArray
 from hitab.model.refs import Ref
 from hitab.model.world import World
+from hitab.runtime.backend import resolve_backend
 from hitab.runtime.base import Runtime
 from hitab.runtime.program import KIND_CODES, Node, Policy
+
+if TYPE_CHECKING:
+    from hitab.runtime.compiled import CompiledEngine
 
 _FLAG = KIND_CODES[StateKind.FLAG]
 _INC = KIND_CODES[StateKind.INCREMENT_COUNTER]
@@ -73,12 +79,29 @@ def _classify(
 
 
 class VectorisedRuntime(Runtime):
-    """Steps all agents of a world at once (see the module docstring)."""
+    """Steps all agents of a world at once (see the module docstring).
+
+    Args:
+        world: the world; its agents all run the automaton.
+        root: the automaton, or a reference to a library automaton with bound parameters.
+        catalog: resolves names; defaults to the world's vocabulary with an empty library.
+        backend: ``"numba"`` (compiled: :mod:`hitab.runtime.compiled`, with numpy for the
+            parts that have no compiled form), ``"numpy"`` (this module's loop alone), or
+            None for the default (:func:`hitab.runtime.backend.resolve_backend`). Both give
+            the same trajectories.
+    """
 
     def __init__(
-        self, world: World, root: Automaton | Ref | str, catalog: Catalog | None = None
+        self,
+        world: World,
+        root: Automaton | Ref | str,
+        catalog: Catalog | None = None,
+        *,
+        backend: str | None = None,
     ) -> None:
         super().__init__(world, root, catalog)
+        self.backend = resolve_backend(backend)
+        """The backend asked for: ``"numba"`` or ``"numpy"``."""
         p = self.program
         n_nodes, n = len(p.nodes), self.n_agents
         self.state = np.zeros((n_nodes, n), dtype=np.intp)
@@ -119,13 +142,31 @@ class VectorisedRuntime(Runtime):
         self._flag_index = [
             np.cumsum(node.kinds == _FLAG) - 1 for node in p.nodes
         ]  # state index -> flag slot
+        self._engine: CompiledEngine | None = None
+        if self.backend == "numba":
+            from hitab.runtime.compiled import CompiledEngine  # imports Numba: only if used
+
+            self._engine = CompiledEngine(self)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the compiled step runs (the numba backend, with some compiled part, once its
+        kernels are ready: see :func:`hitab.runtime.backend.compile_mode`)."""
+        return self._engine is not None and self._engine.active
+
+    def wait_compiled(self) -> bool:
+        """Wait until the compiled step's kernels are ready; whether it runs compiled then."""
+        if self._engine is not None:
+            self._engine.wait()
+        return self.compiled
 
     def _features(self, node: Node, idx: IntArray, cur: IntArray) -> FloatArray:
         X = np.empty((len(idx), len(node.features)))
         cache = self._feature_cache
         for j, f in enumerate(node.features):
             if f.spec is not None and f.key not in self._shared:
-                X[:, j] = f.evaluate(self.world, idx)
+                X[:, j] = values = f.evaluate(self.world, idx)
+                f.check(values, node, idx, cur)
             elif f.spec is not None:
                 # A world feature is evaluated at most once per step and agent, for the agents
                 # that need it: decisions do not change the world, and features are elementwise
@@ -135,7 +176,8 @@ class VectorisedRuntime(Runtime):
                 entry = cache.get(f.key)
                 if entry is None:
                     values = np.empty(self.n_agents)
-                    values[idx] = f.evaluate(self.world, idx)
+                    values[idx] = fresh = f.evaluate(self.world, idx)
+                    f.check(fresh, node, idx, cur)
                     have = np.zeros(self.n_agents, dtype=bool)
                     have[idx] = True
                     cache[f.key] = (values, have)
@@ -144,7 +186,8 @@ class VectorisedRuntime(Runtime):
                     present = have.take(idx)
                     if np.count_nonzero(present) < present.size:  # cheaper than .all()
                         missing = idx[~present]
-                        values[missing] = f.evaluate(self.world, missing)
+                        values[missing] = fresh = f.evaluate(self.world, missing)
+                        f.check(fresh, node, missing, cur[~present])
                         have[missing] = True
                 X[:, j] = values.take(idx)
             elif f.builtin == "counter":
@@ -165,6 +208,15 @@ class VectorisedRuntime(Runtime):
         A table per node and column holds, per state, the flat offset of the child's value for
         agent 0; agent i's value sits i counters or i flag rows further on.
         """
+        at = self._child_lut(node, flag).take(cur)
+        if flag is None:
+            return self.counter.reshape(-1).take(np.maximum(at, 0) + idx), at
+        width = self.flags.shape[2]
+        return self.flags.reshape(-1).take(np.maximum(at, 0) + idx * width), at
+
+    def _child_lut(self, node: Node, flag: str | None) -> IntArray:
+        """The table of :meth:`_child_values`: per state of ``node``, the flat offset of the
+        child's counter (``flag`` None) or flag for agent 0, -1 where there is none."""
         key = (node.index, flag)
         lut = self._child_luts.get(key)
         n, width = self.flags.shape[1], self.flags.shape[2]
@@ -176,12 +228,19 @@ class VectorisedRuntime(Runtime):
                 elif (slot := self._flag_slot[k].get(flag)) is not None:
                     lut[s] = k * n * width + slot
             self._child_luts[key] = lut
-        at = lut.take(cur)
-        if flag is None:
-            return self.counter.reshape(-1).take(np.maximum(at, 0) + idx), at
-        return self.flags.reshape(-1).take(np.maximum(at, 0) + idx * width), at
+        return lut
+
+    def child_flag_table(self, flag: str) -> IntArray:
+        """Where :meth:`child_flag` reads ``flag``, for compiled statistics: per root state,
+        the offset of the flag of agent 0 in ``flags.ravel()`` (agent ``i``'s is ``i *
+        flags.shape[2]`` further on), -1 where the root's state has no such flag."""
+        return self._child_lut(self.program.nodes[0], flag)
 
     def _decide(self, u: FloatArray, forced: IntArray | None) -> IntArray:
+        if self._engine is not None:
+            done = self._engine.decide(u, forced)
+            if done is not None:
+                return done
         p = self.program
         self.leaf[:] = -1
         self._feature_cache = {}
@@ -288,6 +347,9 @@ class VectorisedRuntime(Runtime):
         return np.concatenate(out)
 
     def _act(self) -> None:
+        if self._engine is not None and self._engine.active:
+            self._engine.act()
+            return
         leaves = self.program.leaves
         world = self.world
         leaf, prev = self.leaf, self.prev_leaf
@@ -316,7 +378,7 @@ class VectorisedRuntime(Runtime):
                 if not idx.size:
                     continue
             lf.behavior.step(world, idx, lf.args)
-        self.prev_leaf = leaf.copy()
+        self.prev_leaf[:] = leaf  # in place: the compiled backend shares the array
 
     def child_flag(self, flag: str) -> NDArray[np.bool_]:
         # Controllers read the same flags many times between two decisions of this runtime;
@@ -351,22 +413,44 @@ class VectorisedRuntime(Runtime):
                 lf = leaves[lid - 1]
                 lf.behavior.stop(self.world, idx[g], lf.args)
         self.prev_leaf[idx] = -1
+        compiled = self.compiled
         for node in self.program.nodes:
             k = node.index
             self.state[k][idx] = node.start
             self.counter[k][idx] = 0
             self.flags[k][idx] = False
-            if k:  # the root keeps every agent; children lose the restarted ones
+            if k and not compiled:  # the root keeps every agent; children lose the restarted
                 self._active[k] = np.setdiff1d(self._active[k], idx, assume_unique=True)
+        if self._engine is not None and compiled:
+            self._engine.restarted()
+        self._forget()
+
+    def _forget(self) -> None:
+        """States changed outside the numpy loop: nothing remembered about last step holds."""
         n_nodes = len(self.program.nodes)
-        # States changed outside _decide: nothing remembered about last step still holds.
         self._seen_idx = [_NEVER] * n_nodes
         self._seen_groups = [None] * n_nodes
         self._settled = [None] * n_nodes
         self._leaf_groups = None
         self._child_flags.clear()
 
+    def _rebuild_active(self) -> None:
+        """Every node's agents from the states (the compiled backend stepped until now)."""
+        self._active[1:] = [_EMPTY] * (len(self.program.nodes) - 1)
+        self._walk(self.program.nodes[0], self._all)
+        self._forget()
+
+    def _walk(self, node: Node, idx: IntArray) -> None:
+        cur = self.state[node.index][idx]
+        for s, k in node.children.items():
+            sub = idx[cur == s]
+            self._active[k] = sub
+            if sub.size:
+                self._walk(self.program.nodes[k], sub)
+
     def stacks(self) -> IntArray:
+        if self.compiled and self._engine is not None:
+            return self._engine.stacks()
         p = self.program
         out = np.full((self.n_agents, p.depth), -1, dtype=np.intp)
         for node in p.nodes:
