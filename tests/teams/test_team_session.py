@@ -139,7 +139,7 @@ def test_demonstrate_then_correct_on_new_scenes_learns_the_script() -> None:
     assert s.state == "start"
     coach(s, teacher, 600)
     learned = s.automaton
-    assert {e.from_state for e in learned.examples} >= {"start", "forage", "join"}
+    assert {e.from_state for e in learned.examples} >= {"start", "forage", "gather"}
     assert s.proposal() in learned.state_names
     with pytest.raises(HitabError, match="needs a 'foraging' world"):
         s.reset_world(Testbed(5, 0))

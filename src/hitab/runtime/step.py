@@ -1,0 +1,326 @@
+"""The compiled step: one call decides every node of a runtime and performs the behaviors.
+
+This module is the source of the kernel modules :mod:`hitab.runtime.codegen` writes, one per set
+of compiled forms (a world's features, behaviors and targets, the hand-coded rules): each is this
+file's text followed by four dispatchers, :func:`features`, :func:`behave`, :func:`target` and
+:func:`rule`, which replace the four below and call the world's kernels by code. Numba resolves
+those calls when it compiles a generated module, so each world's kernels are called directly (and
+may be inlined), and each generated module is cached on disk like any other. It is written by
+hand in the subset of Python that Numba compiles; it is never run from this module itself.
+
+What :func:`run` does is :class:`hitab.runtime.vectorised.VectorisedRuntime`'s step: nodes in
+pre-order, each with its agents (``S.act``, ascending), its feature rows, one choice per agent
+from its state's policy and uniform, the transition's effects (flags, counters, fresh child
+instances), then every leaf's ``stop``, ``start`` and ``step`` hooks for the agents that left,
+entered or perform it. A node with a part only Python has (a feature or a policy without a
+compiled form) is handed back: :func:`run` returns its index after computing its compiled
+columns, Python fills in the rest (:mod:`hitab.runtime.compiled`) and calls :func:`run` again to
+go on from that node. Leaves without compiled forms are left to Python too.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from hitab.runtime.jit import kernel
+from hitab.runtime.kernels import (
+    C45,
+    CHILD_COUNTER,
+    CHILD_FLAG,
+    COUNTER,
+    FLAG,
+    INC,
+    KNN,
+    MIX,
+    RESET,
+    RULE,
+    TOROIDAL,
+    WORLD,
+    c45_choose,
+    contains,
+    knn_choose,
+    mix_choose,
+    normalise,
+    state_and_buffers,
+    tables,
+)
+
+DONE, BAD_VALUE = -1, -2
+"""What :func:`run` returns besides the index of a node Python must complete."""
+
+
+@kernel
+def features(code: int, w: Any, idx: Any, args: Any, out: Any) -> None:
+    """The compiled feature ``code`` for agents ``idx`` (generated per set of forms)."""
+    raise RuntimeError("only a generated kernel module computes features")
+
+
+@kernel
+def behave(code: int, w: Any, idx: Any, args: Any, pos: Any) -> None:
+    """The compiled behavior hook ``code`` for agents ``idx`` (generated per set of forms)."""
+    raise RuntimeError("only a generated kernel module performs behaviors")
+
+
+@kernel
+def target(code: int, w: Any, idx: Any, out: Any) -> None:
+    """Positions of compiled target ``code`` for agents ``idx`` (generated per set of forms)."""
+    raise RuntimeError("only a generated kernel module resolves targets")
+
+
+@kernel
+def rule(code: int, state: int, x: Any) -> int:
+    """The state compiled rule ``code`` chooses in ``state`` for row ``x`` (generated)."""
+    raise RuntimeError("only a generated kernel module runs rules")
+
+
+@kernel
+def named(w: Any) -> Any:
+    """The world's compiled state as its named tuple again (generated per state's type): it
+    is passed as a plain tuple, which Numba's dispatcher types far faster."""
+    raise RuntimeError("only a generated kernel module rebuilds the world's state")
+
+
+@kernel
+def _columns(T: Any, S: Any, B: Any, w: Any, k: int, idx: Any, cnt: int) -> bool:
+    """Node ``k``'s compiled and built-in feature columns into ``B.X``; False on a bad value
+    (where it is in ``B.info[1:4]``). Python columns are left for Python."""
+    # Arrays are taken out of the named tuples once: Numba passes tuples by value.
+    X, cur, col_out, counter, flags = B.X, B.cur, B.col, S.counter, S.flags
+    st_child, flag_slot = T.st_child, T.flag_slot
+    foff, soff = T.node_foff[k], T.node_soff[k]
+    for j in range(T.node_nfeat[k]):
+        col = foff + j
+        src = T.col_src[col]
+        if src == WORLD:
+            out = col_out[:cnt]
+            a0 = T.col_aoff[col]
+            features(T.col_code[col], w, idx, T.args[a0 : a0 + T.col_an[col]], out)
+            kind, nv, period = T.col_kind[col], T.col_nv[col], T.col_period[col]
+            for r in range(cnt):
+                v = out[r]
+                if kind == TOROIDAL:
+                    v = normalise(period, v)
+                if not contains(kind, nv, v):
+                    B.info[1], B.info[2], B.info[3] = k, r, j
+                    X[r, j] = out[r]
+                    return False
+                X[r, j] = v
+        elif src == COUNTER:
+            for r in range(cnt):
+                X[r, j] = counter[k, idx[r]]
+        elif src in (CHILD_COUNTER, CHILD_FLAG):
+            fid = T.col_code[col]
+            for r in range(cnt):
+                a = idx[r]
+                c = st_child[soff + cur[r]]
+                v = 0.0
+                if c >= 0 and src == CHILD_COUNTER:
+                    v = counter[c, a]
+                elif c >= 0:
+                    slot = flag_slot[c, fid]
+                    if slot >= 0 and flags[c, a, slot]:
+                        v = 1.0
+                X[r, j] = v
+    return True
+
+
+@kernel
+def _decide(
+    T: Any, S: Any, B: Any, u: Any, forced: Any, k: int, idx: Any, cnt: int, keep: bool
+) -> None:
+    """Next states of node ``k``'s agents, the transitions' effects, the children's agents."""
+    # Arrays are taken out of the named tuples once: Numba passes tuples by value.
+    st_policy, st_kind, st_flag, st_child, st_leaf = (
+        T.st_policy, T.st_kind, T.st_flag, T.st_child, T.st_leaf
+    )  # fmt: skip
+    pol_kind, pol, node_start = T.pol_kind, T.pol, T.node_start
+    tr_feat, tr_kind, tr_first, tr_lo, tr_hi, tr_cum = (
+        T.tr_feat, T.tr_kind, T.tr_first, T.tr_lo, T.tr_hi, T.tr_cum
+    )  # fmt: skip
+    cum, classes, kx, ky = T.cum, T.classes, T.kx, T.ky
+    kd_kind, kd_low, kd_width, kd_period = T.kd_kind, T.kd_low, T.kd_width, T.kd_period
+    state, counter, flags, leaf, act, act_n = S.state, S.counter, S.flags, S.leaf, S.act, S.act_n
+    X, cur, newst, trans, info = B.X, B.cur, B.newst, B.trans, B.info
+    soff, d, start, nf = T.node_soff[k], T.node_depth[k], node_start[k], T.node_nfeat[k]
+    dist = np.empty(ky.size + 1)
+    votes = np.empty(classes.size + 1)
+    for r in range(cnt):
+        a = idx[r]
+        s = cur[r]
+        new = s
+        p = st_policy[soff + s]
+        if p >= 0:
+            kind = pol_kind[p]
+            x = X[r]
+            if kind == C45:
+                new = c45_choose(
+                    tr_feat, tr_kind, tr_first, tr_lo, tr_hi, tr_cum, cum, classes,
+                    pol[p, 0], pol[p, 1], pol[p, 2], x, u[a, d],
+                )  # fmt: skip
+            elif kind == KNN:
+                new = knn_choose(
+                    kx, ky, kd_kind, kd_low, kd_width, kd_period, classes, pol[p], x, nf,
+                    u[a, d], dist, votes,
+                )  # fmt: skip
+            elif kind == RULE:
+                new = rule(pol[p, 0], pol[p, 1], x[:nf])
+            elif kind == MIX:
+                new = mix_choose(cum, pol[p, 0], pol[p, 1], classes, -1, u[a, d])
+            else:
+                new = newst[r]  # a Python policy: Python chose already
+        if k == 0 and forced[a] >= 0:
+            new = forced[a]
+        if new != s:
+            if keep:
+                t = info[0]
+                trans[t, 0], trans[t, 1], trans[t, 2], trans[t, 3] = a, d, s, new
+                info[0] = t + 1
+            kind = st_kind[soff + new]
+            if kind == FLAG:
+                flags[k, a, st_flag[soff + new]] = True
+                new = start
+            elif kind == INC:
+                counter[k, a] += 1
+            elif kind == RESET:
+                counter[k, a] = 0
+            state[k, a] = new
+            c = st_child[soff + new]
+            if c >= 0:  # a fresh instance of the child automaton
+                state[c, a] = node_start[c]
+                counter[c, a] = 0
+                for f in range(flags.shape[2]):
+                    flags[c, a, f] = False
+        lf = st_leaf[soff + new]
+        if lf >= 0:
+            leaf[a] = lf
+        c = st_child[soff + new]
+        if c >= 0:
+            act[c, act_n[c]] = a
+            act_n[c] += 1
+
+
+@kernel
+def _group(B: Any, leaf: Any, take: Any, starts: Any) -> None:
+    """Agents ``a`` with ``take[a]`` into ``B.order``, grouped by ``leaf[a]`` (ascending within
+    a group); group ``l`` is ``B.order[starts[l]:starts[l + 1]]``."""
+    order = B.order
+    starts[:] = 0
+    for a in range(leaf.size):
+        if take[a]:
+            starts[leaf[a] + 1] += 1
+    for g in range(1, starts.size):
+        starts[g] += starts[g - 1]
+    fill = starts[:-1].copy()
+    for a in range(leaf.size):
+        if take[a]:
+            order[fill[leaf[a]]] = a
+            fill[leaf[a]] += 1
+
+
+@kernel
+def _hooks(T: Any, B: Any, w: Any, codes: Any, starts: Any) -> None:
+    """Call hook ``codes[l]`` (if compiled) for each group of :func:`_group`."""
+    for lf in range(codes.size):
+        lo, hi = starts[lf], starts[lf + 1]
+        if hi == lo or codes[lf] < 0:
+            continue
+        idx = B.order[lo:hi]
+        a0 = T.leaf_aoff[lf]
+        pos = B.pos[: hi - lo]
+        if T.leaf_target[lf] >= 0:
+            target(T.leaf_target[lf], w, idx, pos)
+        behave(codes[lf], w, idx, T.args[a0 : a0 + T.leaf_an[lf]], pos)
+
+
+@kernel
+def _act(T: Any, S: Any, B: Any, w: Any) -> None:
+    """Every compiled leaf's hooks: ``stop`` for the agents that left it, ``start`` for those
+    that entered, ``step`` for those performing it (one-shot: on entry only)."""
+    leaf, prev, prev_copy, oneshot = S.leaf, S.prev_leaf, S.prev_copy, T.leaf_oneshot
+    n = leaf.size
+    starts = np.empty(T.leaf_step.size + 1, np.int64)
+    moved = np.empty(n, np.bool_)
+    take = np.empty(n, np.bool_)
+    for a in range(n):
+        prev_copy[a] = prev[a]
+        moved[a] = leaf[a] != prev[a]
+        take[a] = moved[a] and prev[a] >= 0
+    _group(B, prev, take, starts)
+    _hooks(T, B, w, T.leaf_stop, starts)
+    for a in range(n):
+        take[a] = moved[a] and leaf[a] >= 0
+    _group(B, leaf, take, starts)
+    _hooks(T, B, w, T.leaf_start, starts)
+    for a in range(n):
+        take[a] = leaf[a] >= 0 and (moved[a] or not oneshot[leaf[a]])
+    _group(B, leaf, take, starts)
+    _hooks(T, B, w, T.leaf_step, starts)
+    for a in range(n):
+        prev[a] = leaf[a]
+
+
+@kernel
+def run(
+    ti: Any, tf: Any, th: Any, si: Any, sf: Any, sh: Any, flags: Any, u: Any, forced: Any,
+    wt: Any, entry: int, keep: bool,
+) -> int:  # fmt: skip
+    """Decide from node ``entry`` on, then act; see the module docstring.
+
+    Arguments come packed (:class:`~hitab.runtime.kernels.Block`, plain tuples): Numba's
+    dispatcher costs about a tenth of a microsecond per array and far more per named tuple.
+
+    Args:
+        ti: the program's tables (:data:`~hitab.runtime.kernels.Tables`) as a block, with
+            ``tf`` and ``th``.
+        si: the runtime's arrays and scratch space (:data:`~hitab.runtime.kernels.State`,
+            :data:`~hitab.runtime.kernels.Buffers`) as a block, with ``sf``, ``sh`` and the
+            flags. After a return of a node's index, the buffers' ``X`` holds its compiled
+            columns and ``cur`` its agents' states.
+        u: array of shape (n_agents, depth), this step's transition uniforms.
+        forced: array of shape (n_agents,), the root states forced (-1: the policy decides).
+        wt: the world's compiled state, flattened to plain tuples.
+        entry: 0 to start the step; ``k + 1`` to go on with node ``k``, which Python has
+            completed (its Python columns in ``X``, its Python policies' choices in
+            ``newst``).
+        keep: whether to record the transitions.
+
+    Returns:
+        :data:`DONE`; :data:`BAD_VALUE` (a feature value outside its domain, where in the
+        buffers' ``info``); or the index of a node for Python to complete.
+    """
+    T = tables(ti, tf, th)
+    S, B = state_and_buffers(si, sf, sh, flags)
+    w = named(wt)
+    state, act, act_n, cur, st_policy = S.state, S.act, S.act_n, B.cur, T.st_policy
+    n = state.shape[1]
+    first = 0
+    if entry == 0:
+        B.info[0] = 0
+        S.leaf[:] = -1
+        act_n[:] = 0
+        act_n[0] = n
+        for a in range(n):
+            act[0, a] = a
+    else:
+        first = entry - 1
+    for k in range(first, act_n.size):
+        cnt = act_n[k]
+        if cnt == 0:
+            continue
+        idx = act[k, :cnt]
+        if k != first or entry == 0:
+            soff = T.node_soff[k]
+            decides = False
+            for r in range(cnt):
+                cur[r] = state[k, idx[r]]
+                decides = decides or st_policy[soff + cur[r]] >= 0
+            if decides:
+                if not _columns(T, S, B, w, k, idx, cnt):
+                    return BAD_VALUE
+                if T.node_python[k]:
+                    return k
+        _decide(T, S, B, u, forced, k, idx, cnt, keep)
+    _act(T, S, B, w)
+    return DONE
