@@ -10,8 +10,10 @@ resumes the last session with its examples.
 **Choices** (documented in docs/trainer.md):
 
 - Other agents of the trainee's level are held in ``start`` until *distribute* is pressed; from
-  then on they run the session's learned automaton. With *bootstrap* on they always run it, and
-  every switch to testing updates what they run (behavior bootstrapping, chapter 6).
+  then on they run the session's learned automaton, and every switch to testing updates what
+  they run. With *bootstrap* on, the session is bootstrapped (:class:`~hitab.teams.Bootstrap`,
+  chapter 6): the others idle in ``start`` in round 0, and each *distribute* ends a round (the
+  automaton is learned, everyone runs it) and draws the next trainee at random.
 - A trainee in a hierarchy (``structure`` such as ``5`` or ``5x5`` and ``level`` >= 1) is a
   controller; its states are wrappers over the level below's library automata.
 - Every session trains the top level of a team (:class:`~hitab.teams.session.TeamSession`):
@@ -35,6 +37,7 @@ import numpy as np
 from pydantic import BaseModel
 
 from hitab.app import protocol as p
+from hitab.app.drafts import draft_from
 from hitab.app.settings import MAX_AGENTS, SETTINGS_KEY, TEAMS_KEY, Settings, Team, Teams
 from hitab.app.views import (
     colouring,
@@ -52,13 +55,10 @@ from hitab.learn.render import edge_counts, graph_lines, rule_lines
 from hitab.model.automaton import (
     START,
     Automaton,
-    ClassifierSpec,
-    State,
-    StateKind,
     Vocabulary,
 )
-from hitab.model.refs import Ref
 from hitab.model.world import World
+from hitab.teams.bootstrap import Bootstrap
 from hitab.teams.hierarchy import Hierarchy, parse_structure
 from hitab.teams.session import TeamSession, team_library
 from hitab.training.library import Library
@@ -75,6 +75,18 @@ STEP_SLICE = 0.008
 
 MAX_LISTED_SESSIONS = 50
 """Sessions the page's list shows (the newest)."""
+
+
+def _structure(text: str, level: int) -> tuple[int, ...]:
+    """The structure ``text`` names, whose top level must be ``level``."""
+    structure = parse_structure(text)
+    if level != len(structure):
+        raise HitabError(
+            f"the trainer trains the top level of a team: structure {text!r} has "
+            f"{len(structure)} controller level(s), so level must be {len(structure)}, "
+            f"got {level}"
+        )
+    return structure
 
 
 class Trainer:
@@ -103,6 +115,7 @@ class Trainer:
         self._budget = 0.0
         self.frame_dirty = True
         self.bootstrap = False
+        self._boot: Bootstrap | None = None
         self.distributed = False
         self.seed = 0
         self.session: TeamSession | None = None
@@ -370,9 +383,12 @@ class Trainer:
     # -- time -----------------------------------------------------------------------------------
 
     def _held(self) -> np.ndarray | None:
-        """Agents held in start (not the trainee) until the automaton is distributed."""
+        """Agents held in start (not the trainee) until the automaton is distributed; while
+        bootstrapping, the ones the session's bootstrap holds."""
         s = self._require()
-        if self.bootstrap or self.distributed or s.world.n_agents == 1:
+        if self._boot is not None:
+            return s.held
+        if self.distributed or s.world.n_agents == 1:
             return None
         held = np.zeros(s.world.n_agents, dtype=bool)
         held[np.arange(s.world.n_agents) != s.trainee] = True
@@ -477,7 +493,10 @@ class Trainer:
             raise HitabError(f"the trainee is at level {self.level}, not {msg.level}")
         if index >= s.world.n_agents:
             raise HitabError(f"index must be below {s.world.n_agents}, got {index}")
-        s.set_trainee(index)
+        if self._boot is not None:
+            self._boot.set_trainee(index)
+        else:
+            s.set_trainee(index)
         return self._session_reply()
 
     def _on_drag(self, msg: p.Drag) -> list[Reply]:
@@ -542,47 +561,12 @@ class Trainer:
         return self._session_reply()
 
     def _on_new_session(self, msg: p.NewSession) -> list[Reply]:
-        if not msg.states:
-            raise HitabError(
-                "list at least one state, one per line: 'name: behavior' (or 'name: flag')"
-            )
-        structure = parse_structure(msg.structure)
-        if msg.level != len(structure):
-            raise HitabError(
-                f"the trainer trains the top level of a team: structure {msg.structure!r} has "
-                f"{len(structure)} controller level(s), so level must be {len(structure)}, "
-                f"got {msg.level}"
-            )
-        for sd in msg.states:
-            if sd.name == START:
-                raise HitabError(
-                    "a state cannot be called 'start': every automaton has its own start state "
-                    "(it idles there until a transition leaves it); choose another name"
-                )
+        structure = _structure(msg.structure, msg.level)
         team = self._team(msg.world, msg.agents, structure)
         library = team_library(self.db, team)
-        states = [State(START, StateKind.START)]
-        lib = library.catalog()
-        for sd in msg.states:
-            if sd.kind is not None:
-                states.append(State(sd.name, StateKind(sd.kind)))
-            elif sd.run is not None:
-                ref = Ref.parse(sd.run)
-                states.append(State(sd.name, lib.resolve_run(ref), ref))
-            else:
-                raise HitabError(f"state {sd.name!r} needs 'run' or 'kind'")
-        draft = Automaton(
-            msg.name,
-            tuple(states),
-            tuple(Ref.parse(f) for f in msg.features),
-            tuple(msg.params),
-            classifier=ClassifierSpec(msg.classifier),
-        )
-        self.session = TeamSession(team, draft, library=library)
+        draft = draft_from(msg, library.catalog())
         self.structure = structure
-        self.distributed = False
-        self._save_settings()
-        return self._new_session_reply()
+        return self._use_session(TeamSession(team, draft, library=library))
 
     def _on_continue(self, msg: p.Continue) -> list[Reply]:
         s = self._require()
@@ -590,15 +574,10 @@ class Trainer:
         agents = world.n_agents if self.structure else msg.agents
         team = self._team(world.name, agents, self.structure)
         library = team_library(self.db, team)
-        self.session = TeamSession(
-            team,
-            library.get(msg.name),
-            library=library,
-            base_version=library.latest_version(msg.name),
+        version = library.latest_version(msg.name)
+        return self._use_session(
+            TeamSession(team, library.get(msg.name), library=library, base_version=version)
         )
-        self.distributed = False
-        self._save_settings()
-        return self._new_session_reply()
 
     def _on_open_session(self, msg: p.OpenSession) -> list[Reply]:
         row = self.db.session(msg.id)  # a missing id: an error naming it
@@ -617,22 +596,13 @@ class Trainer:
                     "session with that structure instead"
                 )
             team = Team(1, ())
-        session = self._reopen(msg.id, row.world, team.agents, team.structure)
-        self.session = session
-        self.distributed = False
-        self._save_settings()
-        return self._new_session_reply()
+        return self._use_session(self._reopen(msg.id, row.world, team.agents, team.structure))
 
     def _on_sessions(self, msg: p.ListSessions) -> list[Reply]:
         return [("me", {"type": "sessions", "items": self.sessions_items()})]
 
     def _on_palette(self, msg: p.Palette) -> list[Reply]:
-        structure = parse_structure(msg.structure)
-        if msg.level != len(structure):
-            raise HitabError(
-                f"structure {msg.structure!r} has {len(structure)} controller level(s), so "
-                f"level must be {len(structure)}, got {msg.level}"
-            )
+        structure = _structure(msg.structure, msg.level)
         # The smallest team of that structure: what the trainee may use does not depend on
         # the team's size.
         agents = math.prod(structure)
@@ -668,11 +638,45 @@ class Trainer:
 
     def _on_distribute(self, msg: p.Distribute) -> list[Reply]:
         s = self._require()
+        who = "controllers" if self.level else "agents"
+        if self._boot is not None:
+            trainee = self._boot.distribute()
+            info = (
+                f"round {self._boot.round}: all {s.world.n_agents} {who} run it; the trainee is "
+                f"now {trainee}, drawn at random"
+            )
+            return [*self._session_reply(), ("me", {"type": "info", "message": info})]
         s.learn()
         self.distributed = True
-        who = "controllers" if self.level else "agents"
         return [("me", {"type": "info", "message": f"all {s.world.n_agents} {who} run it"})]
+
+    def _use_session(self, session: TeamSession) -> list[Reply]:
+        """Train ``session`` from now on: not distributed, bootstrapped from round 0 if the
+        checkbox is on (a team of one agent turns it off, and the demonstrator is told)."""
+        self.session = session
+        self.distributed = False
+        off = self.bootstrap and session.world.n_agents < 2
+        self.bootstrap = self.bootstrap and not off
+        self._start_bootstrap()
+        self._save_settings()
+        replies = self._new_session_reply()
+        if off:
+            info = "bootstrapping is off: this team has one agent"
+            replies.append(("me", {"type": "info", "message": info}))
+        return replies
+
+    def _start_bootstrap(self) -> None:
+        """Bootstrap the current session if the checkbox is on (round 0), else stop."""
+        s = self._require()
+        self._boot = Bootstrap(s, seed=self.seed) if self.bootstrap else None
+        if self._boot is None:
+            s.held = None  # the page's own holding (_held) takes over
 
     def _on_bootstrap(self, msg: p.Bootstrap) -> list[Reply]:
         self.bootstrap = msg.on
+        try:
+            self._start_bootstrap()
+        except HitabError:
+            self.bootstrap = False
+            raise
         return self._session_reply()

@@ -687,5 +687,5 @@ def main() -> None:
         sys.exit(1)
 
 
-if __name__ == "__main__":
-    main()
+# The keepaway commands live in their own module (registered on the apps above when imported).
+from hitab.cli import keepaway as _keepaway  # noqa: E402, F401

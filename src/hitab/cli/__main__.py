@@ -1,0 +1,5 @@
+"""``python -m hitab.cli``: the command line."""
+
+from hitab.cli import main
+
+main()
