@@ -71,7 +71,9 @@ def test_sigkill_never_loses_an_acknowledged_example(tmp_path: Path) -> None:
     db = tmp_path / "crash.sqlite"
     rng = np.random.default_rng(2024)
     acknowledged: set[int] = set()
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    # The numpy backend: the compiled one would load its kernels in a thread during the
+    # child's first steps, which on a loaded machine leaves fewer examples to kill it among.
+    env = {**os.environ, "PYTHONUNBUFFERED": "1", "HITAB_BACKEND": "numpy"}
     for kill in range(KILLS):
         child = subprocess.Popen(
             [sys.executable, "-c", CHILD, str(db), str(kill)],
