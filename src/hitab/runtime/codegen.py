@@ -107,18 +107,16 @@ def dispatchers(forms: Forms) -> str:
     for kind in _PARAMS:
         for i, fn in enumerate(getattr(forms, kind)):
             module, name = _where(fn)
-            lines.append(f"from {module} import {name} as _{kind}_{i}_form  # noqa: E402")
-            lines.append(f"_{kind}_{i} = inline_kernel(_{kind}_{i}_form)")
+            lines.append(f"from {module} import {name} as _{kind}_{i}  # noqa: E402")
     for kind, (params, ret) in _PARAMS.items():
-        lines += ["", "", "@inline_kernel", f"def {kind}(code, {params}):  # noqa: F811"]
+        lines += ["", "", "@kernel", f"def {kind}(code, {params}):  # noqa: F811"]
         for i, _ in enumerate(getattr(forms, kind)):
             lines.append(f"    {'if' if i == 0 else 'elif'} code == {i}:")
             lines.append(f"        {ret}_{kind}_{i}({params})")
         lines.append("    return -1" if ret else "    return None")
     imports: list[str] = []
     body = "w" if forms.state is None else _rebuild(forms.state, "w", imports)
-    lines += ["", *imports, "", "", "@inline_kernel", "def named(w):  # noqa: F811"]
-    lines.append(f"    return {body}")
+    lines += ["", *imports, "", "", "@kernel", "def named(w):  # noqa: F811", f"    return {body}"]
     return "\n".join(lines) + "\n"
 
 

@@ -59,19 +59,4 @@ def kernel(fn: F) -> F:
     return compiled
 
 
-def inline_kernel(fn: F) -> F:
-    """:func:`kernel`, inlined by Numba into every caller (``inline="always"``).
-
-    For what the step calls per node or per row with named tuples of arrays: an out-of-line
-    call takes a reference to every array in its arguments on entry and drops it on return
-    (two atomic updates per array, a hundred for a controller level's state), which cost the
-    compiled step more than its arithmetic. Accepts a compiled kernel too (its Python
-    function is used).
-    """
-    if _njit is None:
-        return fn
-    compiled: F = _njit(cache=True, inline="always")(getattr(fn, "py_func", fn))
-    return compiled
-
-
-__all__ = ["UNAVAILABLE", "cache_dir", "inline_kernel", "kernel"]
+__all__ = ["UNAVAILABLE", "cache_dir", "kernel"]

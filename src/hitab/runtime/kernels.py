@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from hitab.model.automaton import StateKind
-from hitab.runtime.jit import UNAVAILABLE, inline_kernel, kernel
+from hitab.runtime.jit import UNAVAILABLE, kernel
 from hitab.runtime.program import KIND_CODES
 
 FLAG, INC, RESET = (
@@ -119,27 +119,27 @@ class Block:
             self.views[name] = view
 
 
-@inline_kernel
+@kernel
 def _i(ints: Any, H: Any, k: int) -> Any:
     return ints[H[k, 0] : H[k, 0] + H[k, 1]]
 
 
-@inline_kernel
+@kernel
 def _i2(ints: Any, H: Any, k: int) -> Any:
     return ints[H[k, 0] : H[k, 0] + H[k, 1] * H[k, 2]].reshape((H[k, 1], H[k, 2]))
 
 
-@inline_kernel
+@kernel
 def _f(F: Any, H: Any, k: int) -> Any:
     return F[H[k, 0] : H[k, 0] + H[k, 1]]
 
 
-@inline_kernel
+@kernel
 def _f2(F: Any, H: Any, k: int) -> Any:
     return F[H[k, 0] : H[k, 0] + H[k, 1] * H[k, 2]].reshape((H[k, 1], H[k, 2]))
 
 
-@inline_kernel
+@kernel
 def tables(ints: Any, F: Any, H: Any) -> Any:
     """:data:`Tables` from its :class:`Block` (the fields in order)."""
     return Tables(
@@ -189,7 +189,7 @@ def tables(ints: Any, F: Any, H: Any) -> Any:
     )
 
 
-@inline_kernel
+@kernel
 def state_and_buffers(ints: Any, F: Any, H: Any, flags: Any) -> Any:
     """:data:`State` and :data:`Buffers` from their :class:`Block` and the flags."""
     state = State(
@@ -215,7 +215,7 @@ def state_and_buffers(ints: Any, F: Any, H: Any, flags: Any) -> Any:
     return state, buffers
 
 
-@inline_kernel
+@kernel
 def contains(kind: int, n_values: int, x: float) -> bool:
     """:meth:`hitab.model.features.Domain.contains` for one (wrapped) value."""
     if kind == CONTINUOUS:
@@ -225,21 +225,21 @@ def contains(kind: int, n_values: int, x: float) -> bool:
     return bool(x == np.floor(x) and x >= 0 and x < n_values)
 
 
-@inline_kernel
+@kernel
 def normalise(period: float, x: float) -> float:
     """:meth:`hitab.model.features.Domain.normalise` of one toroidal value."""
     wrapped = np.mod(x, period)
     return 0.0 if wrapped >= period else wrapped
 
 
-@inline_kernel
+@kernel
 def clip(x: float, lo: float, hi: float) -> float:
     """``np.clip(x, lo, hi)`` for one value (its comparisons, so signed zeros come out alike)."""
     m = x if x > lo else lo
     return m if m < hi else hi
 
 
-@inline_kernel
+@kernel
 def c45_choose(
     feat: Any, kind: Any, first: Any, lo: Any, hi: Any, at: Any, cum: Any, classes: Any,
     node: int, n_cls: int, cls: int, x: Any, u: float,
@@ -264,7 +264,7 @@ def c45_choose(
     return mix_choose(cum, at[node], n_cls, classes, cls, u)
 
 
-@inline_kernel
+@kernel
 def mix_choose(cum: Any, at: int, n: int, classes: Any, cls: int, u: float) -> int:
     """The first class whose cumulative probability (``cum[at:at + n]``, the last infinite)
     exceeds ``u``: ``classes[cls + c]``, or ``c`` itself when ``cls < 0`` (a hand-coded mix,
@@ -275,7 +275,7 @@ def mix_choose(cum: Any, at: int, n: int, classes: Any, cls: int, u: float) -> i
     return c if cls < 0 else int(classes[cls + c])
 
 
-@inline_kernel
+@kernel
 def knn_choose(
     kx: Any, ky: Any, dom_kind: Any, dom_low: Any, dom_width: Any, dom_period: Any,
     classes: Any, pol: Any, x: Any, nf: int, u: float, dist: Any, votes: Any,

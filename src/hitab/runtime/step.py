@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from hitab.runtime.jit import inline_kernel, kernel
+from hitab.runtime.jit import kernel
 from hitab.runtime.kernels import (
     C45,
     CHILD_COUNTER,
@@ -82,7 +82,7 @@ def named(w: Any) -> Any:
     raise RuntimeError("only a generated kernel module rebuilds the world's state")
 
 
-@inline_kernel
+@kernel
 def _columns(T: Any, S: Any, B: Any, w: Any, k: int, idx: Any, cnt: int) -> bool:
     """Node ``k``'s compiled and built-in feature columns into ``B.X``; False on a bad value
     (where it is in ``B.info[1:4]``). Python columns are left for Python."""
@@ -126,7 +126,7 @@ def _columns(T: Any, S: Any, B: Any, w: Any, k: int, idx: Any, cnt: int) -> bool
     return True
 
 
-@inline_kernel
+@kernel
 def _decide(
     T: Any, S: Any, B: Any, u: Any, forced: Any, k: int, idx: Any, cnt: int, keep: bool
 ) -> None:
@@ -201,7 +201,7 @@ def _decide(
             act_n[c] += 1
 
 
-@inline_kernel
+@kernel
 def _group(B: Any, leaf: Any, take: Any, starts: Any) -> None:
     """Agents ``a`` with ``take[a]`` into ``B.order``, grouped by ``leaf[a]`` (ascending within
     a group); group ``l`` is ``B.order[starts[l]:starts[l + 1]]``."""
@@ -219,7 +219,7 @@ def _group(B: Any, leaf: Any, take: Any, starts: Any) -> None:
             fill[leaf[a]] += 1
 
 
-@inline_kernel
+@kernel
 def _hooks(T: Any, B: Any, w: Any, codes: Any, starts: Any) -> None:
     """Call hook ``codes[l]`` (if compiled) for each group of :func:`_group`."""
     for lf in range(codes.size):
@@ -234,7 +234,7 @@ def _hooks(T: Any, B: Any, w: Any, codes: Any, starts: Any) -> None:
         behave(codes[lf], w, idx, T.args[a0 : a0 + T.leaf_an[lf]], pos)
 
 
-@inline_kernel
+@kernel
 def _act(T: Any, S: Any, B: Any, w: Any) -> None:
     """Every compiled leaf's hooks: ``stop`` for the agents that left it, ``start`` for those
     that entered, ``step`` for those performing it (one-shot: on entry only)."""

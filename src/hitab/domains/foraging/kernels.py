@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from hitab.domains.foraging import world as _w
-from hitab.runtime.jit import inline_kernel, kernel
+from hitab.runtime.jit import kernel
 from hitab.runtime.kernels import arctan2, clip
 
 ForagingState = namedtuple(
@@ -34,7 +34,7 @@ BOX, DEPOSIT = 0, 1
 """Target codes (positions in the vocabulary); the third, ``from-controller``, is 2."""
 
 
-@inline_kernel
+@kernel
 def _see(w: Any, a: int) -> None:
     """Bring agent ``a``'s visible box up to date if it is due (:meth:`Foraging._vision`)."""
     if w.recheck[a] > w.t:
@@ -61,7 +61,7 @@ def _see(w: Any, a: int) -> None:
         w.vis_box[a], w.vis_dist[a], w.recheck[a] = -1, _w.NO_BOX, w.t + max(safe, 1)
 
 
-@inline_kernel
+@kernel
 def _delta(w: Any, a: int, target: int) -> tuple[float, float]:
     """From agent ``a`` to ``target`` (the visible box; the agent itself if none is seen)."""
     if target == BOX:
@@ -200,7 +200,7 @@ def needs_help(w: Any, idx: Any, args: Any, out: Any) -> None:
         out[r] = 1.0 if most > per else 0.0
 
 
-@inline_kernel
+@kernel
 def _pick(w: Any, idx: Any, out: Any, biggest: bool) -> None:
     """The teachers' ``_pick``: the attached agent closest to the centroid of the controller's
     agents (among those on the largest box when ``biggest``), else the centroid."""
