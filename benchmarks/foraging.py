@@ -47,7 +47,6 @@ The last line printed is a JSON object with the figures.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import os
@@ -63,9 +62,12 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import _cli
+
 # The compiled kernels are ready before anything is timed (not loaded while numpy steps).
 os.environ.setdefault("HITAB_COMPILE", "wait")
 
+from hitab.domains.foraging.design import LEGACY
 from hitab.domains.foraging.teams import ForagingBehaviors, build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import Foraging
 from hitab.experiments.foraging import SETUPS
@@ -77,7 +79,9 @@ from hitab.runtime.program import GroundFeature
 from mesa_foraging import ForagingModel
 
 BRANCHING = (5, 5, 5, 5)
-SETUP = SETUPS["exp3"]
+# The Mesa model mirrors the 225 x 225 field and the legacy controllers' design (gather=join,
+# help=lacking), so the timed hitab team is that one: the same work on both sides.
+SETUP = SETUPS["exp3"].on_field("exp3-square")
 RuntimeFactory = Callable[..., Any]
 
 
@@ -146,10 +150,11 @@ def mesa_rates(sizes: list[int], warmup: int, seed: int, k: int = 1) -> Timed:
 _COMPILE = """
 import time
 t0 = time.perf_counter()
+from hitab.domains.foraging.design import LEGACY
 from hitab.domains.foraging.teams import build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import Foraging
 world = Foraging(625, 1, size=(225.0, 225.0), boxes=(5,) * 25 + (25,) * 5 + (125,))
-h = build_hierarchy(world, hand_coded_behaviors(), (5, 5, 5, 5))
+h = build_hierarchy(world, hand_coded_behaviors(LEGACY), (5, 5, 5, 5))
 h.step()
 assert all(rt.compiled for rt in h.runtimes)
 print(time.perf_counter() - t0)
@@ -237,15 +242,19 @@ def profile_step(
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=4000, help="timed steps after the warm-up")
-    ap.add_argument("--window", type=int, default=500, help="steps per reported window")
-    ap.add_argument("--ref-steps", type=int, default=200, help="reference steps (window start)")
-    ap.add_argument("--warmup", type=int, default=1000)
-    ap.add_argument("--seed", type=int, default=1)
+    ap = _cli.parser(__doc__)
+    ap.add_argument(
+        "--steps", type=_cli.positive, default=4000, help="timed steps after the warm-up"
+    )
+    ap.add_argument("--window", type=_cli.positive, default=500, help="steps per reported window")
+    ap.add_argument(
+        "--ref-steps", type=_cli.positive, default=200, help="reference steps (window start)"
+    )
+    ap.add_argument("--warmup", type=_cli.non_negative, default=1000)
+    ap.add_argument("--seed", type=_cli.non_negative, default=1)
     ap.add_argument("--trained", type=Path, default=None)
     ap.add_argument("--scales", default="1,4,16", help="tilings for the scaling rows ('' for none)")
-    ap.add_argument("--exp1-steps", type=int, default=100_000, help="0: no exp1 run")
+    ap.add_argument("--exp1-steps", type=_cli.non_negative, default=100_000, help="0: no exp1 run")
     ap.add_argument("--no-compile-times", action="store_true", help="skip the compile runs")
     args = ap.parse_args()
     scales = [int(x) for x in args.scales.split(",") if x.strip()]
@@ -256,7 +265,7 @@ def main() -> None:
         out = [args.window] * (total // args.window)
         return out + ([total % args.window] if total % args.window else [])
 
-    hand = hand_coded_behaviors()
+    hand = hand_coded_behaviors(LEGACY)
     backends = available_backends()
     fastest = backends[0]
     figures: dict[str, Any] = {
@@ -304,6 +313,7 @@ def main() -> None:
     print(f"reference {ref:,.0f} agent-steps/s over steps {t0:,}-{t0 + args.ref_steps:,}")
     print(f"mesa 3    {mesa:,.0f} agent-steps/s")
     if args.trained is not None:
+        # Trained behaviors run their own design (the committed ones: the default design).
         trained = ForagingBehaviors.from_dict(json.loads(args.trained.read_text()))
         for b in backends:
             rt = partial(VectorisedRuntime, backend=b)

@@ -17,7 +17,6 @@ The last line printed is a JSON object with the figures.
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -26,6 +25,7 @@ from multiprocessing import get_context
 
 import numpy as np
 
+import _cli
 from hitab.domains.keepaway import Episodes, Keepaway
 from hitab.domains.keepaway.evaluation import baseline_runtime, run_episodes, summarise
 
@@ -54,13 +54,13 @@ def split(total: int, parts: int) -> list[int]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--episodes", type=int, default=10_000)
-    ap.add_argument("--fields", type=int, default=1000)
-    ap.add_argument("--workers", type=int, default=2)
+    ap = _cli.parser(__doc__)
+    ap.add_argument("--episodes", type=_cli.positive, default=10_000)
+    ap.add_argument("--fields", type=_cli.positive, default=1000)
+    ap.add_argument("--workers", type=_cli.positive, default=2)
     ap.add_argument("--taker-speed", type=float, default=1.0)
     ap.add_argument("--policy", default="hand-coded")
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=_cli.non_negative, default=0)
     args = ap.parse_args()
     w = args.workers
     seeds = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(args.seed).spawn(w)]

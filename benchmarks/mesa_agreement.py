@@ -14,10 +14,10 @@ printed is a JSON object with the figures.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +25,7 @@ from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import _cli
 from hitab.domains.foraging.design import LEGACY
 from hitab.domains.foraging.teams import build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import Foraging
@@ -49,13 +50,24 @@ def boxes(setup: str, structure: str, steps: int, seed: int) -> tuple[int, int]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=30_000)
-    ap.add_argument("--seeds", type=int, default=5)
+    ap = _cli.parser(__doc__)
+    ap.add_argument("--steps", type=_cli.positive, default=30_000)
+    ap.add_argument("--seeds", type=_cli.positive, default=5)
     args = ap.parse_args()
     rows = []
+    t0 = time.perf_counter()
     for setup, structure in CASES:
-        pairs = np.array([boxes(setup, structure, args.steps, s) for s in range(args.seeds)])
+        got = []
+        for s in range(args.seeds):
+            got.append(boxes(setup, structure, args.steps, s))
+            # A line per finished pair of runs (minutes each), on stderr: the figures stay last.
+            print(
+                f"{setup} {structure}: seed {s} done, hitab {got[-1][0]}, mesa {got[-1][1]} "
+                f"boxes ({time.perf_counter() - t0:.0f} s so far)",
+                file=sys.stderr,
+                flush=True,
+            )
+        pairs = np.array(got)
         h, m = pairs[:, 0].astype(float), pairs[:, 1].astype(float)
         p = float(stats.ttest_ind(h, m, equal_var=False).pvalue) if args.seeds > 1 else 1.0
         rows.append(

@@ -15,7 +15,6 @@ The last line printed is a JSON object with the figures.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import statistics
@@ -24,6 +23,7 @@ import time
 # The compiled kernels are ready before anything is timed (not loaded while numpy steps).
 os.environ.setdefault("HITAB_COMPILE", "wait")
 
+import _cli
 from hitab.domains.testbed.world import Testbed
 from hitab.learn.fitting import fit_transitions
 from hitab.runtime import ReferenceInterpreter, Runtime, VectorisedRuntime
@@ -40,11 +40,11 @@ def rate(runtime: Runtime, steps: int) -> float:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--agents", type=int, default=1000)
-    ap.add_argument("--steps", type=int, default=200)
-    ap.add_argument("--ref-steps", type=int, default=10)
-    ap.add_argument("--refits", type=int, default=200)
+    ap = _cli.parser(__doc__)
+    ap.add_argument("--agents", type=_cli.positive, default=1000)
+    ap.add_argument("--steps", type=_cli.positive, default=200)
+    ap.add_argument("--ref-steps", type=_cli.positive, default=10)
+    ap.add_argument("--refits", type=_cli.positive, default=200)
     args = ap.parse_args()
 
     case = three_level_library(Testbed.VOCABULARY, seed=0, per_state=10)
