@@ -89,6 +89,13 @@ def screenshots(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return tmp_path_factory.mktemp("screenshots")
 
 
+@pytest.fixture(autouse=True)
+def _trainer_backend(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The trainer's tests run the backend `hitab serve` runs (numpy unless told otherwise:
+    see ``hitab.cli.serve``)."""
+    monkeypatch.setenv("HITAB_BACKEND", "numpy")
+
+
 @pytest.fixture
 def live_server(tmp_path: Path) -> Iterator[LiveServer]:
     with LiveServer(tmp_path / "trainer.sqlite") as server:

@@ -204,6 +204,13 @@ def serve(
     if secret:
         # The token itself is never printed: terminals and logs keep what they show.
         out.print(f"access token required: open {url}?token=... with {where}", markup=False)
+    # The trainer runs the numpy backend unless --backend (or HITAB_BACKEND) says otherwise:
+    # its teams run fast enough on numpy (docs/trainer.md#speed), while compiling kernels in the
+    # server's process (a minute or more on a fresh install) would starve its frames and
+    # replies of the interpreter meanwhile.
+    from hitab.runtime.backend import ENV
+
+    os.environ.setdefault(ENV, "numpy")
     run_server(db=db, host=host, port=port, token=secret, world=world, allow_origins=origins)
 
 
