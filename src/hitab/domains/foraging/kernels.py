@@ -182,25 +182,9 @@ def someone_attached(w: Any, idx: Any, args: Any, out: Any) -> None:
 
 
 @kernel
-def needs_help(w: Any, idx: Any, args: Any, out: Any) -> None:
-    """``someone-needs-help`` under ``help="any"`` (teachers' ``_needs_help``): an agent under
-    the controller holds a box that needs more agents than one subordinate commands."""
-    base = w.base
-    per = w.leaves.shape[1] // w.subordinates.shape[1]
-    for r in range(idx.size):
-        most = 0
-        for a in w.leaves[idx[r]]:
-            b = base.attached[a]
-            if b >= 0:
-                most = max(most, base.box_need[b])
-        out[r] = 1.0 if most > per else 0.0
-
-
-@kernel
-def needs_help_lacking(w: Any, idx: Any, args: Any, out: Any) -> None:
-    """``someone-needs-help`` under ``help="lacking"`` (teachers' ``_needs_help_lacking``): an
-    agent under the controller holds a box that needs more agents than one subordinate commands
-    and lacks holders."""
+def _needs_help(w: Any, idx: Any, out: Any, lacking: bool) -> None:
+    """The teachers' ``_needs_help``: an agent under the controller holds a box that needs
+    more agents than one subordinate commands (with ``lacking``, and that lacks holders)."""
     base = w.base
     holders = np.zeros(base.box_need.size, np.int64)
     for b in base.attached:
@@ -211,9 +195,21 @@ def needs_help_lacking(w: Any, idx: Any, args: Any, out: Any) -> None:
         most = 0
         for a in w.leaves[idx[r]]:
             b = base.attached[a]
-            if b >= 0 and holders[b] < base.box_need[b]:
+            if b >= 0 and (not lacking or holders[b] < base.box_need[b]):
                 most = max(most, base.box_need[b])
         out[r] = 1.0 if most > per else 0.0
+
+
+@kernel
+def needs_help(w: Any, idx: Any, args: Any, out: Any) -> None:
+    """``someone-needs-help`` under ``help="any"``."""
+    _needs_help(w, idx, out, False)
+
+
+@kernel
+def needs_help_lacking(w: Any, idx: Any, args: Any, out: Any) -> None:
+    """``someone-needs-help`` under ``help="lacking"``."""
+    _needs_help(w, idx, out, True)
 
 
 @kernel

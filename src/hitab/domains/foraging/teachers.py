@@ -441,42 +441,27 @@ def _held(world: World) -> np.ndarray:
     return np.asarray(_foraging(world).attached >= 0)
 
 
-def _needs_help(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-    """Some agent under me holds a box that one subordinate cannot pull (``help="any"``).
+def _needs_help(world: World, idx: IntArray, lacking: bool) -> FloatArray:
+    """Some agent under me holds a box that one subordinate cannot pull (it needs more agents
+    than each of my subordinates commands); with ``lacking`` (``help="lacking"``), also a box
+    that fewer agents than it needs hold now.
 
-    The box needs more agents than each of my subordinates commands.
+    Without the second condition every controller with an agent on a big box keeps calling all
+    its agents to it after the box has enough holders and moves (with 625 agents, four groups
+    of 125 were seen converging on the one box for 125).
     """
     layer = statistics.controller_layer(world)
     base = _foraging(layer.base)
-    need = layer.per_pass("foraging:held-need", lambda: _held_need(base))
+    need = layer.per_pass(("foraging:need", lacking), lambda: _held_need(base, lacking))
     most = layer.leaf_values(need, idx).max(axis=1)
     return np.asarray(most > statistics.agents_per_subordinate(layer), dtype=np.float64)
 
 
-def _needs_help_lacking(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-    """Some agent under me holds a box that one subordinate cannot pull and that lacks holders
-    (``help="lacking"``).
-
-    The box needs more agents than each of my subordinates commands, and fewer agents than it
-    needs hold it now. Without the second condition every controller with an agent on a big
-    box keeps calling all its agents to it after the box has enough holders and moves (with 625
-    agents, four groups of 125 were seen converging on the one box for 125).
-    """
-    layer = statistics.controller_layer(world)
-    base = _foraging(layer.base)
-    need = layer.per_pass("foraging:need", lambda: _waiting_need(base))
-    most = layer.leaf_values(need, idx).max(axis=1)
-    return np.asarray(most > statistics.agents_per_subordinate(layer), dtype=np.float64)
-
-
-def _held_need(base: Foraging) -> IntArray:
-    """Per agent: the need of the box it holds, else 0."""
-    return np.where(base.attached >= 0, base.box_need[np.maximum(base.attached, 0)], 0)
-
-
-def _waiting_need(base: Foraging) -> IntArray:
-    """Per agent: the need of the box it holds if that box lacks holders, else 0."""
-    return np.where(base.waiting(), base.box_need[np.maximum(base.attached, 0)], 0)
+def _held_need(base: Foraging, lacking: bool) -> IntArray:
+    """Per agent: the need of the box it holds (with ``lacking``, only if that box lacks
+    holders), else 0."""
+    held = base.waiting() if lacking else base.attached >= 0
+    return np.where(held, base.box_need[np.maximum(base.attached, 0)], 0)
 
 
 def _pick(world: World, idx: IntArray, biggest: bool) -> FloatArray:
@@ -525,7 +510,7 @@ def controller_spec(design: Design | None = None) -> ControllerSpec:
             FeatureSpec(
                 "someone-needs-help",
                 BOOLEAN,
-                _needs_help_lacking if lacking else _needs_help,
+                lambda layer, idx, args: _needs_help(layer, idx, lacking),
                 (),
                 "an agent under me holds a box needing more agents than one subordinate has"
                 + (", and fewer than it needs hold it" if lacking else ""),
