@@ -71,3 +71,68 @@ def test_ablation_smoke(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None
         log=lines.append,
     )
     assert any("8 runs, 8 loaded" in line for line in lines), lines
+
+
+def test_an_ablation_of_one_setup_keeps_the_others_rows(tmp_path: Path) -> None:
+    """Rows of setups not run again are kept, each with its own sizes; render rewrites the md."""
+    from hitab.experiments.foraging.ablation import _merge, render
+
+    folder = tmp_path / "foraging-ablation"
+    folder.mkdir()
+    old_row = {
+        "variant": "v",
+        "design": "d",
+        "setup": "exp2",
+        "field": "exp2",
+        "means": {},
+        "half_widths": {},
+        "tests": [],
+    }
+    (folder / "ablation.json").write_text(
+        json.dumps(
+            {
+                "runs": 10,
+                "steps": 100,
+                "seed": 0,
+                "train_seed": 0,
+                "seconds": 1.0,
+                "loaded_runs": 0,
+                "sample_counts": {"d": {}},
+                "rows": [old_row],
+            }
+        )
+    )
+    new_row = {
+        **old_row,
+        "setup": "exp1",
+        "field": "exp1",
+        "runs": 3,
+        "steps": 50,
+        "seed": 0,
+        "code": "abc",
+    }
+    meta = {"train_seed": 0, "seconds": 2.0, "loaded_runs": 0, "sample_counts": {"e": {}}}
+    merged_meta, rows = _merge(folder / "ablation.json", meta, [new_row])
+    assert [r["setup"] for r in rows] == ["exp1", "exp2"]
+    assert rows[1]["runs"] == 10
+    assert rows[1]["steps"] == 100
+    assert set(merged_meta["sample_counts"]) == {"d", "e"}
+    (folder / "ablation.json").write_text(json.dumps({**merged_meta, "rows": rows}))
+    text = render(tmp_path).read_text()
+    assert (
+        "3 runs of 50 steps per treatment and variant, world seeds from 0, code digest `abc`"
+        in text
+    )
+    assert "10 runs of 100 steps per treatment and variant, world seeds from 0." in text
+
+
+def test_a_damaged_ablation_file_is_refused(tmp_path: Path) -> None:
+    from hitab.errors import HitabError
+    from hitab.experiments.foraging.ablation import _merge, render
+
+    bad = tmp_path / "ablation.json"
+    bad.write_text("{not json")
+    with pytest.raises(HitabError, match="not an ablation"):
+        _merge(bad, {"sample_counts": {}}, [])
+    with pytest.raises(HitabError, match="no ablation to render"):
+        render(tmp_path)

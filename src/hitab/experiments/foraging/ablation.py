@@ -27,7 +27,7 @@ from hitab.errors import HitabError
 from hitab.experiments.foraging.analysis import Test, summarise
 from hitab.experiments.foraging.runs import RunResult, RunTask, execute_stored, make_tasks
 from hitab.experiments.foraging.setups import SETUPS, Claim, Setup
-from hitab.experiments.runstore import RunStore
+from hitab.experiments.runstore import RunStore, code_digest
 
 
 @dataclass(frozen=True)
@@ -134,6 +134,7 @@ def run_ablation(
 
     results, loaded = execute_stored(tasks, store, workers=workers, on_result=done)
     log(f"ablation: {len(tasks)} runs, {loaded} loaded from {store.path}")
+    code = code_digest()[:12]
     rows: list[dict[str, Any]] = []
     for v, name, sl in cells:
         setup = v.setup(name)
@@ -144,6 +145,10 @@ def run_ablation(
                 "design": v.design.label,
                 "setup": name,
                 "field": setup.field_name,
+                "runs": runs,
+                "steps": steps,
+                "seed": seed,
+                "code": code,
                 "means": {a.name: a.final_mean for a in arms},
                 "half_widths": {a.name: a.final_half_width for a in arms},
                 "tests": [
@@ -159,9 +164,6 @@ def run_ablation(
             }
         )
     meta = {
-        "runs": runs,
-        "steps": steps,
-        "seed": seed,
         "train_seed": train_seed,
         "seconds": round(time.perf_counter() - t0, 1),
         "loaded_runs": loaded,
@@ -170,10 +172,54 @@ def run_ablation(
             for d, b in trained.items()
         },
     }
+    meta, rows = _merge(folder / "ablation.json", meta, rows)
     (folder / "ablation.json").write_text(json.dumps({**meta, "rows": rows}, indent=1) + "\n")
     path = out_dir / "foraging-ablation.md"
     path.write_text("\n".join(to_markdown(meta, rows)) + "\n")
     return path
+
+
+def _merge(
+    path: Path, meta: dict[str, Any], rows: list[dict[str, Any]]
+) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """Keep the rows of an earlier ablation (in ``path``) of the setups this one did not run.
+
+    An ablation of one setup thus adds its table to the report instead of replacing the
+    others'. A kept row says its own runs, steps and code digest; rows of a file written before
+    rows carried them take them from that file's header.
+    """
+    if not path.exists():
+        return meta, rows
+    try:
+        old = json.loads(path.read_text())
+        old_rows = list(old["rows"])
+    except (ValueError, KeyError, TypeError) as e:
+        raise HitabError(f"{path}: not an ablation's JSON ({e}); move it away to start over") from e
+    ran = {r["setup"] for r in rows}
+    kept = [
+        {"runs": old.get("runs"), "steps": old.get("steps"), "seed": old.get("seed", 0), **r}
+        for r in old_rows
+        if r.get("setup") not in ran
+    ]
+    order = list(SETUPS)
+    merged = sorted(
+        kept + rows, key=lambda r: order.index(r["setup"]) if r["setup"] in order else 99
+    )
+    counts = {**old.get("sample_counts", {}), **meta["sample_counts"]}
+    return {**meta, "sample_counts": counts}, merged
+
+
+def render(out_dir: Path) -> Path:
+    """Rewrite ``foraging-ablation.md`` from ``foraging-ablation/ablation.json`` (no runs)."""
+    path = out_dir / "foraging-ablation" / "ablation.json"
+    try:
+        data = json.loads(path.read_text())
+        rows = data.pop("rows")
+    except (OSError, ValueError, KeyError, AttributeError) as e:
+        raise HitabError(f"{path}: no ablation to render ({e})") from e
+    out = out_dir / "foraging-ablation.md"
+    out.write_text("\n".join(to_markdown(data, rows)) + "\n")
+    return out
 
 
 def to_markdown(meta: dict[str, Any], rows: Sequence[dict[str, Any]]) -> list[str]:
@@ -185,10 +231,11 @@ def to_markdown(meta: dict[str, Any], rows: Sequence[dict[str, Any]]) -> list[st
         "ablation.py`); the readings are listed in [foraging.md](foraging.md#how-the-design-is-"
         "read) and [docs/foraging.md](../foraging.md#how-the-design-is-read).",
         "",
-        f"- {meta['runs']} runs of {meta['steps']:,} steps per treatment and variant (the "
-        "dissertation: 100 of 100,000); world seeds from "
-        f"{meta['seed']}, training seed {meta['train_seed']}; {meta['seconds']:.0f} s of wall "
-        f"time, {meta['loaded_runs']} runs loaded from the run store.",
+        "- Runs and steps per treatment and variant are given under each setup's heading (the "
+        f"dissertation: 100 of 100,000); training seed {meta['train_seed']}. The last "
+        f"invocation took {meta['seconds']:.0f} s of wall time and loaded "
+        f"{meta['loaded_runs']} runs from the run store; a setup's rows are kept until that "
+        "setup is run again.",
         "- Each cell: the difference of the mean boxes collected by the last step (a − b), the "
         "Bonferroni-corrected p of a two-tailed Welch test (over the setup's comparisons), and "
         "the verdict beside the dissertation's claim: *agrees* (significant, its direction), "
@@ -202,8 +249,26 @@ def to_markdown(meta: dict[str, Any], rows: Sequence[dict[str, Any]]) -> list[st
             f"{a} vs {b} (dissertation: {f})"
             for (a, b), f in zip(setup.comparisons, setup.found, strict=True)
         ]
+        sizes = sorted(
+            {
+                (
+                    r.get("runs", meta.get("runs")),
+                    r.get("steps", meta.get("steps")),
+                    r.get("seed", meta.get("seed", 0)),
+                    r.get("code", "?"),
+                )
+                for r in mine
+            }
+        )
         lines += [
             f"## {name}: {setup.title}",
+            "",
+            "; ".join(
+                f"{n} runs of {st:,} steps per treatment and variant, world seeds from {sd}"
+                + (f", code digest `{c}`" if c != "?" else "")
+                for n, st, sd, c in sizes
+            )
+            + ".",
             "",
             "| variant | means (mean ± 95 % CI) | " + " | ".join(heads) + " |",
             "| --- | --- |" + " --- |" * len(heads),
@@ -220,4 +285,4 @@ def to_markdown(meta: dict[str, Any], rows: Sequence[dict[str, Any]]) -> list[st
     return lines
 
 
-__all__ = ["VARIANTS", "Variant", "run_ablation", "to_markdown", "verdict"]
+__all__ = ["VARIANTS", "Variant", "render", "run_ablation", "to_markdown", "verdict"]
