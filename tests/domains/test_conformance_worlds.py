@@ -20,7 +20,7 @@ from hitab.domains.foraging.teachers import (
     controller_spec,
     forage_compiled,
 )
-from hitab.domains.foraging.world import Foraging
+from hitab.domains.foraging.world import DELIVERY_RANGE, Foraging
 from hitab.domains.testbed import kernels as testbed_kernels
 from hitab.domains.testbed.world import Testbed
 from hitab.model.automaton import Vocabulary
@@ -154,10 +154,28 @@ def test_foraging_compiled_physics_is_numpys() -> None:
                 if idx.size:
                     behaviors[name].step(w, idx, ())
         a._move()
-        kernels.advance(b.compiled_state(), *b._scratch)
+        near = kernels.advance(b.compiled_state(), *b._scratch)
+        gap = np.hypot(*(b.box_pos - b.deposit).T) - b.box_r
+        # The kernel's "a box may be delivered" never misses one the exact test delivers.
+        assert near or not (gap <= DELIVERY_RANGE).any(), t
         for w in (a, b):
             w._deliver()
             w.t += 1
         for attr in ("pos", "heading", "attached", "box_pos", "moving"):
             np.testing.assert_array_equal(getattr(a, attr), getattr(b, attr), err_msg=f"{t}")
     assert a.collected or (a.attached >= 0).any()
+
+
+@needs_numba
+def test_foraging_compiled_delivery_test_brackets_the_exact_one() -> None:
+    """Boxes placed at, just inside and just outside the delivery range: the kernel's margin
+    test is True whenever the exact test delivers, and False far from the deposit."""
+    from hitab.domains.foraging import kernels
+
+    w = Foraging(4, 0, size=(200.0, 200.0))
+    for offset, expected in ((-0.5, True), (0.0, True), (1e-9, True), (5.0, False)):
+        w.box_pos[:] = w.deposit + np.array([60.0, 60.0])  # all far away
+        w.box_pos[0] = w.deposit + np.array([w.box_r[0] + DELIVERY_RANGE + offset, 0.0])
+        w.moving[:] = False
+        w.attached[:] = -1
+        assert kernels.advance(w.compiled_state(), *w._scratch) is expected, offset

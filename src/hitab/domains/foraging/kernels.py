@@ -262,11 +262,16 @@ def biggest_attached(w: Any, idx: Any, out: Any) -> None:
 
 
 @kernel
-def advance(w: Any, step: Any, holders: Any, push: Any) -> None:
+def advance(w: Any, step: Any, holders: Any, push: Any) -> bool:
     """The movement of :meth:`Foraging.advance` (before deliveries), in place.
 
     ``step`` (n, 2), ``holders`` (boxes,) and ``push`` (boxes, 2) are scratch. Sums run in
     agent order, as ``np.bincount`` adds its weights.
+
+    Returns:
+        whether a box may be delivered: one whose edge is within the delivery range of the
+        deposit, with a margin, so that the exact test (numpy's, in ``_deliver``) can be skipped
+        when this is False without changing what is delivered.
     """
     pos, heading, attached, moving, box_pos, box_r, box_need, size = (
         w.pos, w.heading, w.attached, w.moving, w.box_pos, w.box_r, w.box_need, w.size
@@ -314,3 +319,9 @@ def advance(w: Any, step: Any, holders: Any, push: Any) -> None:
         if hit:
             heading[a] = np.mod(h, _w.TWO_PI)
         moving[a] = False
+    near = _w.DELIVERY_RANGE + 1e-6
+    for b in range(box_r.size):
+        dx, dy = box_pos[b, 0] - w.deposit[0], box_pos[b, 1] - w.deposit[1]
+        if np.sqrt(dx * dx + dy * dy) - box_r[b] <= near:
+            return True
+    return False

@@ -263,10 +263,11 @@ class Foraging(World):
 
     def advance(self) -> None:
         if UNAVAILABLE is None:  # the same arithmetic compiled (tests compare the two)
-            kernels.advance(self.compiled_state(), *self._scratch)
+            if kernels.advance(self.compiled_state(), *self._scratch):
+                self._deliver()  # the kernel's test has a margin: this one decides
         else:
             self._move()
-        self._deliver()
+            self._deliver()
         self.t += 1
 
     def _move(self) -> None:
