@@ -71,6 +71,23 @@ def test_ablation_smoke(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None
         log=lines.append,
     )
     assert any("8 runs, 8 loaded" in line for line in lines), lines
+    # The stored runs of a named code version make the report again, running nothing.
+    from hitab.errors import HitabError
+    from hitab.experiments.runstore import code_digest
+
+    lines.clear()
+    kwargs = {"runs": 2, "steps": 40, "workers": 1, "out_dir": tmp_path, "variants": variants}
+    run_ablation(["exp2"], **kwargs, log=lines.append, code=code_digest())  # type: ignore[arg-type]
+    assert any("8 runs, 8 loaded" in line for line in lines), lines
+    assert not any("ablation: run" in line for line in lines)
+    rows = json.loads((tmp_path / "foraging-ablation" / "ablation.json").read_text())["rows"]
+    assert rows[0]["code"] == code_digest()[:12]
+    totals = {t: sum(n) for t, n in ((t, d.values()) for t, d in rows[0]["by_need"].items())}
+    assert totals == pytest.approx(rows[0]["means"])
+    with pytest.raises(HitabError, match="8 of 8 runs are not in"):
+        run_ablation(["exp2"], **kwargs, log=lines.append, code="0" * 64)  # type: ignore[arg-type]
+    with pytest.raises(HitabError, match="64 hexadecimal"):
+        run_ablation(["exp2"], **kwargs, log=lines.append, code="abc")  # type: ignore[arg-type]
 
 
 def test_an_ablation_of_one_setup_keeps_the_others_rows(tmp_path: Path) -> None:

@@ -60,9 +60,10 @@ def code_digest() -> str:
     return h.hexdigest()
 
 
-def run_key(fields: Mapping[str, Any]) -> str:
-    """The key of a run: a digest of ``fields`` (JSON-able) and of the code."""
-    text = json.dumps({"code": code_digest(), "fields": fields}, sort_keys=True)
+def run_key(fields: Mapping[str, Any], code: str | None = None) -> str:
+    """The key of a run: a digest of ``fields`` (JSON-able) and of the code (this process's,
+    or the :func:`code_digest` ``code`` of another version, to find the runs it stored)."""
+    text = json.dumps({"code": code or code_digest(), "fields": fields}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()
 
 

@@ -86,8 +86,14 @@ def run_ablation(
     train_seed: int = 0,
     variants: Sequence[Variant] = VARIANTS,
     log: Callable[[str], None] = print,
+    code: str | None = None,
 ) -> Path:
     """Run every variant of every setup, write ``foraging-ablation.md`` and its JSON.
+
+    Args:
+        code: the code digest (:func:`~hitab.experiments.runstore.code_digest`) of the version
+            that ran the ablation: report its stored runs, run nothing (e.g. to add a column to
+            the report of runs made by an older commit; every run must be in the store).
 
     Returns:
         the report's path.
@@ -132,13 +138,23 @@ def run_ablation(
             f"{r.final} boxes, {r.seconds:.1f} s; {time.perf_counter() - t0:.0f} s so far)"
         )
 
-    results, loaded = execute_stored(tasks, store, workers=workers, on_result=done)
+    results, loaded = execute_stored(tasks, store, workers=workers, on_result=done, code=code)
     log(f"ablation: {len(tasks)} runs, {loaded} loaded from {store.path}")
-    code = code_digest()[:12]
+    short = (code or code_digest())[:12]
     rows: list[dict[str, Any]] = []
     for v, name, sl in cells:
         setup = v.setup(name)
         arms, tests = summarise(setup, results[sl])
+        by_need: dict[str, dict[str, float]] = {}
+        for r in results[sl]:
+            sums = by_need.setdefault(r.treatment, {})
+            for need, n in r.by_need.items():
+                sums[need] = sums.get(need, 0.0) + n
+        for a in arms:  # sums over runs to means (a need never delivered is absent)
+            by_need[a.name] = {
+                k: n / a.runs
+                for k, n in sorted(by_need.get(a.name, {}).items(), key=lambda kv: int(kv[0]))
+            }
         rows.append(
             {
                 "variant": v.name,
@@ -148,8 +164,9 @@ def run_ablation(
                 "runs": runs,
                 "steps": steps,
                 "seed": seed,
-                "code": code,
+                "code": short,
                 "means": {a.name: a.final_mean for a in arms},
+                "by_need": by_need,
                 "half_widths": {a.name: a.final_half_width for a in arms},
                 "tests": [
                     {
@@ -209,6 +226,13 @@ def _merge(
     return {**meta, "sample_counts": counts}, merged
 
 
+def _needs(by_need: dict[str, float] | None) -> str:
+    """`` (5: 90.5, 25: 7.1)``: mean boxes by need, when the row has them."""
+    if not by_need:
+        return ""
+    return " (" + ", ".join(f"{k}: {v:.1f}" for k, v in by_need.items()) + ")"
+
+
 def render(out_dir: Path) -> Path:
     """Rewrite ``foraging-ablation.md`` from ``foraging-ablation/ablation.json`` (no runs)."""
     path = out_dir / "foraging-ablation" / "ablation.json"
@@ -239,7 +263,8 @@ def to_markdown(meta: dict[str, Any], rows: Sequence[dict[str, Any]]) -> list[st
         "- Each cell: the difference of the mean boxes collected by the last step (a − b), the "
         "Bonferroni-corrected p of a two-tailed Welch test (over the setup's comparisons), and "
         "the verdict beside the dissertation's claim: *agrees* (significant, its direction), "
-        "*opposite* (significant, the other direction), *not significant*.",
+        "*opposite* (significant, the other direction), *not significant*. In brackets after "
+        "a mean: the mean boxes delivered by need (the agents a box needs).",
         "",
     ]
     for name in dict.fromkeys(r["setup"] for r in rows):
@@ -275,7 +300,8 @@ def to_markdown(meta: dict[str, Any], rows: Sequence[dict[str, Any]]) -> list[st
         ]
         for r in mine:
             means = "; ".join(
-                f"{k}: {m:.1f} ± {r['half_widths'][k]:.1f}" for k, m in r["means"].items()
+                f"{k}: {m:.1f} ± {r['half_widths'][k]:.1f}" + _needs(r.get("by_need", {}).get(k))
+                for k, m in r["means"].items()
             )
             cells = [
                 f"{t['diff']:+.1f}, p = {t['p_bonferroni']:.2g}: {t['verdict']}" for t in r["tests"]

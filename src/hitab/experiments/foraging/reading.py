@@ -71,8 +71,12 @@ POINTS: tuple[Point, ...] = (
     Point(
         "Which agents a level N >= 2 controller sends, and where",
         '"the Level N>=2 behavior directs agents to Goto(biggest-attached-agent) when a lower '
-        'level controller requires help" (1595)',
-        "all its agents, to `biggest-attached-agent` (the same gather behavior as level 1)",
+        'level controller requires help" (1595); "When acting under a Level-2 controller, the '
+        "current behavior of the Level-1 controllers would be determined by their Level-2 "
+        'controllers" (1589)',
+        "all its agents, to `biggest-attached-agent` (the same gather behavior as level 1): a "
+        "controller's state is one behavior, which every subordinate performs, so sending only "
+        "enough of them is not something a controller of the text can do",
         "as the text",
         "`gather=join`",
     ),

@@ -261,8 +261,9 @@ def map_runs(
     return [results[i] for i in range(len(tasks))]
 
 
-def task_key(task: RunTask) -> str:
-    """The run store key of a task: its setup, treatment, seed, steps, behaviors and the code."""
+def task_key(task: RunTask, code: str | None = None) -> str:
+    """The run store key of a task: its setup, treatment, seed, steps, behaviors and the code
+    (this process's, or the digest ``code`` of another version)."""
     setup = SETUPS[task.setup].on_field(task.field_name or None)
     treatment = setup.treatment(task.treatment)
     return run_key(
@@ -283,7 +284,8 @@ def task_key(task: RunTask) -> str:
             # Runs stored before the design options existed have no design in their key and
             # were made with another design: they are never reused.
             "design": Design.from_dict(task.design).label,
-        }
+        },
+        code,
     )
 
 
@@ -312,6 +314,7 @@ def execute_stored(
     workers: int = 1,
     dask: str | None = None,
     on_result: Callable[[RunResult], None] | None = None,
+    code: str | None = None,
 ) -> tuple[list[RunResult], int]:
     """:func:`execute` with a run store: finished runs are kept, and reused when resuming.
 
@@ -319,10 +322,16 @@ def execute_stored(
     finished is never lost; with ``resume``, runs already in the store (same settings, same
     code) are loaded instead of run again.
 
+    Args:
+        code: the :func:`~hitab.experiments.runstore.code_digest` of another version of the
+            code: load the runs it stored and run nothing (every task must be in the store).
+
     Returns:
         the results in task order, and how many of them came from the store.
     """
-    keys = [task_key(t) for t in tasks]
+    if code is not None and (len(code) != 64 or any(c not in "0123456789abcdef" for c in code)):
+        raise HitabError(f"a code digest is 64 hexadecimal digits, got {code!r}")
+    keys = [task_key(t, code) for t in tasks]
     loaded: dict[int, RunResult] = {}
     for i, (key, task) in enumerate(zip(keys, tasks, strict=True)):
         # A result that does not check (another version of RunResult, a damaged or edited
@@ -331,6 +340,13 @@ def execute_stored(
         if run is not None:
             loaded[i] = run
     todo = [i for i in range(len(tasks)) if i not in loaded]
+    if code is not None and todo:
+        first = tasks[todo[0]]
+        raise HitabError(
+            f"{len(todo)} of {len(tasks)} runs are not in {store.path} for code {code[:12]}, "
+            f"e.g. {first.setup}, {first.treatment!r}, run {first.run}, "
+            f"design {Design.from_dict(first.design).label}: a report of stored runs needs all"
+        )
 
     # A result names its task by these (results come back in any order).
     key_of = {

@@ -1,0 +1,154 @@
+"""The box-foraging commands (dissertation section 7.4): ``hitab train foraging`` and ``hitab
+experiment foraging``, ``foraging-ablation`` and ``foraging-diagnostics``, registered on the
+command line's ``train`` and ``experiment`` apps.
+
+Nothing heavy is imported here: each command imports what it runs when it runs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from hitab.cli import err, experiment_app, out, train_app
+from hitab.errors import HitabError
+
+
+@train_app.command("foraging")
+def train_foraging(
+    seed: Annotated[int, typer.Option(help="seed of the scenes and teachers", min=0)] = 0,
+    out_file: Annotated[
+        Path, typer.Option("--out", help="where to write the trained behaviors (JSON)")
+    ] = Path("hitab-results/foraging/behaviors.json"),
+    design: Annotated[
+        str, typer.Option(help="the controllers' design, e.g. gather=join,help=lacking")
+    ] = "default",
+) -> None:
+    """Train every box-foraging behavior (section 7.4) with its teacher; write behaviors.json."""
+    import json
+
+    from hitab.domains.foraging.design import Design
+    from hitab.domains.foraging.training import sample_counts_table, train_behaviors
+
+    the_design = Design.parse(design)
+    err.print(
+        f"training the foraging behaviors (seed {seed}, design {the_design.label}) ...",
+        markup=False,
+    )
+    behaviors = train_behaviors(seed, design=the_design)
+    out_file.parent.mkdir(parents=True, exist_ok=True)
+    out_file.write_text(json.dumps(behaviors.to_dict()) + "\n")
+    for name, provided, total in sample_counts_table(behaviors):
+        out.print(f"  {name}: {total} samples, {provided} provided", markup=False)
+    out.print(f"wrote {out_file}", markup=False)
+
+
+@experiment_app.command("foraging")
+def experiment_foraging(
+    ctx: typer.Context,
+    setup: Annotated[str, typer.Option(help="exp1, exp2 or exp3 (section 7.4)")] = "exp1",
+    runs: Annotated[int, typer.Option(help="runs per treatment", min=1)] = 100,
+    steps: Annotated[int, typer.Option(help="timesteps per run", min=1)] = 100_000,
+    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)] = 0,
+    dask: Annotated[
+        str | None, typer.Option(help="scheduler address of a Dask cluster, tcp://host:port")
+    ] = None,
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
+    ] = Path("hitab-results/foraging"),
+    seed: Annotated[int, typer.Option(help="world seed of the first run", min=0)] = 0,
+    train_seed: Annotated[int, typer.Option(help="seed of the scripted teachers", min=0)] = 0,
+    behaviors: Annotated[
+        Path | None, typer.Option(help="trained behaviors saved by an earlier run (no training)")
+    ] = None,
+    store: Annotated[
+        Path | None,
+        typer.Option(help="run store, kept as runs finish (default OUT/foraging/SETUP-runs.jsonl)"),
+    ] = None,
+    resume: Annotated[
+        bool, typer.Option(help="reuse the runs already in the store (same settings and code)")
+    ] = True,
+    design: Annotated[
+        str,
+        typer.Option(
+            help="the controllers' design, e.g. gather=join,help=lacking (docs/foraging.md)"
+        ),
+    ] = "default",
+    field: Annotated[
+        str | None, typer.Option(help="a variant field of the setup: exp1-mixed, exp3-square")
+    ] = None,
+) -> None:
+    """Box foraging with agent hierarchies (Figures 7.7-7.9): run a setup, write the report."""
+    from hitab.domains.foraging.design import Design
+    from hitab.experiments.foraging import run_setup
+
+    # The options are run_setup's parameters, by name: one list, in the signature above.
+    params = {**ctx.params, "design": Design.parse(design)}
+    out.print(f"wrote {run_setup(**params, console=err)}", markup=False)
+
+
+@experiment_app.command("foraging-ablation")
+def experiment_foraging_ablation(
+    setups: Annotated[str, typer.Option(help="comma-separated setups")] = "exp1,exp2,exp3",
+    runs: Annotated[int, typer.Option(help="runs per treatment and variant", min=1)] = 30,
+    steps: Annotated[int, typer.Option(help="timesteps per run", min=1)] = 100_000,
+    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)] = 0,
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
+    ] = Path("hitab-results/foraging"),
+    seed: Annotated[int, typer.Option(help="world seed of the first run", min=0)] = 0,
+    train_seed: Annotated[int, typer.Option(help="seed of the scripted teachers", min=0)] = 0,
+    from_code: Annotated[
+        str | None,
+        typer.Option(help="report the stored runs of the code with this digest; run nothing"),
+    ] = None,
+) -> None:
+    """Which reading of the foraging design decides which verdict (every variant, every setup)."""
+    from hitab.experiments.foraging import default_workers
+    from hitab.experiments.foraging.ablation import run_ablation
+
+    names = [s.strip() for s in setups.split(",") if s.strip()]
+    path = run_ablation(
+        names,
+        runs=runs,
+        steps=steps,
+        workers=workers or default_workers(),
+        out_dir=out_dir,
+        seed=seed,
+        train_seed=train_seed,
+        log=lambda line: err.print(line, markup=False),
+        code=from_code,
+    )
+    out.print(f"wrote {path}", markup=False)
+
+
+@experiment_app.command("foraging-diagnostics")
+def experiment_foraging_diagnostics(
+    ctx: typer.Context,
+    behaviors: Annotated[
+        Path, typer.Option(help="trained behaviors (behaviors.json of a foraging run)")
+    ] = Path("docs/results/foraging/behaviors.json"),
+    occupancy_steps: Annotated[
+        int, typer.Option(help="steps of each occupancy run", min=1)
+    ] = 20_000,
+    swap_setup: Annotated[str, typer.Option(help="setup of the swaps")] = "exp1",
+    swap_structure: Annotated[str, typer.Option(help="structure of the swaps")] = "flat",
+    swap_steps: Annotated[int, typer.Option(help="steps of each swap run", min=1)] = 20_000,
+    seeds: Annotated[int, typer.Option(help="world seeds per swap", min=1)] = 5,
+    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)] = 0,
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
+    ] = Path("hitab-results/foraging"),
+) -> None:
+    """Why the foraging results come out as they do: occupancy of the third setup, swaps."""
+    from hitab.experiments.foraging import SETUPS
+    from hitab.experiments.foraging.diagnostics import run_diagnostics
+
+    if swap_setup not in SETUPS:
+        raise HitabError(f"unknown setup {swap_setup!r}, expected one of: {', '.join(SETUPS)}")
+    if not behaviors.exists():
+        raise HitabError(f"no trained behaviors at {behaviors} (run hitab experiment foraging)")
+    # The options are run_diagnostics' parameters, by name.
+    out.print(f"wrote {run_diagnostics(**ctx.params, console=err)}", markup=False)
