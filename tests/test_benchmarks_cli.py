@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 BENCH = Path(__file__).resolve().parents[1] / "benchmarks"
+SRC = BENCH.parent / "src"
 
 
 @pytest.mark.parametrize(
@@ -19,6 +20,8 @@ BENCH = Path(__file__).resolve().parents[1] / "benchmarks"
         ("mesa_agreement.py", ["--seed", "3"], "unrecognized arguments: --seed 3"),
         ("foraging.py", ["--steps", "x"], "argument --steps: expected a whole number, got 'x'"),
         ("keepaway.py", ["--episodes", "-1"], "argument --episodes: must be at least 1, got -1"),
+        ("ab_sources.py", [str(SRC), str(BENCH)], f"{BENCH} holds no hitab package"),
+        ("ab_sources.py", [str(SRC), str(SRC), "--rounds", "0"], "--rounds: must be at least 1"),
     ],
 )
 def test_bad_option_is_one_error_line(script: str, args: list[str], message: str) -> None:
