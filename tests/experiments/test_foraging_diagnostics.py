@@ -70,14 +70,15 @@ def test_bad_swap_is_a_clear_error(trained: ForagingBehaviors) -> None:
 def test_occupancy_shares(trained: ForagingBehaviors) -> None:
     o = occupancy("exp2", "5x5", "hand-coded", None, steps=600, seed=1, every=50)
     assert o.times == list(range(50, 601, 50))
-    for name in ("commanded", "joining", "holding", "waiting"):
+    for name in ("commanded", "gathering", "holding", "waiting"):
         values = np.array(getattr(o, name))
         assert values.shape == (12,)
         assert ((values >= 0) & (values <= 1)).all()
     assert all(w <= h for w, h in zip(o.waiting, o.holding, strict=True))
+    assert max(o.gathering) > 0  # the default design gathers with goto, and that is counted
     flat = occupancy("exp1", "flat", "trained", trained.to_dict(), steps=100, seed=1, every=50)
     assert flat.commanded == [0.0, 0.0]
-    assert flat.joining == [0.0, 0.0]
+    assert flat.gathering == [0.0, 0.0]
     with pytest.raises(HitabError, match="trained behaviors are needed"):
         occupancy("exp1", "flat", "trained", None, steps=1, seed=0, every=1)
 

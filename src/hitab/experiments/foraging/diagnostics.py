@@ -58,7 +58,8 @@ class Occupancy:
         setup, structure, behaviors, seed, steps: the run.
         times: sample times.
         commanded: share of level-1 controllers commanded from above (0 without levels >= 2).
-        joining: share of agents whose commanded behavior is ``join`` (gathering at a point).
+        gathering: share of agents whose commanded behavior is the design's gather behavior
+            (``goto`` or ``join`` of an agent that holds a box: walking to a gathering point).
         holding: share of agents holding a box.
         waiting: share of agents holding a box that has fewer holders than it needs.
         collected: boxes collected by each sample time.
@@ -71,7 +72,7 @@ class Occupancy:
     steps: int
     times: list[int]
     commanded: list[float]
-    joining: list[float]
+    gathering: list[float]
     holding: list[float]
     waiting: list[float]
     collected: list[int]
@@ -112,7 +113,8 @@ def occupancy(
     s = SETUPS[setup]
     branching = parse_structure(structure)
     world = Foraging(s.agents, seed, size=s.size, boxes=s.boxes)
-    h = build_hierarchy(world, _behaviors(label, trained), branching)
+    behaviors = _behaviors(label, trained)
+    h = build_hierarchy(world, behaviors, branching)
     own = None
     if len(branching) >= 2:
         # The level-1 controllers' root is commanded; "own" is the state running their automaton.
@@ -122,16 +124,19 @@ def occupancy(
             for i, st in enumerate(root.states)
             if st.run is not None and st.run.name == control_forage_name(1)
         )
-    joins = np.zeros(0, dtype=np.intp)
+    gathers = np.zeros(0, dtype=np.intp)
     if branching:
+        # Under a controller the agents' root has a state per command; those running the
+        # design's gather behavior (goto or join, of a held box) are the gathering.
+        gather = behaviors.design.gather
         agent_root = h.runtimes[0].program.nodes[0].automaton
-        joins = np.array(
-            [i for i, st in enumerate(agent_root.states) if st.run and st.run.name == "join"],
+        gathers = np.array(
+            [i for i, st in enumerate(agent_root.states) if st.run and st.run.name == gather],
             dtype=np.intp,
         )
     times: list[int] = []
     commanded: list[float] = []
-    joining: list[float] = []
+    gathering: list[float] = []
     holding: list[float] = []
     waiting: list[float] = []
     collected: list[int] = []
@@ -146,12 +151,22 @@ def occupancy(
             commanded.append(float(np.mean(roots != own)))
         else:
             commanded.append(0.0)
-        joining.append(float(np.isin(h.runtimes[0].stacks()[:, 0], joins).mean()))
+        gathering.append(float(np.isin(h.runtimes[0].stacks()[:, 0], gathers).mean()))
         holding.append(float(held.mean()))
         waiting.append(float(world.waiting().mean()))
         collected.append(world.collected)
     return Occupancy(
-        setup, structure, label, seed, steps, times, commanded, joining, holding, waiting, collected
+        setup,
+        structure,
+        label,
+        seed,
+        steps,
+        times,
+        commanded,
+        gathering,
+        holding,
+        waiting,
+        collected,
     )
 
 
@@ -349,14 +364,14 @@ def _report(
         f"One run (world seed {occ[0].seed}) of {occ[0].steps:,} steps per row, sampled every "
         f"{occ[0].times[0] if occ[0].times else 0} steps; time averages of the shares.",
         "",
-        "| structure | behaviors | level-1 groups commanded from above | agents joining "
+        "| structure | behaviors | level-1 groups commanded from above | agents gathering "
         "| agents holding a box | agents waiting at a box that lacks holders | boxes |",
         "| --- | --- | ---: | ---: | ---: | ---: | ---: |",
     ]
     for o in occ:
         lines.append(
             f"| {o.structure} | {o.behaviors} | {100 * o.mean('commanded'):.0f} % | "
-            f"{100 * o.mean('joining'):.0f} % | {100 * o.mean('holding'):.0f} % | "
+            f"{100 * o.mean('gathering'):.0f} % | {100 * o.mean('holding'):.0f} % | "
             f"{100 * o.mean('waiting'):.0f} % | "
             f"{o.collected[-1] if o.collected else 0} |"
         )
