@@ -212,6 +212,8 @@ def _merge(
         old_rows = list(old["rows"])
     except (ValueError, KeyError, TypeError) as e:
         raise HitabError(f"{path}: not an ablation's JSON ({e}); move it away to start over") from e
+    if not all(isinstance(r, dict) and isinstance(r.get("setup"), str) for r in old_rows):
+        raise HitabError(f"{path}: a row without a setup; move the file away to start over")
     ran = {r["setup"] for r in rows}
     kept = [
         {"runs": old.get("runs"), "steps": old.get("steps"), "seed": old.get("seed", 0), **r}
@@ -220,7 +222,7 @@ def _merge(
     ]
     order = list(SETUPS)
     merged = sorted(
-        kept + rows, key=lambda r: order.index(r["setup"]) if r["setup"] in order else 99
+        kept + rows, key=lambda r: order.index(r["setup"]) if r.get("setup") in order else 99
     )
     counts = {**old.get("sample_counts", {}), **meta["sample_counts"]}
     return {**meta, "sample_counts": counts}, merged
