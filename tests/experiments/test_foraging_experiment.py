@@ -83,6 +83,34 @@ def test_setup_smoke(name: str, trained: ForagingBehaviors, tmp_path: Path) -> N
     assert f"## {name}" in report
     assert "2 runs of 60 steps" in report
     assert "| control-forage-1 |" in report
+    claims = [line for line in report.splitlines() if line.startswith(f"| {name} | ")]
+    assert len(claims) == len(setup.comparisons)
+    assert all(line.endswith("| not run |") for line in claims)  # no ablation in tmp_path
+    assert "Fewer runs or steps than the dissertation's" in report
+
+
+def test_claims_section_reads_the_ablation(tmp_path: Path) -> None:
+    """Each claim's row: the verdict of the full run, and the ablation's verdicts by reading."""
+    import json
+
+    from hitab.experiments.foraging.report import _claims_section
+
+    test = {"a": "two levels", "b": "one level", "diff": -5.0, "p_bonferroni": 0.001,
+            "significant": True}  # fmt: skip
+    summary = {"setup": "exp2", "runs": 100, "steps": 100_000, "tests": [test]}
+    rows = [
+        {"setup": "exp2", "variant": v, "tests": [{"verdict": verdict}]}
+        for v, verdict in (("default", "opposite"), ("join", "opposite"), ("x", "agrees"))
+    ]
+    ablation = tmp_path / "ablation.json"
+    ablation.write_text(json.dumps({"rows": rows}))
+    text = "\n".join(_claims_section([summary], ablation))
+    assert (
+        "| -5.0, p = 0.001 (100 x 100,000) | opposite | opposite: default, join; agrees: x |"
+        in (text)
+    )
+    ablation.write_text("{damaged")
+    assert "| opposite | not run |" in "\n".join(_claims_section([summary], ablation))
 
 
 def test_statistics_on_known_numbers() -> None:

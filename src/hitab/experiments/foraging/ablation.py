@@ -65,14 +65,9 @@ def _applies(v: Variant, setup: str) -> bool:
 
 
 def verdict(test: Test, claim: Claim) -> str:
-    """``agrees``, ``opposite`` (significant the other way) or ``not significant``; a claim
-    whose significance the dissertation does not state agrees with a difference of its sign."""
-    sign = test.diff > 0 if claim.better == "a" else test.diff < 0
-    if test.significant:
-        return "agrees" if sign else "opposite"
-    if claim.significant is None and sign and test.diff != 0:
-        return "agrees (direction)"
-    return "not significant"
+    """``agrees``, ``opposite`` (significant the other way) or ``not significant``
+    (:meth:`Claim.verdict`)."""
+    return claim.verdict(test.diff, test.significant)
 
 
 def run_ablation(

@@ -131,6 +131,55 @@ def _verdict(test: dict[str, Any]) -> str:
     return f"**{better}** significantly better"
 
 
+def _ablation_verdicts(path: Path) -> dict[tuple[str, int], list[tuple[str, str]]]:
+    """(variant, verdict) of every ablation row, by (setup, comparison index); empty when the
+    ablation has not been run (or its file is unreadable: the report then says nothing of it)."""
+    try:
+        rows = json.loads(path.read_text())["rows"]
+        out: dict[tuple[str, int], list[tuple[str, str]]] = {}
+        for r in rows:
+            for i, t in enumerate(r["tests"]):
+                out.setdefault((r["setup"], i), []).append((r["variant"], t["verdict"]))
+        return out
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
+
+
+def _claims_section(summaries: Sequence[dict[str, Any]], ablation: Path) -> list[str]:
+    """One row per claim of the dissertation: its finding, the verdict here, and the verdicts
+    of the ablation's variants (which reading changes it)."""
+    variants = _ablation_verdicts(ablation)
+    lines = [
+        "## The dissertation's claims, here",
+        "",
+        "Each comparison of each setup: what the dissertation found, what this report measures "
+        "(a - b, Bonferroni-corrected p, runs and steps per treatment) and the verdict: "
+        "*agrees* (significant, the dissertation's direction), *opposite* (significant, the "
+        "other direction), *not significant*; a claim whose significance the dissertation does "
+        "not state agrees with a difference of its direction. The last column gives the "
+        "verdicts of the same comparison under each reading of the design in the ablation ("
+        "[foraging-ablation.md](foraging-ablation.md), fewer runs per cell).",
+        "",
+        "| setup | a vs b | dissertation | here | verdict | under the ablation's readings |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for s in summaries:
+        setup = SETUPS[s["setup"]]
+        for i, (t, found, claim) in enumerate(
+            zip(s["tests"], setup.found, setup.claims, strict=True)
+        ):
+            groups: dict[str, list[str]] = {}
+            for name, v in variants.get((setup.name, i), []):
+                groups.setdefault(v, []).append(name)
+            readings = "; ".join(f"{v}: {', '.join(names)}" for v, names in groups.items())
+            lines.append(
+                f"| {setup.name} | {t['a']} vs {t['b']} | {found} | {t['diff']:+.1f}, p = "
+                f"{t['p_bonferroni']:.2g} ({s['runs']} x {s['steps']:,}) | "
+                f"{claim.verdict(t['diff'], t['significant'])} | {readings or 'not run'} |"
+            )
+    return [*lines, ""]
+
+
 def write_report(out: Path) -> Path:
     """Write ``out/foraging.md`` from every setup summary found under ``out/foraging/``."""
     folder = out / "foraging"
@@ -156,10 +205,16 @@ def write_report(out: Path) -> Path:
         "*Trained* behaviors are the automata learned from the scripted teachers' examples; "
         "*hand-coded* behaviors are the same automata run by the teachers' own rules "
         "(`hitab.runtime.policies`), so the difference between the two is what learning from a "
-        "few examples costs. Fewer runs and steps than the dissertation's mean wider intervals: "
-        "a difference reported as not significant here may still exist.",
+        "few examples costs."
+        + (
+            " Fewer runs or steps than the dissertation's mean wider intervals: a difference "
+            "reported as not significant here may still exist."
+            if any(s["runs"] < DEFAULT_RUNS or s["steps"] < DEFAULT_STEPS for s in summaries)
+            else ""
+        ),
         "",
     ]
+    lines += _claims_section(summaries, out / "foraging-ablation" / "ablation.json")
     # One table per set of trained behaviors (setups run at different times, or under another
     # design, may have used different ones), with the setups that used it.
     tables: dict[str, tuple[list[list[Any]], list[str]]] = {}

@@ -49,6 +49,17 @@ class Claim:
     better: str
     significant: bool | None
 
+    def verdict(self, diff: float, significant: bool) -> str:
+        """``agrees``, ``opposite`` (significant the other way) or ``not significant`` for a
+        measured difference ``diff`` (a - b); a claim whose significance the dissertation does
+        not state agrees ("agrees (direction)") with a difference of its sign."""
+        sign = diff > 0 if self.better == "a" else diff < 0
+        if significant:
+            return "agrees" if sign else "opposite"
+        if self.significant is None and sign and diff != 0:
+            return "agrees (direction)"
+        return "not significant"
+
 
 @dataclass(frozen=True)
 class Setup:
