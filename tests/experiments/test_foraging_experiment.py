@@ -110,7 +110,9 @@ def test_claims_section_reads_the_ablation(tmp_path: Path) -> None:
         in (text)
     )
     ablation.write_text("{damaged")
-    assert "| opposite | not run |" in "\n".join(_claims_section([summary], ablation))
+    text = "\n".join(_claims_section([summary], ablation))
+    assert "| opposite | not run |" in text
+    assert "could not be read: JSONDecodeError" in text
 
 
 def test_statistics_on_known_numbers() -> None:

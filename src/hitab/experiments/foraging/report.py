@@ -131,24 +131,25 @@ def _verdict(test: dict[str, Any]) -> str:
     return f"**{better}** significantly better"
 
 
-def _ablation_verdicts(path: Path) -> dict[tuple[str, int], list[tuple[str, str]]]:
-    """(variant, verdict) of every ablation row, by (setup, comparison index); empty when the
-    ablation has not been run (or its file is unreadable: the report then says nothing of it)."""
+def _ablation_verdicts(path: Path) -> tuple[dict[tuple[str, int], list[tuple[str, str]]], str]:
+    """(variant, verdict) of every ablation row, by (setup, comparison index), and why none
+    could be read from an existing file ("" when it was read or does not exist)."""
+    out: dict[tuple[str, int], list[tuple[str, str]]] = {}
+    if not path.exists():
+        return out, ""
     try:
-        rows = json.loads(path.read_text())["rows"]
-        out: dict[tuple[str, int], list[tuple[str, str]]] = {}
-        for r in rows:
+        for r in json.loads(path.read_text())["rows"]:
             for i, t in enumerate(r["tests"]):
                 out.setdefault((r["setup"], i), []).append((r["variant"], t["verdict"]))
-        return out
-    except (OSError, ValueError, KeyError, TypeError):
-        return {}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as e:
+        return {}, f"{type(e).__name__}: {e}"
+    return out, ""
 
 
 def _claims_section(summaries: Sequence[dict[str, Any]], ablation: Path) -> list[str]:
     """One row per claim of the dissertation: its finding, the verdict here, and the verdicts
     of the ablation's variants (which reading changes it)."""
-    variants = _ablation_verdicts(ablation)
+    variants, damage = _ablation_verdicts(ablation)
     lines = [
         "## The dissertation's claims, here",
         "",
@@ -177,6 +178,8 @@ def _claims_section(summaries: Sequence[dict[str, Any]], ablation: Path) -> list
                 f"{t['p_bonferroni']:.2g} ({s['runs']} x {s['steps']:,}) | "
                 f"{claim.verdict(t['diff'], t['significant'])} | {readings or 'not run'} |"
             )
+    if damage:
+        lines += ["", f"(The ablation's file `{ablation}` could not be read: {damage}.)"]
     return [*lines, ""]
 
 
