@@ -218,6 +218,11 @@ DbOption = Annotated[
     Path,
     typer.Option(envvar="HITAB_DB", help="SQLite database of sessions and library (env HITAB_DB)"),
 ]
+OutOption = Annotated[
+    Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
+]
+"""An experiment's report folder (each command gives its own default)."""
+WorkersOption = Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)]
 train_app = typer.Typer(help="Train behaviors with scripted demonstrators into the library.")
 experiment_app = typer.Typer(help="Reproduce the dissertation's experiments and write reports.")
 app.add_typer(train_app, name="train")

@@ -12,7 +12,7 @@ from typing import Annotated
 
 import typer
 
-from hitab.cli import err, experiment_app, out, train_app
+from hitab.cli import OutOption, WorkersOption, err, experiment_app, out, train_app
 from hitab.errors import HitabError
 
 
@@ -51,13 +51,11 @@ def experiment_foraging(
     setup: Annotated[str, typer.Option(help="exp1, exp2 or exp3 (section 7.4)")] = "exp1",
     runs: Annotated[int, typer.Option(help="runs per treatment", min=1)] = 100,
     steps: Annotated[int, typer.Option(help="timesteps per run", min=1)] = 100_000,
-    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)] = 0,
+    workers: WorkersOption = 0,
     dask: Annotated[
         str | None, typer.Option(help="scheduler address of a Dask cluster, tcp://host:port")
     ] = None,
-    out_dir: Annotated[
-        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
-    ] = Path("hitab-results/foraging"),
+    out_dir: OutOption = Path("hitab-results/foraging"),
     seed: Annotated[int, typer.Option(help="world seed of the first run", min=0)] = 0,
     train_seed: Annotated[int, typer.Option(help="seed of the scripted teachers", min=0)] = 0,
     behaviors: Annotated[
@@ -94,10 +92,8 @@ def experiment_foraging_ablation(
     setups: Annotated[str, typer.Option(help="comma-separated setups")] = "exp1,exp2,exp3",
     runs: Annotated[int, typer.Option(help="runs per treatment and variant", min=1)] = 30,
     steps: Annotated[int, typer.Option(help="timesteps per run", min=1)] = 100_000,
-    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)] = 0,
-    out_dir: Annotated[
-        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
-    ] = Path("hitab-results/foraging"),
+    workers: WorkersOption = 0,
+    out_dir: OutOption = Path("hitab-results/foraging"),
     seed: Annotated[int, typer.Option(help="world seed of the first run", min=0)] = 0,
     train_seed: Annotated[int, typer.Option(help="seed of the scripted teachers", min=0)] = 0,
     from_code: Annotated[
@@ -137,10 +133,8 @@ def experiment_foraging_diagnostics(
     swap_structure: Annotated[str, typer.Option(help="structure of the swaps")] = "flat",
     swap_steps: Annotated[int, typer.Option(help="steps of each swap run", min=1)] = 20_000,
     seeds: Annotated[int, typer.Option(help="world seeds per swap", min=1)] = 5,
-    workers: Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)] = 0,
-    out_dir: Annotated[
-        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
-    ] = Path("hitab-results/foraging"),
+    workers: WorkersOption = 0,
+    out_dir: OutOption = Path("hitab-results/foraging"),
 ) -> None:
     """Why the foraging results come out as they do: occupancy of the third setup, swaps."""
     from hitab.experiments.foraging import SETUPS

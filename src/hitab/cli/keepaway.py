@@ -11,7 +11,7 @@ from typing import Annotated
 
 import typer
 
-from hitab.cli import DbOption, _needs, err, experiment_app, out, train_app
+from hitab.cli import DbOption, OutOption, _needs, err, experiment_app, out, train_app
 from hitab.domains import get_world
 from hitab.errors import HitabError
 
@@ -69,9 +69,7 @@ def experiment_keepaway(
     behaviors: Annotated[
         Path | None, typer.Option(help="trained behaviors of an earlier run (no training)")
     ] = None,
-    out_dir: Annotated[
-        Path, typer.Option("--out", help="folder of the report (the repository's: docs/results)")
-    ] = Path("hitab-results/keepaway"),
+    out_dir: OutOption = Path("hitab-results/keepaway"),
 ) -> None:
     """Keepaway with behavior bootstrapping (chapter 6): train, measure, write the report."""
     _needs("experiments", "matplotlib")
