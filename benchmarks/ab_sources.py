@@ -12,6 +12,10 @@ Each run measures, by process CPU time:
   hierarchy (the legacy design on the 225 x 225 field, as ``benchmarks/foraging.py`` times it)
   at one tile and at sixteen.
 
+The timed script is self-contained rather than importing ``benchmarks/foraging.py``: it runs
+against either tree, and an older tree may lack names that file imports. It uses only
+``RunTask``/``run_task``, ``build_hierarchy``, ``hand_coded_behaviors`` and ``Foraging``.
+
 Usage: ``python benchmarks/ab_sources.py SRC_A SRC_B [--rounds 2]``. The last line printed is a
 JSON object: each version's runs and the ratios of B over A of the medians.
 """
