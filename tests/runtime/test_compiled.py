@@ -80,6 +80,34 @@ def test_arctan2_is_numpys() -> None:
 
 
 @needs_numba
+def test_borrowed_arrays_read_and_write_the_same_memory_and_leak_nothing() -> None:
+    """``borrow`` drops the reference count, not the data: views of a borrowed array read and
+    write the caller's array, and neither the array nor a fresh one made from it leaks."""
+    import sys
+
+    import numba
+
+    from hitab.runtime.kernels import borrow
+
+    @numba.njit  # type: ignore[untyped-decorator]
+    def twice(a: np.ndarray, k: int) -> tuple[float, float, int]:
+        b = borrow(a)
+        view = b[1:]
+        view[0] += 1.0  # the caller's a[1]
+        fresh = view.copy()  # an array of its own, counted as usual
+        fresh[0] = -1.0
+        return b[1], fresh.sum(), borrow(k)
+
+    a = np.arange(4.0)
+    before = sys.getrefcount(a)
+    for _ in range(1000):
+        got = twice(a, 7)
+    assert sys.getrefcount(a) == before
+    assert a[1] == 1001.0
+    assert got == (1001.0, -1.0 + 2.0 + 3.0, 7)
+
+
+@needs_numba
 def test_kernel_modules_are_written_once_in_the_cache_dir(tmp_path: Path) -> None:
     from hitab.runtime import codegen
 

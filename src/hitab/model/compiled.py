@@ -20,6 +20,11 @@ What a compiled form receives:
 - behaviors also get ``pos``, array of shape (n, 2): where the form's ``target`` is for each
   agent (empty when it names none).
 
+Inside the compiled step every one of these arrays is *borrowed*
+(:func:`hitab.runtime.kernels.borrow`): Numba does not count references to it, so passing it
+on or taking it out of the state costs nothing. A form reads and writes them in place and
+returns nothing; arrays it allocates itself are ordinary ones.
+
 This module only describes the forms; nothing here imports Numba.
 """
 

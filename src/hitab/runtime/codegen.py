@@ -83,7 +83,7 @@ def _rebuild(shape: Shape, expr: str, imports: list[str]) -> str:
     imports.append(f"from {cls.__module__} import {cls.__qualname__} as {alias}  # noqa: E402")
     nested = dict(inner)
     parts = [
-        _rebuild(nested[i], f"{expr}[{i}]", imports) if i in nested else f"{expr}[{i}]"
+        _rebuild(nested[i], f"{expr}[{i}]", imports) if i in nested else f"borrow({expr}[{i}])"
         for i in range(len(cls._fields))  # type: ignore[attr-defined]
     ]
     return f"{alias}({', '.join(parts)})"

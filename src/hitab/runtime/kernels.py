@@ -14,6 +14,17 @@ bearing one bit off can turn an agent a step earlier. The loop is found through 
 ``PyUFuncObject`` layout (``functions``, ``types``) and registered with LLVM under a symbol name,
 so compiled code that calls it can still be cached (an address baked into machine code would
 not survive the process).
+
+:func:`borrow` is a Numba intrinsic written here because Numba has no public way to say that an
+array is only borrowed. Numba counts references to every array it handles, with an atomic
+increment and decrement each time an array is passed to a function that is not inlined or taken
+out of a tuple; the step passes its tables, state and the world's arrays, about eighty arrays,
+to each of its helpers and each world kernel, and that counting was a quarter of an exp1 step
+(``perf``). The step's entry (:func:`hitab.runtime.step.run`) therefore borrows every array it
+is given: the same array with a null meminfo, which Numba does not count, and neither are the
+views taken of it. This is safe because a borrowed array never outlives the call: the caller
+(Python) holds the arrays while the kernel runs, and compiled code has nowhere to keep one.
+Arrays a kernel allocates are counted as usual.
 """
 
 from __future__ import annotations
@@ -242,16 +253,17 @@ def clip(x: float, lo: float, hi: float) -> float:
 @kernel
 def c45_choose(
     feat: Any, kind: Any, first: Any, lo: Any, hi: Any, at: Any, cum: Any, classes: Any,
-    node: int, n_cls: int, cls: int, x: Any, u: float,
+    node: int, n_cls: int, cls: int, X: Any, row: int, u: float,
 ) -> int:  # fmt: skip
-    """The state a C4.5 tree draws for feature row ``x`` with uniform ``u``.
+    """The state a C4.5 tree draws for feature row ``X[row]`` with uniform ``u`` (the matrix
+    and its row rather than the row: a view per agent would cost a reference count each).
 
     The tree is the rows of ``feat`` (split column, -1 at leaves), ``kind``, ``first`` (first
     child), ``lo``, ``hi`` from ``node`` (its root) on; a leaf's cumulative class distribution
     is ``cum[at[leaf]:at[leaf] + n_cls]``; the classes are ``classes[cls:cls + n_cls]``.
     """
     while feat[node] >= 0:
-        v = x[feat[node]]
+        v = X[row, feat[node]]
         k = kind[node]
         if k == THRESHOLD:
             node = first[node] + (1 if v > lo[node] else 0)
@@ -278,16 +290,17 @@ def mix_choose(cum: Any, at: int, n: int, classes: Any, cls: int, u: float) -> i
 @kernel
 def knn_choose(
     kx: Any, ky: Any, dom_kind: Any, dom_low: Any, dom_width: Any, dom_period: Any,
-    classes: Any, pol: Any, x: Any, nf: int, u: float, dist: Any, votes: Any,
+    classes: Any, pol: Any, p: int, X: Any, row: int, nf: int, u: float, dist: Any, votes: Any,
 ) -> int:  # fmt: skip
-    """The state a K-NN policy draws for row ``x`` (``pol``: its row of the policy table;
-    ``dist`` and ``votes``: scratch at least as long as its examples and classes)."""
-    x0, n_train, k, cls, n_cls, dom, y0 = pol[0], pol[1], pol[2], pol[3], pol[4], pol[5], pol[6]
+    """The state a K-NN policy draws for row ``X[row]`` (``pol[p]``: its row of the policy
+    table; ``dist`` and ``votes``: scratch at least as long as its examples and classes)."""
+    x0, n_train, k, cls = pol[p, 0], pol[p, 1], pol[p, 2], pol[p, 3]
+    n_cls, dom, y0 = pol[p, 4], pol[p, 5], pol[p, 6]
     for i in range(n_train):
         acc = 0.0
         base = x0 + i * nf
         for j in range(nf):
-            a, b = x[j], kx[base + j]
+            a, b = X[row, j], kx[base + j]
             kind = dom_kind[dom + j]
             if kind == CONTINUOUS:
                 low, width = dom_low[dom + j], dom_width[dom + j]
@@ -352,6 +365,7 @@ if UNAVAILABLE is None:
     from llvmlite import ir
     from numba import types
     from numba.core import cgutils
+    from numba.core.imputils import impl_ret_borrowed
     from numba.extending import intrinsic
 
     llvm.add_symbol(_ARCTAN2, _numpy_arctan2_loop())
@@ -372,6 +386,38 @@ if UNAVAILABLE is None:
     _call_arctan2 = intrinsic(_loop_call)
 
 
+def _borrow_identity(arr: Any) -> Any:
+    return arr
+
+
+borrow: Any = _borrow_identity
+"""``borrow(a)``: array ``a`` without its reference count (compiled code only; see the module
+docstring)."""
+if UNAVAILABLE is None:
+
+    def _borrow(typingctx: Any, arr: Any) -> Any:
+        """The same array with a null meminfo and parent: Numba skips the reference counting
+        of such arrays, and of every view taken of them. Any other value is returned as it is
+        (a new reference, as a call's result is)."""
+        if not isinstance(arr, types.Array):
+
+            def same(context: Any, builder: Any, signature: Any, values: Any) -> Any:
+                ty = signature.return_type
+                return impl_ret_borrowed(context, builder, ty, values[0])  # type: ignore[no-untyped-call]
+
+            return arr(arr), same
+
+        def codegen(context: Any, builder: Any, signature: Any, values: Any) -> Any:
+            out = context.make_array(signature.return_type)(context, builder, value=values[0])
+            out.meminfo = cgutils.get_null_value(out.meminfo.type)  # type: ignore[no-untyped-call]
+            out.parent = cgutils.get_null_value(out.parent.type)  # type: ignore[no-untyped-call]
+            return out._getvalue()
+
+        return arr(arr), codegen
+
+    borrow = intrinsic(_borrow)
+
+
 @kernel
 def arctan2(y: Any, x: Any, out: Any) -> None:
     """``out[:] = np.arctan2(y, x)`` by numpy's own loop (see the module docstring).
@@ -381,13 +427,13 @@ def arctan2(y: Any, x: Any, out: Any) -> None:
         x: array of shape (n,) of float64.
         out: array of shape (n,) of float64, written.
     """
-    ptrs = np.empty(3, np.intp)
+    # The loop's three pointers, its length and its three strides, in one allocation.
+    ptrs = np.empty(7, np.intp)
     ptrs[0], ptrs[1], ptrs[2] = y.ctypes.data, x.ctypes.data, out.ctypes.data
-    dims = np.empty(1, np.intp)
-    dims[0] = out.size
-    steps = np.empty(3, np.intp)
-    steps[0], steps[1], steps[2] = y.strides[0], x.strides[0], out.strides[0]
-    _call_arctan2(ptrs.ctypes.data, dims.ctypes.data, steps.ctypes.data)
+    ptrs[3] = out.size
+    ptrs[4], ptrs[5], ptrs[6] = y.strides[0], x.strides[0], out.strides[0]
+    base = ptrs.ctypes.data
+    _call_arctan2(base, base + 3 * ptrs.itemsize, base + 4 * ptrs.itemsize)
 
 
 @kernel

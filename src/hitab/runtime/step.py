@@ -38,6 +38,7 @@ from hitab.runtime.kernels import (
     RULE,
     TOROIDAL,
     WORLD,
+    borrow,
     c45_choose,
     contains,
     knn_choose,
@@ -86,18 +87,20 @@ def named(w: Any) -> Any:
 def _columns(T: Any, S: Any, B: Any, w: Any, k: int, idx: Any, cnt: int) -> bool:
     """Node ``k``'s compiled and built-in feature columns into ``B.X``; False on a bad value
     (where it is in ``B.info[1:4]``). Python columns are left for Python."""
-    # Arrays are taken out of the named tuples once: Numba passes tuples by value.
+    # Arrays are taken out of the named tuples once, outside the loops.
     X, cur, col_out, counter, flags = B.X, B.cur, B.col, S.counter, S.flags
-    st_child, flag_slot = T.st_child, T.flag_slot
+    st_child, flag_slot, all_args = T.st_child, T.flag_slot, T.args
+    col_src, col_code, col_aoff, col_an = T.col_src, T.col_code, T.col_aoff, T.col_an
+    col_kind, col_nv, col_period = T.col_kind, T.col_nv, T.col_period
     foff, soff = T.node_foff[k], T.node_soff[k]
     for j in range(T.node_nfeat[k]):
         col = foff + j
-        src = T.col_src[col]
+        src = col_src[col]
         if src == WORLD:
             out = col_out[:cnt]
-            a0 = T.col_aoff[col]
-            features(T.col_code[col], w, idx, T.args[a0 : a0 + T.col_an[col]], out)
-            kind, nv, period = T.col_kind[col], T.col_nv[col], T.col_period[col]
+            a0 = col_aoff[col]
+            features(col_code[col], w, idx, all_args[a0 : a0 + col_an[col]], out)
+            kind, nv, period = col_kind[col], col_nv[col], col_period[col]
             for r in range(cnt):
                 v = out[r]
                 if kind == TOROIDAL:
@@ -111,7 +114,7 @@ def _columns(T: Any, S: Any, B: Any, w: Any, k: int, idx: Any, cnt: int) -> bool
             for r in range(cnt):
                 X[r, j] = counter[k, idx[r]]
         elif src in (CHILD_COUNTER, CHILD_FLAG):
-            fid = T.col_code[col]
+            fid = col_code[col]
             for r in range(cnt):
                 a = idx[r]
                 c = st_child[soff + cur[r]]
@@ -128,10 +131,12 @@ def _columns(T: Any, S: Any, B: Any, w: Any, k: int, idx: Any, cnt: int) -> bool
 
 @kernel
 def _decide(
-    T: Any, S: Any, B: Any, u: Any, forced: Any, k: int, idx: Any, cnt: int, keep: bool
-) -> None:
-    """Next states of node ``k``'s agents, the transitions' effects, the children's agents."""
-    # Arrays are taken out of the named tuples once: Numba passes tuples by value.
+    T: Any, S: Any, B: Any, u: Any, forced: Any, k: int, idx: Any, cnt: int, keep: bool,
+    dist: Any, votes: Any,
+) -> None:  # fmt: skip
+    """Next states of node ``k``'s agents, the transitions' effects, the children's agents
+    (``dist`` and ``votes``: K-NN's scratch, as long as the longest of its tables)."""
+    # Arrays are taken out of the named tuples once (see _columns).
     st_policy, st_kind, st_flag, st_child, st_leaf = (
         T.st_policy, T.st_kind, T.st_flag, T.st_child, T.st_leaf
     )  # fmt: skip
@@ -144,8 +149,6 @@ def _decide(
     state, counter, flags, leaf, act, act_n = S.state, S.counter, S.flags, S.leaf, S.act, S.act_n
     X, cur, newst, trans, info = B.X, B.cur, B.newst, B.trans, B.info
     soff, d, start, nf = T.node_soff[k], T.node_depth[k], node_start[k], T.node_nfeat[k]
-    dist = np.empty(ky.size + 1)
-    votes = np.empty(classes.size + 1)
     for r in range(cnt):
         a = idx[r]
         s = cur[r]
@@ -153,19 +156,18 @@ def _decide(
         p = st_policy[soff + s]
         if p >= 0:
             kind = pol_kind[p]
-            x = X[r]
             if kind == C45:
                 new = c45_choose(
                     tr_feat, tr_kind, tr_first, tr_lo, tr_hi, tr_cum, cum, classes,
-                    pol[p, 0], pol[p, 1], pol[p, 2], x, u[a, d],
+                    pol[p, 0], pol[p, 1], pol[p, 2], X, r, u[a, d],
                 )  # fmt: skip
             elif kind == KNN:
                 new = knn_choose(
-                    kx, ky, kd_kind, kd_low, kd_width, kd_period, classes, pol[p], x, nf,
+                    kx, ky, kd_kind, kd_low, kd_width, kd_period, classes, pol, p, X, r, nf,
                     u[a, d], dist, votes,
                 )  # fmt: skip
             elif kind == RULE:
-                new = rule(pol[p, 0], pol[p, 1], x[:nf])
+                new = rule(pol[p, 0], pol[p, 1], X[r, :nf])
             elif kind == MIX:
                 new = mix_choose(cum, pol[p, 0], pol[p, 1], classes, -1, u[a, d])
             else:
@@ -222,16 +224,18 @@ def _group(B: Any, leaf: Any, take: Any, starts: Any) -> None:
 @kernel
 def _hooks(T: Any, B: Any, w: Any, codes: Any, starts: Any) -> None:
     """Call hook ``codes[l]`` (if compiled) for each group of :func:`_group`."""
+    order, pos_all, all_args = B.order, B.pos, T.args
+    leaf_aoff, leaf_an, leaf_target = T.leaf_aoff, T.leaf_an, T.leaf_target
     for lf in range(codes.size):
         lo, hi = starts[lf], starts[lf + 1]
         if hi == lo or codes[lf] < 0:
             continue
-        idx = B.order[lo:hi]
-        a0 = T.leaf_aoff[lf]
-        pos = B.pos[: hi - lo]
-        if T.leaf_target[lf] >= 0:
-            target(T.leaf_target[lf], w, idx, pos)
-        behave(codes[lf], w, idx, T.args[a0 : a0 + T.leaf_an[lf]], pos)
+        idx = order[lo:hi]
+        a0 = leaf_aoff[lf]
+        pos = pos_all[: hi - lo]
+        if leaf_target[lf] >= 0:
+            target(leaf_target[lf], w, idx, pos)
+        behave(codes[lf], w, idx, all_args[a0 : a0 + leaf_an[lf]], pos)
 
 
 @kernel
@@ -239,24 +243,25 @@ def _act(T: Any, S: Any, B: Any, w: Any) -> None:
     """Every compiled leaf's hooks: ``stop`` for the agents that left it, ``start`` for those
     that entered, ``step`` for those performing it (one-shot: on entry only)."""
     leaf, prev, prev_copy, oneshot = S.leaf, S.prev_leaf, S.prev_copy, T.leaf_oneshot
+    leaf_stop, leaf_start, leaf_step = T.leaf_stop, T.leaf_start, T.leaf_step
     n = leaf.size
-    starts = np.empty(T.leaf_step.size + 1, np.int64)
-    moved = np.empty(n, np.bool_)
-    take = np.empty(n, np.bool_)
+    starts = np.empty(leaf_step.size + 1, np.int64)
+    flags = np.empty(2 * n, np.bool_)
+    moved, take = flags[:n], flags[n:]
     for a in range(n):
         prev_copy[a] = prev[a]
         moved[a] = leaf[a] != prev[a]
         take[a] = moved[a] and prev[a] >= 0
     _group(B, prev, take, starts)
-    _hooks(T, B, w, T.leaf_stop, starts)
+    _hooks(T, B, w, leaf_stop, starts)
     for a in range(n):
         take[a] = moved[a] and leaf[a] >= 0
     _group(B, leaf, take, starts)
-    _hooks(T, B, w, T.leaf_start, starts)
+    _hooks(T, B, w, leaf_start, starts)
     for a in range(n):
         take[a] = leaf[a] >= 0 and (moved[a] or not oneshot[leaf[a]])
     _group(B, leaf, take, starts)
-    _hooks(T, B, w, T.leaf_step, starts)
+    _hooks(T, B, w, leaf_step, starts)
     for a in range(n):
         prev[a] = leaf[a]
 
@@ -270,6 +275,7 @@ def run(
 
     Arguments come packed (:class:`~hitab.runtime.kernels.Block`, plain tuples): Numba's
     dispatcher costs about a tenth of a microsecond per array and far more per named tuple.
+    Every array is borrowed (:func:`~hitab.runtime.kernels.borrow`) before anything else.
 
     Args:
         ti: the program's tables (:data:`~hitab.runtime.kernels.Tables`) as a block, with
@@ -290,10 +296,13 @@ def run(
         :data:`DONE`; :data:`BAD_VALUE` (a feature value outside its domain, where in the
         buffers' ``info``); or the index of a node for Python to complete.
     """
+    ti, tf, th, si, sf, sh = borrow(ti), borrow(tf), borrow(th), borrow(si), borrow(sf), borrow(sh)
+    flags, u, forced = borrow(flags), borrow(u), borrow(forced)
     T = tables(ti, tf, th)
     S, B = state_and_buffers(si, sf, sh, flags)
     w = named(wt)
     state, act, act_n, cur, st_policy = S.state, S.act, S.act_n, B.cur, T.st_policy
+    node_soff, node_python = T.node_soff, T.node_python
     n = state.shape[1]
     first = 0
     if entry == 0:
@@ -305,13 +314,15 @@ def run(
             act[0, a] = a
     else:
         first = entry - 1
+    scratch = np.empty(T.ky.size + T.classes.size + 2)  # K-NN's, for every node
+    dist, votes = scratch[: T.ky.size + 1], scratch[T.ky.size + 1 :]
     for k in range(first, act_n.size):
         cnt = act_n[k]
         if cnt == 0:
             continue
         idx = act[k, :cnt]
         if k != first or entry == 0:
-            soff = T.node_soff[k]
+            soff = node_soff[k]
             decides = False
             for r in range(cnt):
                 cur[r] = state[k, idx[r]]
@@ -319,8 +330,8 @@ def run(
             if decides:
                 if not _columns(T, S, B, w, k, idx, cnt):
                     return BAD_VALUE
-                if T.node_python[k]:
+                if node_python[k]:
                     return k
-        _decide(T, S, B, u, forced, k, idx, cnt, keep)
+        _decide(T, S, B, u, forced, k, idx, cnt, keep, dist, votes)
     _act(T, S, B, w)
     return DONE

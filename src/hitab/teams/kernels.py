@@ -29,28 +29,33 @@ def command(w: Any, idx: Any, args: Any, pos: Any) -> None:
     """A wrapper (:meth:`ControllerLayer.command`): ``args`` is ``(code, pointed)``; with
     ``pointed``, every subordinate is pointed to its controller's target (``pos``)."""
     code, pointed = args[0], args[1]
+    subordinates, commands, command_pos = w.subordinates, w.commands, w.command_pos
     for r in range(idx.size):
-        for b in w.subordinates[idx[r]]:
-            w.commands[b] = code
+        i = idx[r]
+        for j in range(subordinates.shape[1]):
+            b = subordinates[i, j]
+            commands[b] = code
             if pointed:
-                w.command_pos[b, 0], w.command_pos[b, 1] = pos[r, 0], pos[r, 1]
+                command_pos[b, 0], command_pos[b, 1] = pos[r, 0], pos[r, 1]
 
 
 @kernel
 def superior(w: Any, idx: Any, out: Any) -> None:
     """Target ``from-controller``: where this controller's own controller points it."""
+    sup = w.superior
     for r in range(idx.size):
-        out[r, 0], out[r, 1] = w.superior[idx[r], 0], w.superior[idx[r], 1]
+        out[r, 0], out[r, 1] = sup[idx[r], 0], sup[idx[r], 1]
 
 
 @kernel
 def any_leaf_flag(w: Any, idx: Any, args: Any, out: Any) -> None:
     """Some agent under the controller raised the flag of row ``args[0]``."""
-    raised = w.leaf_flags[args[0]]
+    raised, leaves = w.leaf_flags[args[0]], w.leaves
     for r in range(idx.size):
+        i = idx[r]
         out[r] = 0.0
-        for a in w.leaves[idx[r]]:
-            if raised[a]:
+        for j in range(leaves.shape[1]):
+            if raised[leaves[i, j]]:
                 out[r] = 1.0
                 break
 
@@ -58,11 +63,12 @@ def any_leaf_flag(w: Any, idx: Any, args: Any, out: Any) -> None:
 @kernel
 def all_leaf_flag(w: Any, idx: Any, args: Any, out: Any) -> None:
     """Every agent under the controller raised the flag of row ``args[0]``."""
-    raised = w.leaf_flags[args[0]]
+    raised, leaves = w.leaf_flags[args[0]], w.leaves
     for r in range(idx.size):
+        i = idx[r]
         out[r] = 1.0
-        for a in w.leaves[idx[r]]:
-            if not raised[a]:
+        for j in range(leaves.shape[1]):
+            if not raised[leaves[i, j]]:
                 out[r] = 0.0
                 break
 

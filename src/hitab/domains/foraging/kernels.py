@@ -35,135 +35,178 @@ BOX, DEPOSIT = 0, 1
 
 
 @kernel
-def _see(w: Any, a: int) -> None:
-    """Bring agent ``a``'s visible box up to date if it is due (:meth:`Foraging._vision`)."""
-    if w.recheck[a] > w.t:
+def _see(
+    a: int, t: int, pos: Any, attached: Any, box_pos: Any, box_r: Any, recheck: Any,
+    vis_box: Any, vis_dist: Any,
+) -> None:  # fmt: skip
+    """Bring agent ``a``'s visible box up to date if it is due (:meth:`Foraging._vision`);
+    the arrays are the state's, taken out of it once by the caller (:func:`_see_all`)."""
+    if recheck[a] > t:
         return
-    b = w.attached[a]
+    b = attached[a]
     if b >= 0:  # a holder sees the box it holds
-        dx, dy = w.pos[a, 0] - w.box_pos[b, 0], w.pos[a, 1] - w.box_pos[b, 1]
-        gap = np.sqrt(dx * dx + dy * dy) - w.box_r[b]
-        w.vis_box[a] = b
-        w.vis_dist[a] = gap if gap >= 0.0 else 0.0
-        w.recheck[a] = w.t + 1
+        dx, dy = pos[a, 0] - box_pos[b, 0], pos[a, 1] - box_pos[b, 1]
+        gap = np.sqrt(dx * dx + dy * dy) - box_r[b]
+        vis_box[a] = b
+        vis_dist[a] = gap if gap >= 0.0 else 0.0
+        recheck[a] = t + 1
         return
     best, gap = 0, np.inf
-    for j in range(w.box_r.size):
-        dx, dy = w.pos[a, 0] - w.box_pos[j, 0], w.pos[a, 1] - w.box_pos[j, 1]
-        edge = np.sqrt(dx * dx + dy * dy) - w.box_r[j]
+    px, py = pos[a, 0], pos[a, 1]
+    for j in range(box_r.size):
+        dx, dy = px - box_pos[j, 0], py - box_pos[j, 1]
+        edge = np.sqrt(dx * dx + dy * dy) - box_r[j]
         if edge < gap:
             best, gap = j, edge
     dist = gap if gap >= 0.0 else 0.0
     if dist <= _w.VISION:
-        w.vis_box[a], w.vis_dist[a], w.recheck[a] = best, dist, w.t + 1
+        vis_box[a], vis_dist[a], recheck[a] = best, dist, t + 1
     else:
         safe = int(np.floor((gap - _w.VISION) / (2 * _w.SPEED) - 1e-9))
-        w.vis_box[a], w.vis_dist[a], w.recheck[a] = -1, _w.NO_BOX, w.t + max(safe, 1)
+        vis_box[a], vis_dist[a], recheck[a] = -1, _w.NO_BOX, t + max(safe, 1)
 
 
 @kernel
-def _delta(w: Any, a: int, target: int) -> tuple[float, float]:
-    """From agent ``a`` to ``target`` (the visible box; the agent itself if none is seen)."""
+def _see_all(w: Any, idx: Any) -> None:
+    """:func:`_see` for agents ``idx``."""
+    t, pos, attached, box_pos, box_r = w.t, w.pos, w.attached, w.box_pos, w.box_r
+    recheck, vis_box, vis_dist = w.recheck, w.vis_box, w.vis_dist
+    for r in range(idx.size):
+        _see(idx[r], t, pos, attached, box_pos, box_r, recheck, vis_box, vis_dist)
+
+
+@kernel
+def _deltas(w: Any, idx: Any, target: int, dx: Any, dy: Any) -> None:
+    """From each agent of ``idx`` to ``target`` (the visible box; the agent itself if none is
+    seen), into ``dx`` and ``dy``."""
+    pos = w.pos
     if target == BOX:
-        _see(w, a)
-        b = w.vis_box[a]
-        if b < 0:
-            return 0.0, 0.0
-        return w.box_pos[b, 0] - w.pos[a, 0], w.box_pos[b, 1] - w.pos[a, 1]
+        _see_all(w, idx)
+        vis_box, box_pos = w.vis_box, w.box_pos
+        for r in range(idx.size):
+            a = idx[r]
+            b = vis_box[a]
+            if b < 0:
+                dx[r], dy[r] = 0.0, 0.0
+            else:
+                dx[r], dy[r] = box_pos[b, 0] - pos[a, 0], box_pos[b, 1] - pos[a, 1]
+        return
     if target == DEPOSIT:
-        return w.deposit[0] - w.pos[a, 0], w.deposit[1] - w.pos[a, 1]
-    return w.superior[a, 0] - w.pos[a, 0], w.superior[a, 1] - w.pos[a, 1]
+        gx, gy = w.deposit[0], w.deposit[1]
+        for r in range(idx.size):
+            a = idx[r]
+            dx[r], dy[r] = gx - pos[a, 0], gy - pos[a, 1]
+        return
+    superior = w.superior
+    for r in range(idx.size):
+        a = idx[r]
+        dx[r], dy[r] = superior[a, 0] - pos[a, 0], superior[a, 1] - pos[a, 1]
 
 
 @kernel
 def distance_to(w: Any, idx: Any, args: Any, out: Any) -> None:
     """``distance-to(X)``: to a box's edge, :data:`NO_BOX` when none is seen."""
-    for r in range(idx.size):
-        a = idx[r]
-        if args[0] == BOX:
-            _see(w, a)
-            out[r] = w.vis_dist[a]
-        else:
-            dx, dy = _delta(w, a, args[0])
-            out[r] = np.sqrt(dx * dx + dy * dy)
+    if args[0] == BOX:
+        _see_all(w, idx)
+        vis_dist = w.vis_dist
+        for r in range(idx.size):
+            out[r] = vis_dist[idx[r]]
+        return
+    n = idx.size
+    d = np.empty(2 * n)
+    dx, dy = d[:n], d[n:]
+    _deltas(w, idx, args[0], dx, dy)
+    for r in range(n):
+        out[r] = np.sqrt(dx[r] * dx[r] + dy[r] * dy[r])
 
 
 @kernel
 def direction_to(w: Any, idx: Any, args: Any, out: Any) -> None:
     """``direction-to(X)``: bearing relative to the heading (0 when X is here)."""
     n = idx.size
-    dx, dy = np.empty(n), np.empty(n)
-    for r in range(n):
-        dx[r], dy[r] = _delta(w, idx[r], args[0])
+    d = np.empty(2 * n)
+    dx, dy = d[:n], d[n:]
+    _deltas(w, idx, args[0], dx, dy)
     arctan2(dy, dx, out)
+    heading = w.heading
     for r in range(n):
         here = dx[r] == 0.0 and dy[r] == 0.0
-        out[r] = 0.0 if here else out[r] - w.heading[idx[r]]
+        out[r] = 0.0 if here else out[r] - heading[idx[r]]
 
 
 @kernel
 def can_see(w: Any, idx: Any, args: Any, out: Any) -> None:
     """``i-can-see-a-box``."""
+    _see_all(w, idx)
+    vis_box = w.vis_box
     for r in range(idx.size):
-        _see(w, idx[r])
-        out[r] = 1.0 if w.vis_box[idx[r]] >= 0 else 0.0
+        out[r] = 1.0 if vis_box[idx[r]] >= 0 else 0.0
 
 
 @kernel
 def attached(w: Any, idx: Any, args: Any, out: Any) -> None:
     """``i-am-attached-to-a-box``."""
+    held = w.attached
     for r in range(idx.size):
-        out[r] = 1.0 if w.attached[idx[r]] >= 0 else 0.0
+        out[r] = 1.0 if held[idx[r]] >= 0 else 0.0
 
 
 @kernel
 def forward(w: Any, idx: Any, args: Any, pos: Any) -> None:
     """``forward``: intend a step (the world moves agents in ``advance``)."""
+    moving = w.moving
     for a in idx:
-        w.moving[a] = True
+        moving[a] = True
 
 
 @kernel
 def rotate_left(w: Any, idx: Any, args: Any, pos: Any) -> None:
     """``rotate-left``."""
+    heading = w.heading
     for a in idx:
-        w.heading[a] = np.mod(w.heading[a] + _w.TURN, _w.TWO_PI)
+        heading[a] = np.mod(heading[a] + _w.TURN, _w.TWO_PI)
 
 
 @kernel
 def rotate_right(w: Any, idx: Any, args: Any, pos: Any) -> None:
     """``rotate-right``."""
+    heading = w.heading
     for a in idx:
-        w.heading[a] = np.mod(w.heading[a] - _w.TURN, _w.TWO_PI)
+        heading[a] = np.mod(heading[a] - _w.TURN, _w.TWO_PI)
 
 
 @kernel
 def grab(w: Any, idx: Any, args: Any, pos: Any) -> None:
     """``grab-box``: hold the visible box if it is within reach, stepping to its rim."""
+    _see_all(w, idx)
+    p, heading, held, box_pos, box_r, size = (
+        w.pos, w.heading, w.attached, w.box_pos, w.box_r, w.size
+    )  # fmt: skip
+    vis_box, vis_dist, recheck = w.vis_box, w.vis_dist, w.recheck
     for a in idx:
-        _see(w, a)
-        b = w.vis_box[a]
-        if w.attached[a] >= 0 or b < 0 or not w.vis_dist[a] <= _w.GRAB_RANGE:
+        b = vis_box[a]
+        if held[a] >= 0 or b < 0 or not vis_dist[a] <= _w.GRAB_RANGE:
             continue
-        ax, ay = w.pos[a, 0] - w.box_pos[b, 0], w.pos[a, 1] - w.box_pos[b, 1]
+        ax, ay = p[a, 0] - box_pos[b, 0], p[a, 1] - box_pos[b, 1]
         norm = np.sqrt(ax * ax + ay * ay)
         if norm > 0:
             scale = norm if norm >= 1e-12 else 1e-12
             ux, uy = ax / scale, ay / scale
         else:
-            ux, uy = -np.cos(w.heading[a]), -np.sin(w.heading[a])
-        w.pos[a, 0] = clip(w.box_pos[b, 0] + ux * w.box_r[b], 0.0, w.size[0])
-        w.pos[a, 1] = clip(w.box_pos[b, 1] + uy * w.box_r[b], 0.0, w.size[1])
-        w.attached[a] = b
-        w.recheck[a] = 0
+            ux, uy = -np.cos(heading[a]), -np.sin(heading[a])
+        p[a, 0] = clip(box_pos[b, 0] + ux * box_r[b], 0.0, size[0])
+        p[a, 1] = clip(box_pos[b, 1] + uy * box_r[b], 0.0, size[1])
+        held[a] = b
+        recheck[a] = 0
 
 
 @kernel
 def release(w: Any, idx: Any, args: Any, pos: Any) -> None:
     """``release-box`` and ``release-box-and-finish``."""
+    held, recheck = w.attached, w.recheck
     for a in idx:
-        w.attached[a] = -1
-        w.recheck[a] = 0
+        held[a] = -1
+        recheck[a] = 0
 
 
 # -- controllers: ``w`` is a controller layer's state (hitab.teams.kernels.LayerState) --------
@@ -172,11 +215,12 @@ def release(w: Any, idx: Any, args: Any, pos: Any) -> None:
 @kernel
 def someone_attached(w: Any, idx: Any, args: Any, out: Any) -> None:
     """``someone-is-attached-to-a-box``: an agent under the controller holds a box."""
-    held = w.base.attached
+    held, leaves = w.base.attached, w.leaves
     for r in range(idx.size):
+        i = idx[r]
         out[r] = 0.0
-        for a in w.leaves[idx[r]]:
-            if held[a] >= 0:
+        for j in range(leaves.shape[1]):
+            if held[leaves[i, j]] >= 0:
                 out[r] = 1.0
                 break
 
@@ -185,18 +229,20 @@ def someone_attached(w: Any, idx: Any, args: Any, out: Any) -> None:
 def _needs_help(w: Any, idx: Any, out: Any, lacking: bool) -> None:
     """The teachers' ``_needs_help``: an agent under the controller holds a box that needs
     more agents than one subordinate commands (with ``lacking``, and that lacks holders)."""
-    base = w.base
-    holders = np.zeros(base.box_need.size, np.int64)
-    for b in base.attached:
-        if b >= 0:
-            holders[b] += 1
-    per = w.leaves.shape[1] // w.subordinates.shape[1]
+    held, need, leaves = w.base.attached, w.base.box_need, w.leaves
+    holders = np.zeros(need.size, np.int64)
+    if lacking:
+        for a in range(held.size):
+            if held[a] >= 0:
+                holders[held[a]] += 1
+    per = leaves.shape[1] // w.subordinates.shape[1]
     for r in range(idx.size):
+        i = idx[r]
         most = 0
-        for a in w.leaves[idx[r]]:
-            b = base.attached[a]
-            if b >= 0 and (not lacking or holders[b] < base.box_need[b]):
-                most = max(most, base.box_need[b])
+        for j in range(leaves.shape[1]):
+            b = held[leaves[i, j]]
+            if b >= 0 and (not lacking or holders[b] < need[b]):
+                most = max(most, need[b])
         out[r] = 1.0 if most > per else 0.0
 
 
@@ -216,32 +262,35 @@ def needs_help_lacking(w: Any, idx: Any, args: Any, out: Any) -> None:
 def _pick(w: Any, idx: Any, out: Any, biggest: bool) -> None:
     """The teachers' ``_pick``: the attached agent closest to the centroid of the controller's
     agents (among those on the largest box when ``biggest``), else the centroid."""
-    base = w.base
-    m = w.leaves.shape[1]
+    pos, held, need, leaves = w.base.pos, w.base.attached, w.base.box_need, w.leaves
+    m = leaves.shape[1]
     for r in range(idx.size):
-        agents = w.leaves[idx[r]]
-        cx, cy = base.pos[agents[0], 0], base.pos[agents[0], 1]
+        i = idx[r]
+        a0 = leaves[i, 0]
+        cx, cy = pos[a0, 0], pos[a0, 1]
         for j in range(1, m):  # numpy sums this axis in order
-            cx += base.pos[agents[j], 0]
-            cy += base.pos[agents[j], 1]
+            a = leaves[i, j]
+            cx += pos[a, 0]
+            cy += pos[a, 1]
         cx, cy = cx / m, cy / m
         top = 0
         if biggest:
-            for a in agents:
-                b = base.attached[a]
+            for j in range(m):
+                b = held[leaves[i, j]]
                 if b >= 0:
-                    top = max(top, base.box_need[b])
+                    top = max(top, need[b])
         best, score = -1, np.inf
-        for a in agents:
-            b = base.attached[a]
-            if b < 0 or (biggest and base.box_need[b] != top):
+        for j in range(m):
+            a = leaves[i, j]
+            b = held[a]
+            if b < 0 or (biggest and need[b] != top):
                 continue
-            dx, dy = base.pos[a, 0] - cx, base.pos[a, 1] - cy
+            dx, dy = pos[a, 0] - cx, pos[a, 1] - cy
             gap = dx * dx + dy * dy
             if gap < score:
                 best, score = a, gap
         if best >= 0 and np.isfinite(score):
-            out[r, 0], out[r, 1] = base.pos[best, 0], base.pos[best, 1]
+            out[r, 0], out[r, 1] = pos[best, 0], pos[best, 1]
         else:
             out[r, 0], out[r, 1] = cx, cy
 
@@ -320,8 +369,9 @@ def advance(w: Any, step: Any, holders: Any, push: Any) -> bool:
             heading[a] = np.mod(h, _w.TWO_PI)
         moving[a] = False
     near = _w.DELIVERY_RANGE + 1e-6
+    gx, gy = w.deposit[0], w.deposit[1]
     for b in range(box_r.size):
-        dx, dy = box_pos[b, 0] - w.deposit[0], box_pos[b, 1] - w.deposit[1]
+        dx, dy = box_pos[b, 0] - gx, box_pos[b, 1] - gy
         if np.sqrt(dx * dx + dy * dy) - box_r[b] <= near:
             return True
     return False
