@@ -35,8 +35,10 @@ Also measured:
 - the compile time of the compiled backend (``compile_cold_s``: a new process with an empty
   cache directory builds the hand-coded hierarchy and runs its first step, so every kernel is
   compiled; ``compile_warm_s``: the same again, loading them from that cache);
-- ``exp1_run_s``: one run of the first experiment's hand-coded ten controllers of five (60
-  agents), 100,000 steps, as ``hitab experiment foraging`` runs it (``--exp1-steps``);
+- ``exp1_run_s``: a run of the first experiment's hand-coded ten controllers of five (60
+  agents), 100,000 steps, as ``hitab experiment foraging`` runs it (``--exp1-steps``): the
+  median wall-clock time of ``--exp1-runs`` (3) runs, each of which is in ``exp1_runs_s``
+  (this machine's speed drifts by a factor of two from minute to minute);
 - ``value_check_cost``: the numpy backend's rate without the run-time domain checks of feature
   values over its rate with them, minus one (the compiled backend's checks are a few
   comparisons per value inside the kernel).
@@ -50,6 +52,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -255,6 +258,7 @@ def main() -> None:
     ap.add_argument("--trained", type=Path, default=None)
     ap.add_argument("--scales", default="1,4,16", help="tilings for the scaling rows ('' for none)")
     ap.add_argument("--exp1-steps", type=_cli.non_negative, default=100_000, help="0: no exp1 run")
+    ap.add_argument("--exp1-runs", type=_cli.positive, default=3, help="exp1 runs (median)")
     ap.add_argument("--no-compile-times", action="store_true", help="skip the compile runs")
     args = ap.parse_args()
     scales = [int(x) for x in args.scales.split(",") if x.strip()]
@@ -350,10 +354,13 @@ def main() -> None:
         figures |= {"compile_cold_s": round(cold, 2), "compile_warm_s": round(warm, 2)}
         print(f"compile: {cold:.1f} s in a new process with an empty cache, {warm:.2f} s warm")
     if args.exp1_steps:
-        wall, cpu = exp1_run(args.exp1_steps)
+        times = [exp1_run(args.exp1_steps) for _ in range(args.exp1_runs)]
+        wall, cpu = (statistics.median(t[i] for t in times) for i in (0, 1))
         figures |= {"exp1_run_s": round(wall, 2), "exp1_run_cpu_s": round(cpu, 2)}
+        figures["exp1_runs_s"] = [round(t[0], 2) for t in times]
         figures["exp1_steps"] = args.exp1_steps
-        print(f"exp1, 60 agents, {args.exp1_steps:,} steps ({fastest}): {wall:.2f} s")
+        runs = ", ".join(f"{t[0]:.2f}" for t in times)
+        print(f"exp1, 60 agents, {args.exp1_steps:,} steps ({fastest}): {wall:.2f} s ({runs})")
     if "numba" in backends:
         figures["profile_us"] = prof = profile_step(hand, args.warmup, args.seed)
         print("where a compiled step's time goes (us of CPU time):", prof)

@@ -168,8 +168,12 @@ class CompiledEngine:
                 raise self._bad_value()
             self._python_node(r, u)
             entry = r + 1
-        rt._child_flags.clear()
-        out: IntArray = B.trans[: B.info[0]].copy()
+        if rt._child_flags:
+            rt._child_flags.clear()
+        fired = int(B.info[0])
+        if not fired:  # none fired, or none recorded (keep_transitions off)
+            return _NO_TRANSITIONS
+        out: IntArray = B.trans[:fired].copy()
         return out
 
     def _python_node(self, k: int, u: FloatArray) -> None:
@@ -281,6 +285,9 @@ class _Preparation:
         return self._module
 
 
+_NO_TRANSITIONS = np.zeros((0, 4), dtype=np.int64)
+_NO_TRANSITIONS.flags.writeable = False
+"""What :meth:`CompiledEngine.decide` returns when no transition is recorded (shared)."""
 _READY: set[Any] = set()
 """Forms whose kernel module this process has loaded (later runtimes need not wait)."""
 _LOCK = threading.Lock()

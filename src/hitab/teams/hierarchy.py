@@ -51,6 +51,10 @@ LibraryFn = Callable[[Vocabulary], Sequence[Automaton]]
 of the level below, so it is known only once the levels below are built)."""
 
 
+_NO_TRANSITIONS = np.zeros((0, 4), dtype=np.intp)
+_NO_TRANSITIONS.flags.writeable = False
+
+
 def parse_structure(spec: str) -> tuple[int, ...]:
     """Branching factors from a spec such as ``"5x5x5x5"`` (agents per level-1 controller first).
 
@@ -560,33 +564,33 @@ class Hierarchy:
             self.world.advance()
             self.runtimes[0].restart_episodes()
             return top
-        top = np.zeros((0, 4), dtype=np.intp)
+        layers, runtimes, levels, n_levels = self.layers, self.runtimes, self.levels, self.n_levels
+        top = _NO_TRANSITIONS  # the top level's, set at k == n_levels
         # While the controllers decide, the agents and their world stand still (wrappers only
         # write commands), so the statistics every level reads are computed once for the pass.
         cache: dict[Any, Any] = {}
-        for layer in self.layers:
+        for layer in layers:
             layer.pass_cache = cache
         try:
-            for k in range(self.n_levels, 0, -1):
-                layer = self.layers[k - 1]
+            for k in range(n_levels, 0, -1):
+                layer = layers[k - 1]
                 layer.begin_step()
                 layer.commands[:] = 0  # start: idle unless a wrapper commands otherwise
-                if k == self.n_levels:
-                    top = self.runtimes[k].decide_and_act(forced)
+                if k == n_levels:
+                    top = runtimes[k].decide_and_act(forced)
                 else:  # forced by the level above: one valid commanded state per agent
-                    self.runtimes[k]._decide_and_act(forced)
+                    runtimes[k]._decide_and_act(forced)
                 if self._own_behaviors[k]:
                     cache.clear()  # a controller's own behavior may have changed anything
-                below = self.levels[k - 1].world
-                below.superior_target[:] = layer.command_pos
+                levels[k - 1].world.superior_target[:] = layer.command_pos
                 forced = layer.commands
         finally:
-            for layer in self.layers:
+            for layer in layers:
                 layer.pass_cache = None
-        self.runtimes[0]._decide_and_act(forced)
+        runtimes[0]._decide_and_act(forced)
         self.world.advance()
-        self.runtimes[0].restart_episodes()  # the agents' new episodes (controllers go on)
-        for layer in self.layers:
+        runtimes[0].restart_episodes()  # the agents' new episodes (controllers go on)
+        for layer in layers:
             layer.advance()
         return top
 

@@ -375,3 +375,10 @@ def advance(w: Any, step: Any, holders: Any, push: Any) -> bool:
         if np.sqrt(dx * dx + dy * dy) - box_r[b] <= near:
             return True
     return False
+
+
+@kernel
+def advance_flat(state: Any, step: Any, holders: Any, push: Any) -> bool:
+    """:func:`advance` of the state given as a plain tuple (``tuple(compiled_state())``), which
+    Numba's dispatcher types faster than the named tuple."""
+    return advance(ForagingState(*state), step, holders, push)

@@ -263,7 +263,7 @@ class Foraging(World):
 
     def advance(self) -> None:
         if UNAVAILABLE is None:  # the same arithmetic compiled (tests compare the two)
-            if kernels.advance(self.compiled_state(), *self._scratch):
+            if kernels.advance_flat(tuple(self.compiled_state()), *self._scratch):
                 self._deliver()  # the kernel's test has a margin: this one decides
         else:
             self._move()
