@@ -256,7 +256,7 @@ def c45_choose(
     node: int, n_cls: int, cls: int, X: Any, row: int, u: float,
 ) -> int:  # fmt: skip
     """The state a C4.5 tree draws for feature row ``X[row]`` with uniform ``u`` (the matrix
-    and its row rather than the row: a view per agent would cost a reference count each).
+    and a row index rather than a view of the row, which would be built for every agent).
 
     The tree is the rows of ``feat`` (split column, -1 at leaves), ``kind``, ``first`` (first
     child), ``lo``, ``hi`` from ``node`` (its root) on; a leaf's cumulative class distribution

@@ -78,8 +78,9 @@ def rule(code: int, state: int, x: Any) -> int:
 
 @kernel
 def named(w: Any) -> Any:
-    """The world's compiled state as its named tuple again (generated per state's type): it
-    is passed as a plain tuple, which Numba's dispatcher types far faster."""
+    """The world's compiled state as its named tuple again, every array in it borrowed
+    (generated per state's type): it is passed as a plain tuple, which Numba's dispatcher
+    types far faster."""
     raise RuntimeError("only a generated kernel module rebuilds the world's state")
 
 
