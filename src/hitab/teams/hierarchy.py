@@ -51,10 +51,6 @@ LibraryFn = Callable[[Vocabulary], Sequence[Automaton]]
 of the level below, so it is known only once the levels below are built)."""
 
 
-_NO_TRANSITIONS = np.zeros((0, 4), dtype=np.intp)
-_NO_TRANSITIONS.flags.writeable = False
-
-
 def parse_structure(spec: str) -> tuple[int, ...]:
     """Branching factors from a spec such as ``"5x5x5x5"`` (agents per level-1 controller first).
 
@@ -565,7 +561,6 @@ class Hierarchy:
             self.runtimes[0].restart_episodes()
             return top
         layers, runtimes, levels, n_levels = self.layers, self.runtimes, self.levels, self.n_levels
-        top = _NO_TRANSITIONS  # the top level's, set at k == n_levels
         # While the controllers decide, the agents and their world stand still (wrappers only
         # write commands), so the statistics every level reads are computed once for the pass.
         cache: dict[Any, Any] = {}
