@@ -140,16 +140,7 @@ def run_ablation(
     for v, name, sl in cells:
         setup = v.setup(name)
         arms, tests = summarise(setup, results[sl])
-        by_need: dict[str, dict[str, float]] = {}
-        for r in results[sl]:
-            sums = by_need.setdefault(r.treatment, {})
-            for need, n in r.by_need.items():
-                sums[need] = sums.get(need, 0.0) + n
-        for a in arms:  # sums over runs to means (a need never delivered is absent)
-            by_need[a.name] = {
-                k: n / a.runs
-                for k, n in sorted(by_need.get(a.name, {}).items(), key=lambda kv: int(kv[0]))
-            }
+        by_need = {a.name: _mean_by_need(results[sl], a.name, a.runs) for a in arms}
         rows.append(
             {
                 "variant": v.name,
@@ -221,6 +212,17 @@ def _merge(
     )
     counts = {**old.get("sample_counts", {}), **meta["sample_counts"]}
     return {**meta, "sample_counts": counts}, merged
+
+
+def _mean_by_need(results: Sequence[RunResult], treatment: str, runs: int) -> dict[str, float]:
+    """The mean boxes delivered by need over ``treatment``'s ``runs`` runs, by need ascending
+    (a need never delivered is absent)."""
+    sums: dict[str, float] = {}
+    for r in results:
+        if r.treatment == treatment:
+            for need, n in r.by_need.items():
+                sums[need] = sums.get(need, 0.0) + n
+    return {need: sums[need] / runs for need in sorted(sums, key=int)}
 
 
 def _needs(by_need: dict[str, float] | None) -> str:
