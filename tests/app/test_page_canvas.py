@@ -1,4 +1,4 @@
-"""The canvas shows what a demonstrator needs (issue 15, item 4), for any registered world."""
+"""The canvas shows what a demonstrator needs, for any registered world."""
 
 from __future__ import annotations
 

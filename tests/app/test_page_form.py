@@ -1,4 +1,4 @@
-"""The page a demonstrator can trust (issue 15, items 1 and 2): the speed it shows is the world's,
+"""The page a demonstrator can trust: the speed it shows is the world's,
 and the *New behavior* form says which line it cannot read instead of dropping it."""
 
 from __future__ import annotations

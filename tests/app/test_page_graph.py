@@ -1,4 +1,4 @@
-"""The automaton graph (issue 15, item 5): directed edges with example counts, self-loops, labels
+"""The automaton graph: directed edges with example counts, self-loops, labels
 that fit their nodes, simplified rules."""
 
 from __future__ import annotations

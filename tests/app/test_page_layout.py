@@ -1,4 +1,4 @@
-"""The page fits from 1024 x 700 up (issue 15, item 8)."""
+"""The page fits from 1024 x 700 up."""
 
 from __future__ import annotations
 

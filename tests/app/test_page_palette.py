@@ -1,4 +1,4 @@
-"""Docs and page agree (issue 15, item 9): export downloads a file, the page says which
+"""Docs and page agree: export downloads a file, the page says which
 behaviors only controllers can use, and the form lists what the trainee may use at its level."""
 
 from __future__ import annotations

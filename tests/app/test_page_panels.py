@@ -1,5 +1,4 @@
-"""The panels follow the session (issue 15, item 3) and the examples list can be read and edited
-(item 6)."""
+"""The panels follow the session, and the examples list can be read and edited."""
 
 from __future__ import annotations
 

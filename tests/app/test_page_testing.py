@@ -1,4 +1,4 @@
-"""Testing mode (issue 15, item 7): state buttons that look and say they are off, a one-key
+"""Testing mode: state buttons that look and say they are off, a one-key
 "take over now" correction, and saving nothing refused where the demonstrator clicked."""
 
 from __future__ import annotations

@@ -127,7 +127,7 @@ def test_interrupted_experiment_resumes(
 
 
 def _damage(results: dict[str, Any]) -> dict[str, dict[str, Any]]:
-    """Stored results (by key) damaged in every way the issue found, one way per run."""
+    """Stored results (by key) damaged in each way an audit of the store found, one way per run."""
     keys = sorted(results)
     a = results[keys[0]]
     return {
