@@ -1,4 +1,4 @@
-"""The servo experiment, run in full (it takes a few seconds), asserts the claims its report makes."""
+"""The servo experiment, run in full (a few seconds), asserts the claims its report makes."""
 
 from __future__ import annotations
 
