@@ -1,6 +1,10 @@
 """Both backends of the vectorised runtime against the reference interpreter, trajectory for
 trajectory: the numpy backend and the compiled one (when Numba can run here), on the testbed
-(every part compiled) and on a testbed with a feature written in plain Python (mixed nodes)."""
+(every part compiled) and on a testbed with a feature written in plain Python (mixed nodes).
+
+Each case also runs a seeded share of the basic behaviors in plain Python, logging their hooks
+(:mod:`hooklog`): every runtime must call the same hooks in the same order, per step and agent,
+including in libraries that mix compiled and plain-Python behaviors."""
 
 from __future__ import annotations
 
@@ -8,6 +12,7 @@ from typing import ClassVar
 
 import numpy as np
 import pytest
+from hooklog import attach, first_difference, logged_vocabulary, per_agent_fields
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -65,12 +70,20 @@ def assert_same_run(
     With ``force > 0``, each agent's root state is forced (training mode) with that probability
     at each step, to a random state. With ``restart > 0``, each agent is restarted
     (:meth:`Runtime.restart_agents`, a new episode) with that probability after each step.
-    ``svm`` adds SVM classifiers, which only Python runs.
+    ``svm`` adds SVM classifiers, which only Python runs. None, half or all of the behaviors
+    (by the seed) run logged in plain Python, the others compiled.
     """
-    case = random_library(world.VOCABULARY, seed, depth=depth, allow_svm=svm)
+    share = (0.0, 0.5, 1.0)[seed % 3]
+    python = np.random.default_rng(seed).random(len(world.VOCABULARY.behaviors)) < share
+    picked = {b for b, p in zip(world.VOCABULARY.behaviors, python, strict=True) if p}
+    vocab = logged_vocabulary(world.VOCABULARY, picked.__contains__)
+    case = random_library(vocab, seed, depth=depth, allow_svm=svm)
+    fields = per_agent_fields(world)
     w_ref = world(n_agents, seed)
+    ref_log = attach(w_ref, fields)
     ref = ReferenceInterpreter(w_ref, case.root, case.catalog)
     others = [world(n_agents, seed) for _ in BACKENDS]
+    logs = [attach(w, fields) for w in others]
     vecs = [
         VectorisedRuntime(w, case.root, case.catalog, backend=b)
         for w, b in zip(others, BACKENDS, strict=True)
@@ -109,6 +122,11 @@ def assert_same_run(
             ref.restart_agents(again)
             for vec in vecs:
                 np.testing.assert_array_equal(ref.stacks(), vec.stacks(), err_msg=f"after {t}")
+        for backend, log in zip(BACKENDS, logs, strict=True):
+            where = first_difference(ref_log, log)
+            assert where is None, f"seed {seed}, {backend}: hooks differ at {where}"
+            log.clear()  # compared: each step's calls are compared once
+        ref_log.clear()
     # The run must exercise the automaton: transitions happened below the root.
     assert ref.program.depth == depth
 

@@ -6,8 +6,10 @@ shares the runtime's own state arrays (so ``child_flag``, counters and hooks rea
 values) and calls the generated kernel module's :func:`~hitab.runtime.step.run` once per step.
 Where a node has a part without a compiled form, the kernel stops there and this module
 completes the node with numpy (its Python feature columns, then its Python policies' choices),
-and the kernel goes on; leaves without compiled forms are performed with numpy after the kernel.
-A program with nothing compiled is left to the numpy backend altogether.
+and the kernel goes on. Leaves without compiled forms are performed with numpy, phase by phase
+with the compiled ones (:meth:`CompiledEngine.act`): every agent's old behavior is stopped
+before its new one is started and stepped, whichever of them is compiled, as the reference
+interpreter does. A program with nothing compiled is left to the numpy backend altogether.
 
 The tables are rebuilt when the program changes (:attr:`Program.version`: a training session's
 new classifiers, hand-coded rules installed), and are built at the first step rather than at
@@ -114,7 +116,7 @@ class CompiledEngine:
         rt = self.runtime
         u = np.zeros((rt.n_agents, rt.program.depth))
         w = flatten(rt.world.compiled_state(), packed.forms.state)
-        values = (*self.plain, u, self.no_force, w, 0, True)
+        values = (*self.plain, u, self.no_force, w, 0, True, True)
         return tuple(numba.typeof(v) for v in values)  # type: ignore[no-untyped-call]
 
     def _switch(self, kernel: Any) -> None:
@@ -160,8 +162,9 @@ class CompiledEngine:
         f = self.no_force if forced is None else forced
         w = flatten(rt.world.compiled_state(), packed.forms.state)
         run, entry, (ti, tf, th, si, sf, sh, flags) = self.kernel.run, 0, self.plain
+        acts = not packed.python_leaves  # else act() interleaves the hooks with Python's
         while True:
-            r = run(ti, tf, th, si, sf, sh, flags, u, f, w, entry, rt.keep_transitions)
+            r = run(ti, tf, th, si, sf, sh, flags, u, f, w, entry, rt.keep_transitions, acts)
             if r == step.DONE:
                 break
             if r == step.BAD_VALUE:
@@ -203,26 +206,37 @@ class CompiledEngine:
         return node.features[j].error(node, agent, state, float(self.B.X[r, j]))
 
     def act(self) -> None:
-        """Perform the leaves without compiled forms (the kernel performed the others)."""
+        """Perform the leaves, when some have no compiled form (else the kernel did).
+
+        Phase by phase: the kernel's ``stop`` hooks, then Python's, then both ``start``, then
+        both ``step`` (:func:`hitab.runtime.step.act`). Behaviors write only their own agents'
+        rows, so within a phase the order of leaves does not matter; across phases it does (a
+        ``stop`` may undo what the next behavior's ``start`` or ``step`` does).
+        """
         packed = self.packed
         if packed is None or not packed.python_leaves:
             return
         rt = self.runtime
-        leaf, prev = self.S.leaf, self.S.prev_copy
-        moved = leaf != prev
-        for lid in packed.python_leaves:
-            lf = rt.program.leaves[lid]
-            b, world = lf.behavior, rt.world
-            left = (moved & (prev == lid)).nonzero()[0]
-            if left.size:
-                b.stop(world, left, lf.args)
-            here = leaf == lid
-            entered = (moved & here).nonzero()[0]
-            if entered.size:
-                b.start(world, entered, lf.args)
-            idx = entered if b.one_shot else here.nonzero()[0]
-            if idx.size:
-                b.step(world, idx, lf.args)
+        world, kernel_act, leaves = rt.world, self.kernel.act, rt.program.leaves
+        hooks: list[tuple[Any, IntArray, IntArray, IntArray, tuple[str, ...]]] = []
+        for phase in (step.STOP, step.START, step.STEP):
+            # Asked anew at each phase: a Python hook may replace a world's array.
+            w = flatten(world.compiled_state(), packed.forms.state)
+            kernel_act(*self.plain, w, phase)
+            if phase == step.STOP:  # the kernel has saved the leaves before this step
+                leaf, prev = self.S.leaf, self.S.prev_copy
+                moved = leaf != prev
+                for lid in packed.python_leaves:
+                    lf = leaves[lid]
+                    here = leaf == lid
+                    entered = (moved & here).nonzero()[0]
+                    stepping = entered if lf.behavior.one_shot else here.nonzero()[0]
+                    left = (moved & (prev == lid)).nonzero()[0]
+                    hooks.append((lf.behavior, left, entered, stepping, lf.args))
+            for b, left, entered, stepping, args in hooks:
+                idx = (left, entered, stepping)[phase]
+                if idx.size:
+                    (b.stop, b.start, b.step)[phase](world, idx, args)
 
     def stacks(self) -> IntArray:
         """Every agent's state per depth, -1 padded (see :meth:`Runtime.stacks`)."""
@@ -270,6 +284,8 @@ class _Preparation:
                 stacks: Any = kn.stacks
                 active.compile(self.signature[:7])
                 stacks.compile((*self.signature[:7], types.int64[:, ::1]))  # out's type
+                # The phases of the hooks, for programs with leaves Python performs.
+                module.act.compile((*self.signature[:7], self.signature[9], self.signature[10]))
             _READY.add(self.forms)
             self._module = module
         except BaseException as e:  # re-raised in the stepping thread

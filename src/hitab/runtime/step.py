@@ -15,7 +15,11 @@ instances), then every leaf's ``stop``, ``start`` and ``step`` hooks for the age
 entered or perform it. A node with a part only Python has (a feature or a policy without a
 compiled form) is handed back: :func:`run` returns its index after computing its compiled
 columns, Python fills in the rest (:mod:`hitab.runtime.compiled`) and calls :func:`run` again to
-go on from that node. Leaves without compiled forms are left to Python too.
+go on from that node. Leaves without compiled forms are left to Python too: then :func:`run`
+performs no hooks, and Python calls :func:`act` for each phase (``stop``, ``start``, ``step``)
+before performing its own leaves' hooks of that phase, so that each agent's old behavior is
+stopped before its new one starts and steps whichever of them is compiled (the dissertation's
+line 930).
 """
 
 from __future__ import annotations
@@ -50,6 +54,8 @@ from hitab.runtime.kernels import (
 
 DONE, BAD_VALUE = -1, -2
 """What :func:`run` returns besides the index of a node Python must complete."""
+STOP, START, STEP = 0, 1, 2
+"""The phases of the hooks (:func:`act`), in the order they run."""
 
 
 @kernel
@@ -240,39 +246,54 @@ def _hooks(T: Any, B: Any, w: Any, codes: Any, starts: Any) -> None:
 
 
 @kernel
-def _act(T: Any, S: Any, B: Any, w: Any) -> None:
-    """Every compiled leaf's hooks: ``stop`` for the agents that left it, ``start`` for those
-    that entered, ``step`` for those performing it (one-shot: on entry only)."""
+def _act(T: Any, S: Any, B: Any, w: Any, phase: int) -> None:
+    """One phase of every compiled leaf's hooks: :data:`STOP` for the agents that left it
+    (after saving the leaves before this step in ``S.prev_copy``), :data:`START` for those that
+    entered it, :data:`STEP` for those performing it (one-shot: on entry only; then the leaves
+    become the previous ones)."""
     leaf, prev, prev_copy, oneshot = S.leaf, S.prev_leaf, S.prev_copy, T.leaf_oneshot
-    leaf_stop, leaf_start, leaf_step = T.leaf_stop, T.leaf_start, T.leaf_step
     n = leaf.size
-    starts = np.empty(leaf_step.size + 1, np.int64)
-    flags = np.empty(2 * n, np.bool_)
-    moved, take = flags[:n], flags[n:]
+    starts = np.empty(T.leaf_step.size + 1, np.int64)
+    take = np.empty(n, np.bool_)
+    if phase == STOP:
+        for a in range(n):
+            prev_copy[a] = prev[a]
+            take[a] = leaf[a] != prev[a] and prev[a] >= 0
+        _group(B, prev, take, starts)
+        _hooks(T, B, w, T.leaf_stop, starts)
+        return
     for a in range(n):
-        prev_copy[a] = prev[a]
-        moved[a] = leaf[a] != prev[a]
-        take[a] = moved[a] and prev[a] >= 0
-    _group(B, prev, take, starts)
-    _hooks(T, B, w, leaf_stop, starts)
-    for a in range(n):
-        take[a] = moved[a] and leaf[a] >= 0
+        moved = leaf[a] != prev_copy[a]
+        if phase == START:
+            take[a] = moved and leaf[a] >= 0
+        else:
+            take[a] = leaf[a] >= 0 and (moved or not oneshot[leaf[a]])
     _group(B, leaf, take, starts)
-    _hooks(T, B, w, leaf_start, starts)
-    for a in range(n):
-        take[a] = leaf[a] >= 0 and (moved[a] or not oneshot[leaf[a]])
-    _group(B, leaf, take, starts)
-    _hooks(T, B, w, leaf_step, starts)
-    for a in range(n):
-        prev[a] = leaf[a]
+    _hooks(T, B, w, T.leaf_start if phase == START else T.leaf_step, starts)
+    if phase == STEP:
+        for a in range(n):
+            prev[a] = leaf[a]
+
+
+@kernel
+def act(
+    ti: Any, tf: Any, th: Any, si: Any, sf: Any, sh: Any, flags: Any, wt: Any, phase: int
+) -> None:
+    """One phase of the compiled leaves' hooks (:func:`_act`), for a program with leaves that
+    Python performs: Python calls it before its own hooks of the same phase, so that every
+    agent's old behavior is stopped before any new one starts or steps, compiled or not."""
+    ti, tf, th, si, sf, sh = borrow(ti), borrow(tf), borrow(th), borrow(si), borrow(sf), borrow(sh)
+    T = tables(ti, tf, th)
+    S, B = state_and_buffers(si, sf, sh, borrow(flags))
+    _act(T, S, B, named(wt), phase)
 
 
 @kernel
 def run(
     ti: Any, tf: Any, th: Any, si: Any, sf: Any, sh: Any, flags: Any, u: Any, forced: Any,
-    wt: Any, entry: int, keep: bool,
+    wt: Any, entry: int, keep: bool, acts: bool,
 ) -> int:  # fmt: skip
-    """Decide from node ``entry`` on, then act; see the module docstring.
+    """Decide from node ``entry`` on, then act (if ``acts``); see the module docstring.
 
     Arguments come packed (:class:`~hitab.runtime.kernels.Block`, plain tuples): Numba's
     dispatcher costs about a tenth of a microsecond per array and far more per named tuple.
@@ -292,6 +313,8 @@ def run(
             completed (its Python columns in ``X``, its Python policies' choices in
             ``newst``).
         keep: whether to record the transitions.
+        acts: whether to perform the leaves' hooks too: False when some leaf is Python's,
+            whose hooks must run between the compiled ones, phase by phase (:func:`act`).
 
     Returns:
         :data:`DONE`; :data:`BAD_VALUE` (a feature value outside its domain, where in the
@@ -334,5 +357,7 @@ def run(
                 if node_python[k]:
                     return k
         _decide(T, S, B, u, forced, k, idx, cnt, keep, dist, votes)
-    _act(T, S, B, w)
+    if acts:
+        for phase in (STOP, START, STEP):
+            _act(T, S, B, w, phase)
     return DONE
