@@ -58,7 +58,9 @@ def _value(domain: Domain, rng: np.random.Generator) -> float:
 
 
 def _classifier(rng: np.random.Generator, allow_svm: bool) -> ClassifierSpec:
+    """A random classifier spec, its sampling rule (``docs/model.md``) drawn too."""
     r = rng.random()
+    sampling = "majority" if rng.random() < 0.5 else "proportional"
     if r < 0.7:
         return ClassifierSpec(
             "c45",
@@ -66,11 +68,12 @@ def _classifier(rng: np.random.Generator, allow_svm: bool) -> ClassifierSpec:
                 "min_samples_leaf": int(rng.integers(1, 3)),
                 "max_depth": None if rng.random() < 0.6 else int(rng.integers(1, 4)),
                 "pruning": "pep" if rng.random() < 0.3 else "none",
+                "sampling": sampling,
             },
         )
     if r < 0.95 or not allow_svm:
-        return ClassifierSpec("knn", {"k": int(rng.integers(1, 4))})
-    return ClassifierSpec("svm", {})
+        return ClassifierSpec("knn", {"k": int(rng.integers(1, 4)), "sampling": sampling})
+    return ClassifierSpec("svm", {"sampling": sampling})
 
 
 def random_library(

@@ -23,10 +23,13 @@ FACTORIES: dict[str, Callable[[], TransitionClassifier]] = {
     "c45": C45,
     "c45-pep": lambda: C45(pruning="pep"),
     "c45-shallow": lambda: C45(min_samples_leaf=3, max_depth=2),
+    "c45-majority": lambda: C45(sampling="majority"),
     "knn": KNN,
     "knn-3": lambda: KNN(k=3),
+    "knn-3-proportional": lambda: KNN(k=3, sampling="proportional"),
     "svm": SVM,
     "svm-linear": lambda: SVM(kernel="linear", C=10.0),
+    "svm-proportional": lambda: SVM(sampling="proportional"),
 }
 
 
@@ -72,7 +75,7 @@ class _LyingKNN(KNN):
 
 def test_checks_catch_broken_classifiers() -> None:
     with pytest.raises(ClassifierCheckError, match="changed with the uniforms"):
-        check_ignores_u(lambda: _LyingKNN(k=5))
+        check_ignores_u(lambda: _LyingKNN(k=5, sampling="proportional"))
     with pytest.raises(ClassifierCheckError, match="expected"):
         check_predict_proba(_UnnormalisedKNN)
     with pytest.raises(ClassifierCheckError, match="KEYWORD_ONLY"):

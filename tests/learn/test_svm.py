@@ -103,12 +103,16 @@ def test_json_round_trip_predicts_identically() -> None:
     assert np.array_equal(back.support_indices_, clf.support_indices_)
 
 
-def test_deterministic_one_hot() -> None:
+def test_vote_shares_and_the_voted_class() -> None:
+    """``predict_proba`` is each class's share of the one-vs-one votes; by default ``choose``
+    (and ``sample``) take the voted class, ``predict``."""
     X, y = _data(40, 3, seed=4)
     clf = SVM().fit(X, y, COLUMNS)
     Q = _data(30, 3, seed=5)[0]
     proba = clf.predict_proba(Q)
-    assert set(np.unique(proba)) <= {0.0, 1.0}
+    n_pairs = clf.pairs_.shape[0]
+    np.testing.assert_array_equal(proba * n_pairs, np.round(proba * n_pairs))
+    assert set(np.unique(proba)) - {0.0, 1.0}  # split votes happen on these points
     assert np.array_equal(clf.sample(Q, np.random.default_rng(0)), clf.predict(Q))
 
 

@@ -6,9 +6,10 @@ trailing underscore (``classes_``, ``tree_``). On top of that HiTAB needs:
 
 - ``columns``: the domain of each feature column (continuous, toroidal, categorical, boolean), so a
   classifier can split arcs, wrap distances and treat categories as categories;
-- ``choose(X, u)``: the next state drawn from ``predict_proba`` with caller-supplied uniforms, so
-  that the vectorised runtime and the reference interpreter (which use the same uniforms) make the
-  same draws whether rows come in a batch or one at a time;
+- ``choose(X, u)``: the next state, by the classifier's ``sampling`` rule (:data:`SAMPLING`):
+  drawn from ``predict_proba`` with caller-supplied uniforms, so that the vectorised runtime and
+  the reference interpreter (which use the same uniforms) make the same draws whether rows come
+  in a batch or one at a time, or the most probable class;
 - ``to_dict`` / ``from_dict``: the fitted classifier as JSON-able data;
 - ``render(class_names)``: readable rules, e.g. ``distance-to(home) <= 4.9 -> Release``;
 - ``responsible_examples(x)``: indices of the training examples that produced the decision for one
@@ -36,6 +37,14 @@ IntArray = NDArray[np.intp]
 
 C = TypeVar("C", bound="TransitionClassifier")
 
+SAMPLING = ("proportional", "majority")
+"""How :meth:`TransitionClassifier.choose` picks the next state: ``"proportional"`` draws it from
+``predict_proba`` (row ``i`` takes the first class whose cumulative probability exceeds
+``u[i]``); ``"majority"`` takes ``predict``, the most probable class (a tie broken as the
+classifier's ``predict`` breaks it), whatever the uniforms. Each classifier takes it as its
+keyword-only hyperparameter ``sampling``; its default is the classifier's (``docs/model.md``,
+Transition classifiers)."""
+
 
 class TransitionClassifier(ABC):
     """Base class of every transition classifier.
@@ -51,6 +60,9 @@ class TransitionClassifier(ABC):
 
     kind: ClassVar[str]
     """Registry name used in files (``"c45"``, ``"knn"``, ``"svm"``)."""
+    sampling: str = "proportional"
+    """The :data:`SAMPLING` rule of :meth:`choose`; the built-in classifiers set it in
+    ``__init__`` (a classifier without the hyperparameter draws from ``predict_proba``)."""
 
     classes_: IntArray
     columns_: list[Column]
@@ -97,6 +109,7 @@ class TransitionClassifier(ABC):
         cols = list(columns) if columns is not None else default_columns(X)
         if len(cols) != X.shape[1]:
             raise HitabError(f"got {len(cols)} columns for X with {X.shape[1]} features")
+        self._check_sampling()
         X = X.copy()
         for j, c in enumerate(cols):
             X[:, j] = c.domain.normalise(X[:, j])
@@ -105,6 +118,12 @@ class TransitionClassifier(ABC):
         self.classes_ = np.unique(y_arr).astype(np.intp)
         self._fit(X, y_arr.astype(np.intp))
         return self
+
+    def _check_sampling(self) -> None:
+        if self.sampling not in SAMPLING:
+            raise HitabError(
+                f"unknown sampling {self.sampling!r}, expected one of: {', '.join(SAMPLING)}"
+            )
 
     def _check_X(self, X: FloatArray) -> FloatArray:  # noqa: N802 - sklearn spelling of X
         if not hasattr(self, "classes_"):
@@ -135,24 +154,32 @@ class TransitionClassifier(ABC):
 
     @property
     def ignores_u(self) -> bool:
-        """Whether :meth:`choose` is a function of ``X`` alone (every row has one sure class).
+        """Whether :meth:`choose` is a function of ``X`` alone (``sampling="majority"``, or
+        every row has one sure class).
 
         The vectorised runtime then skips a node whose agents, states and features are those of
-        a step at which nothing changed. False unless a subclass knows better.
+        a step at which nothing changed. True under majority sampling; otherwise False unless a
+        subclass knows better.
         """
-        return False
+        return self.sampling == "majority"
 
     def choose(self, X: FloatArray, u: FloatArray) -> IntArray:
-        """Draw one class per row from ``predict_proba`` using the given uniforms.
+        """One class per row by the :data:`SAMPLING` rule, using the given uniforms.
 
-        Row ``i`` gets the first class whose cumulative probability exceeds ``u[i]``. With the same
-        ``u``, batch and row-by-row calls agree exactly.
+        Proportional: row ``i`` gets the first class whose cumulative probability exceeds
+        ``u[i]``. Majority: ``predict(X)``. With the same ``u``, batch and row-by-row calls agree
+        exactly.
 
         Args:
             X: array of shape (n, n_features).
             u: array of shape (n,), uniforms in [0, 1).
         """
         u = np.asarray(u, dtype=np.float64)
+        if self.sampling == "majority":
+            pick = self.predict(X)
+            if u.shape != pick.shape:
+                raise HitabError(f"u must have shape {pick.shape}, got {u.shape}")
+            return pick
         proba = self.predict_proba(X)
         if u.shape != (proba.shape[0],):
             raise HitabError(f"u must have shape ({proba.shape[0]},), got {u.shape}")
@@ -163,7 +190,7 @@ class TransitionClassifier(ABC):
         return np.asarray(self.classes_[pick], dtype=np.intp)
 
     def sample(self, X: FloatArray, rng: np.random.Generator) -> IntArray:
-        """Draw one class per row from ``predict_proba`` with ``rng``."""
+        """One class per row by :meth:`choose`, with uniforms drawn from ``rng``."""
         X = np.asarray(X, dtype=np.float64)
         return self.choose(X, np.asarray(rng.random(X.shape[0]), dtype=np.float64))
 
@@ -209,6 +236,7 @@ class TransitionClassifier(ABC):
             ]
             clf.n_features_in_ = len(clf.columns_)
             clf.classes_ = np.asarray(d["classes"], dtype=np.intp)
+            clf._check_sampling()
             clf._load_state(d["state"])
         return clf
 

@@ -20,9 +20,12 @@ The tree (sections 2.2.1 and 4.1 of the dissertation; Quinlan, *C4.5*, 1993):
 - *Stopping.* A node becomes a leaf when it is pure, holds fewer than ``2 * min_samples_leaf``
   examples, reached ``max_depth``, or no split has positive gain. Every split must leave at least
   ``min_samples_leaf`` examples in at least two branches (for binary splits: in both).
-- *Leaves* keep their class counts; ``predict_proba`` is the leaf's class proportions. A
-  categorical branch that no training example reaches becomes a leaf carrying its parent's counts
-  (and, for :meth:`C45.responsible_examples`, its parent's examples).
+- *Leaves* keep their class counts; ``predict_proba`` is the leaf's class proportions, and
+  ``choose`` samples the next state from them (``sampling="proportional"``, the default: line
+  942 of the dissertation, HiTAB's probabilistic leaves) or takes the leaf's plurality class
+  (``"majority"``, traditional C4.5). A categorical branch that no training example reaches
+  becomes a leaf carrying its parent's counts (and, for :meth:`C45.responsible_examples`, its
+  parent's examples).
 - *Pruning* (optional): Pessimistic Error Pruning (Quinlan 1987), see :func:`pessimistic_prune`.
 
 The fitted tree is a :class:`Tree` of flat arrays; a batch is classified node by node from the
@@ -100,6 +103,8 @@ class C45(TransitionClassifier):
             branches (both branches of a binary split).
         max_depth: maximum depth of a leaf (root = 0); ``None`` for unlimited.
         pruning: ``"none"`` or ``"pep"`` (Pessimistic Error Pruning, Quinlan 1987).
+        sampling: ``"proportional"`` (the next state drawn from the leaf's class counts, line 942)
+            or ``"majority"`` (the leaf's plurality class); see :data:`~hitab.learn.base.SAMPLING`.
 
     Attributes:
         tree_: the fitted :class:`Tree`.
@@ -111,11 +116,17 @@ class C45(TransitionClassifier):
     tree_: Tree
 
     def __init__(
-        self, *, min_samples_leaf: int = 1, max_depth: int | None = None, pruning: str = "none"
+        self,
+        *,
+        min_samples_leaf: int = 1,
+        max_depth: int | None = None,
+        pruning: str = "none",
+        sampling: str = "proportional",
     ) -> None:
         self.min_samples_leaf = min_samples_leaf
         self.max_depth = max_depth
         self.pruning = pruning
+        self.sampling = sampling
 
     def _check_params(self) -> None:
         msl = self.min_samples_leaf
@@ -143,8 +154,10 @@ class C45(TransitionClassifier):
 
     def _set_tree(self, tree: Tree) -> None:
         self.tree_ = tree
-        self._proba = tree.proba()
-        cum = np.cumsum(self._proba, axis=1)
+        self._proba = proba = tree.proba()
+        if self.sampling == "majority":  # all the weight on the class predict picks
+            proba = np.eye(proba.shape[1])[proba.argmax(axis=1)]
+        cum = np.cumsum(proba, axis=1)
         cum[:, -1] = np.inf  # the last class takes whatever rounding leaves over
         self._cum = cum
         leaves = tree.counts[tree.feature < 0]
@@ -152,14 +165,24 @@ class C45(TransitionClassifier):
 
     @property
     def ignores_u(self) -> bool:
-        """True when every leaf holds examples of a single class (False before fitting)."""
-        return bool(getattr(self, "_pure", False))
+        """True under majority sampling, or when every leaf holds examples of a single class
+        (False before fitting)."""
+        return self.sampling == "majority" or bool(getattr(self, "_pure", False))
+
+    def leaf_cumulative(self) -> FloatArray:
+        """What :meth:`choose` compares the uniforms with: per tree node, the cumulative class
+        distribution it draws from (its class proportions, or all on its plurality class under
+        majority sampling; the last entry infinite), array of shape (n_nodes, n_classes)."""
+        self._node(0)
+        out: FloatArray = self._cum
+        return out
 
     def choose(self, X: FloatArray, u: FloatArray) -> IntArray:
-        """Draw one class per row from its leaf's class counts (see the base class).
+        """One class per row from its leaf (see the base class): drawn from the leaf's class
+        counts, or its plurality class under majority sampling.
 
-        Same draws as the base implementation, from cumulative leaf distributions computed once
-        at fit time instead of per call: this is the runtime's hot path.
+        Same choices as the base implementation, from cumulative leaf distributions computed
+        once at fit time instead of per call: this is the runtime's hot path.
         """
         u = np.asarray(u, dtype=np.float64)
         leaves = self.leaf_index(X)

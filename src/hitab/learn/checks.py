@@ -221,7 +221,8 @@ def check_batch_consistency(factory: EstimatorFactory) -> None:
 
 
 def check_choose(factory: EstimatorFactory) -> None:
-    """``choose`` is deterministic in the uniforms and follows cumulative ``predict_proba``."""
+    """``choose`` is deterministic in the uniforms and follows its sampling rule: cumulative
+    ``predict_proba``, or ``predict`` under ``sampling="majority"``."""
     clf = _fitted(factory)
     X, _ = mixed_data(30, 6)
     u: FloatArray = np.asarray(np.random.default_rng(0).random(X.shape[0]), dtype=np.float64)
@@ -230,9 +231,12 @@ def check_choose(factory: EstimatorFactory) -> None:
     if not np.array_equal(first, clf.choose(X, u)):
         _fail("choose gave different classes for the same uniforms, expected determinism")
     cum = np.cumsum(clf.predict_proba(X), axis=1)
+    majority = clf.predict(X) if clf.sampling == "majority" else None
     for i in range(X.shape[0]):
         above = np.flatnonzero(cum[i] > u[i])
         expected = clf.classes_[above[0] if above.size else cum.shape[1] - 1]
+        if majority is not None:
+            expected = majority[i]
         if first[i] != expected:
             _fail(f"row {i}: choose with u={u[i]} gave {first[i]}, expected {expected}")
         one = clf.choose(X[i : i + 1], u[i : i + 1])

@@ -15,6 +15,10 @@ so a row gives bit-identical results alone or inside a batch.
 tied class of the nearest of them (:func:`plurality`), so the answer does not depend on how the
 classes are numbered. Weka's IBk, the usual K-NN of the dissertation's time, gives such a tie to
 the first class in the data file's order (``Utils.maxIndex`` of the vote distribution).
+
+``choose`` takes ``predict``'s class by default (``sampling="majority"``: the dissertation's
+K-NN assigns "the class of the plurality of the K closest neighbors", line 205, and samples only
+C4.5's leaves, line 942), or draws from the neighbours' votes (``"proportional"``).
 """
 
 from __future__ import annotations
@@ -84,6 +88,8 @@ class KNN(TransitionClassifier):
 
     Args:
         k: number of neighbours (uses all examples when fewer than ``k`` are stored).
+        sampling: ``"majority"`` (the plurality of the neighbours) or ``"proportional"`` (drawn
+            from their votes); see :data:`~hitab.learn.base.SAMPLING`.
 
     Attributes:
         X_: array of shape (n_train, n_features), the stored (normalised) examples.
@@ -94,8 +100,9 @@ class KNN(TransitionClassifier):
     X_: FloatArray
     y_: IntArray
 
-    def __init__(self, *, k: int = 1) -> None:
+    def __init__(self, *, k: int = 1, sampling: str = "majority") -> None:
         self.k = k
+        self.sampling = sampling
 
     def _fit(self, X: FloatArray, y: IntArray) -> None:
         k = self.k

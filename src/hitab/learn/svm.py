@@ -16,9 +16,17 @@ the JSON form exact and independent of scikit-learn's private attributes, and ke
 bit-identical to the same rows in a batch. The tests check that the numpy evaluation agrees with
 ``SVC.predict``.
 
-The classifier is deterministic: ``predict_proba`` is the one-hot encoding of the voted class (no
-Platt scaling), so ``sample`` always returns the predicted class. With a single class in the
+``predict_proba`` is each class's share of the one-vs-one votes (no Platt scaling, which would
+need ``SVC``'s internal cross-validation, random and slow, for a few dozen examples); ``predict``
+is the class with most votes (ties to the lower class), as libsvm's. ``choose`` takes that class
+by default (``sampling="majority"``: the dissertation samples only C4.5's leaves, line 942, and
+a vote share is no probability), or draws from the vote shares (``"proportional"``; with two
+classes there is one machine, so that is the majority too). With a single class in the
 training data (``SVC`` cannot fit one class) it always predicts that class.
+
+Far outside its training range, an RBF machine's kernel values all vanish, so its decision
+values are its intercepts alone: it predicts one fixed class there, the *intercept class*
+(:meth:`SVM.intercept_class`), whatever the direction (``tests/learn/test_sampling.py``).
 """
 
 from __future__ import annotations
@@ -89,6 +97,8 @@ class SVM(TransitionClassifier):
         kernel: ``"rbf"``, ``"linear"``, ``"poly"`` (degree 3) or ``"sigmoid"``.
         gamma: kernel coefficient: ``"scale"`` (``1 / (n_encoded * var(encoded X))``, as
             ``SVC``), ``"auto"`` (``1 / n_encoded``) or a positive number.
+        sampling: ``"majority"`` (the voted class) or ``"proportional"`` (drawn from the vote
+            shares); see :data:`~hitab.learn.base.SAMPLING`.
 
     Attributes:
         gamma_: the numeric gamma actually used.
@@ -113,11 +123,17 @@ class SVM(TransitionClassifier):
     n_train_: int
 
     def __init__(
-        self, *, C: float = 1.0, kernel: str = "rbf", gamma: str | float = "scale"
+        self,
+        *,
+        C: float = 1.0,
+        kernel: str = "rbf",
+        gamma: str | float = "scale",
+        sampling: str = "majority",
     ) -> None:
         self.C = C
         self.kernel = kernel
         self.gamma = gamma
+        self.sampling = sampling
 
     def _check_params(self) -> None:
         c = self.C
@@ -222,8 +238,8 @@ class SVM(TransitionClassifier):
         dec: FloatArray = (K[:, None, :] * self.pair_coef_[None, :, :]).sum(axis=2)
         return dec + self.pair_intercept_
 
-    def _votes(self, X: FloatArray) -> IntArray:
-        dec = self.decision_margin(X)
+    def _votes(self, dec: FloatArray) -> IntArray:
+        """Votes per class of the machines' decision values ``dec`` (:meth:`decision_margin`)."""
         votes = np.zeros((dec.shape[0], self.classes_.size), dtype=np.intp)
         for p, (i, j) in enumerate(self.pairs_):
             first = dec[:, p] > 0
@@ -232,11 +248,21 @@ class SVM(TransitionClassifier):
         return votes
 
     def predict_proba(self, X: FloatArray) -> FloatArray:
-        """One-hot of the one-vs-one vote winner (ties: lower class), shape (n, n_classes)."""
-        votes = self._votes(X)
-        winner = np.argmax(votes, axis=1)
-        onehot: FloatArray = (winner[:, None] == np.arange(self.classes_.size)).astype(np.float64)
-        return onehot
+        """Each class's share of the one-vs-one votes, shape (n, n_classes) (with a single
+        class, 1: it has no machine)."""
+        votes = self._votes(self.decision_margin(X))
+        if self.classes_.size == 1:
+            return np.ones((votes.shape[0], 1))
+        shares: FloatArray = votes / float(self.pairs_.shape[0])
+        return shares
+
+    def intercept_class(self) -> int:
+        """The class the machines vote for when every kernel value is 0 (decision values are
+        the intercepts): what an RBF machine predicts far outside its training range."""
+        if not hasattr(self, "support_indices_"):
+            raise NotFittedError("SVM is not fitted yet; call fit first")
+        votes = self._votes(self.pair_intercept_[None, :])
+        return int(self.classes_[int(np.argmax(votes[0]))])
 
     def responsible_examples(self, x: FloatArray) -> IntArray:
         """Sorted training indices of the support vectors of the class predicted for ``x``.

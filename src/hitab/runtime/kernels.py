@@ -292,11 +292,13 @@ def knn_choose(
     kx: Any, ky: Any, dom_kind: Any, dom_low: Any, dom_width: Any, dom_period: Any,
     classes: Any, pol: Any, p: int, X: Any, row: int, nf: int, u: float, dist: Any, votes: Any,
 ) -> int:  # fmt: skip
-    """The state a K-NN policy draws for row ``X[row]`` (``pol[p]``: its row of the policy
-    table; ``dist`` and ``votes``: scratch at least as long as its examples and classes).
+    """The state a K-NN policy chooses for row ``X[row]`` (``pol[p]``: its row of the policy
+    table, ``pol[p, 7]`` 1 for majority sampling; ``dist`` and ``votes``: scratch at least as
+    long as its examples and classes).
 
-    The draw is in proportion to the votes (``KNN.choose``), so a tie in votes needs no rule
-    here; a majority decision would take ``KNN.predict``'s, the tied class of the nearest."""
+    Proportional: a draw in proportion to the votes (``KNN.choose``), so a tie in votes needs no
+    rule. Majority: ``KNN.predict``'s plurality, a tie in votes to the tied class of the nearest
+    neighbour."""
     x0, n_train, k, cls = pol[p, 0], pol[p, 1], pol[p, 2], pol[p, 3]
     n_cls, dom, y0 = pol[p, 4], pol[p, 5], pol[p, 6]
     for i in range(n_train):
@@ -320,13 +322,23 @@ def knn_choose(
     for c in range(n_cls):
         votes[c] = 0.0
     # The kk nearest, ties to the lower index (a stable sort's first kk): pick minima in turn.
-    for _ in range(kk):
+    for r in range(kk):
         best = -1
         for i in range(n_train):
             if dist[i] >= 0 and (best < 0 or dist[i] < dist[best]):
                 best = i
         votes[ky[y0 + best]] += 1.0
-        dist[best] = -1.0  # taken (distances are never negative)
+        dist[best] = -1.0 - r  # taken, r-th nearest (distances are never negative)
+    if pol[p, 7] == 1:  # majority: the class of the nearest neighbour whose class has most votes
+        most = 0.0
+        for c in range(n_cls):
+            most = max(most, votes[c])
+        pick, rank = 0, float(kk)
+        for i in range(n_train):
+            c = ky[y0 + i]
+            if dist[i] < 0 and -1.0 - dist[i] < rank and votes[c] == most:
+                pick, rank = c, -1.0 - dist[i]
+        return int(classes[cls + pick])
     total = 0.0
     for c in range(n_cls - 1):
         total += votes[c] / float(kk)

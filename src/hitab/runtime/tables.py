@@ -8,8 +8,9 @@ what has none is marked for Python: feature columns and policies make their node
 by numpy after the step's compiled hooks.
 
 Policies with compiled forms: :class:`~hitab.learn.c45.C45` (its flat ``tree_`` and the leaves'
-cumulative class distributions, as :meth:`C45.choose` computes them), :class:`~hitab.learn.knn.KNN`
-(``X_``, ``y_``, ``k`` and the column domains), and :class:`~hitab.runtime.policies.HandCoded`
+cumulative class distributions, as :meth:`C45.choose` computes them, so its ``sampling`` rule is
+in them), :class:`~hitab.learn.knn.KNN` (``X_``, ``y_``, ``k``, ``sampling`` and the column
+domains), and :class:`~hitab.runtime.policies.HandCoded`
 rules whose script gives a compiled rule or a mix. Exact types are required: a subclass may
 choose differently, so it runs in Python.
 """
@@ -111,9 +112,7 @@ class _Builder:
             self.i("tr_first").extend((t.first_child + base).tolist())
             self.f("tr_lo").extend(t.lo.tolist())
             self.f("tr_hi").extend(t.hi.tolist())
-            cum = np.cumsum(t.proba(), axis=1)  # as C45.choose draws: the last is infinite
-            cum[:, -1] = np.inf
-            for r in cum:
+            for r in p.leaf_cumulative():  # as C45.choose draws (its sampling rule included)
                 self.i("tr_cum").append(len(self.f("cum")))
                 self.f("cum").extend(r.tolist())
             row[:3] = [base, p.classes_.size, self._classes(p.classes_)]
@@ -128,7 +127,7 @@ class _Builder:
                 self.f("kd_width").append(high - low)
                 self.f("kd_period").append(float(d.period or 1.0))
             row = [len(self.f("kx")), p.X_.shape[0], int(p.k), self._classes(p.classes_)]
-            row += [p.classes_.size, dom, len(self.i("ky")), 0]
+            row += [p.classes_.size, dom, len(self.i("ky")), int(p.sampling == "majority")]
             self.f("kx").extend(p.X_.ravel().tolist())
             self.i("ky").extend(p.y_.tolist())
         elif type(p) is HandCoded:
