@@ -29,12 +29,14 @@ from hitab.model.automaton import (
 from hitab.model.behaviors import TargetSpec
 from hitab.model.features import Domain, FeatureKind, FloatArray, IntArray
 from hitab.model.refs import Ref
-from hitab.teams.hierarchy import (
-    ControllerLayer,
-    ControllerSpec,
+from hitab.teams.hierarchy import ControllerLayer, ControllerSpec
+from hitab.teams.statistics import (
     all_flag,
     any_feature,
     any_flag,
+    count_feature,
+    count_flag,
+    count_leaf_flag,
     mean_feature,
 )
 
@@ -307,12 +309,15 @@ def three_level_library(vocabulary: Vocabulary, seed: int = 0, per_state: int = 
 def controllers_for_testbed(level: int = 1) -> ControllerSpec:
     """Controller features and targets for testbed hierarchies (tests and benchmarks).
 
-    Features: ``someone-done`` and ``everyone-done`` (flags of the subordinates' commanded
-    behaviors), ``someone-near-home`` (level 1: a subordinate's ``near(home)``; above: a
-    subordinate controller's ``someone-near-home``), ``mean-energy`` (the mean of the agents'
-    ``energy``, or of the subordinate controllers' ``mean-energy``). Target: ``group-centre``,
-    the mean position of the agents under the controller.
+    Features: ``someone-done``, ``everyone-done`` and ``how-many-done`` (flags of the
+    subordinates' commanded behaviors), ``agents-done`` (how many agents under the controller
+    raised ``done``), ``someone-near-home`` and ``how-many-near-home`` (level
+    1: a subordinate's ``near(home)``; above: a subordinate controller's ``someone-near-home``),
+    ``mean-energy`` (the mean of the agents' ``energy``, or of the subordinate controllers'
+    ``mean-energy``). Target: ``group-centre``, the mean position of the agents under the
+    controller.
     """
+    near = "near(home)" if level == 1 else "someone-near-home"
     from hitab.domains.testbed.world import Testbed
 
     def centre(layer: ControllerLayer, idx: IntArray) -> FloatArray:
@@ -326,7 +331,10 @@ def controllers_for_testbed(level: int = 1) -> ControllerSpec:
         features=(
             any_flag("someone-done", "done"),
             all_flag("everyone-done", "done"),
-            any_feature("someone-near-home", "near(home)" if level == 1 else "someone-near-home"),
+            count_flag("how-many-done", "done", 3.0),
+            count_leaf_flag("agents-done", "done", 9.0),
+            any_feature("someone-near-home", near),
+            count_feature("how-many-near-home", near, 3.0),
             mean_feature(
                 "mean-energy", "energy" if level == 1 else "mean-energy", Domain.continuous(0, 1)
             ),

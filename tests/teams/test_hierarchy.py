@@ -138,10 +138,9 @@ def always(frm: str, to: str, **values: float) -> Example:
     return Example(frm, to, values)
 
 
-def test_controller_commands_and_reads_flags() -> None:
-    """A controller sends its agents home; when one is done it makes them all rest."""
-    vocab = Testbed.VOCABULARY
-    go_home = Automaton(
+def go_home() -> Automaton:
+    """Go home; raise ``done`` there."""
+    return Automaton(
         "go-home",
         (State("start", S), State("go", B, Ref("goto", ("home",))), State("done", F)),
         (Ref("near", ("home",)),),
@@ -152,7 +151,12 @@ def test_controller_commands_and_reads_flags() -> None:
             always("go", "done", **{"near(home)": 1.0}),
         ),
     )
-    agents = Catalog(vocab, [go_home])
+
+
+def test_controller_commands_and_reads_flags() -> None:
+    """A controller sends its agents home; when one is done it makes them all rest."""
+    vocab = Testbed.VOCABULARY
+    agents = Catalog(vocab, [go_home()])
     spec = controllers_for_testbed()
     cvocab = controller_vocabulary(agents, spec, has_superior=False)
     boss = Automaton(
@@ -382,3 +386,119 @@ def test_same_behavior_in_two_states_restarts_an_agent_but_not_a_command(
     assert h.runtimes[1].stack_names(0) == ["y"]
     # The command is unchanged, so the subordinates go on where they were.
     assert [agent_rt.stack_names(i) for i in range(6)] == [["two-step", "second"]] * 6
+
+
+RUNTIMES = {
+    "reference": ReferenceInterpreter,
+    **{b: partial(VectorisedRuntime, backend=b) for b in available_backends()},
+}
+
+
+@pytest.mark.parametrize("name", sorted(RUNTIMES))
+def test_a_one_shot_command_stands_until_the_controller_leaves_it(name: str) -> None:
+    """A controller in its one-shot ``jump`` wrapper: its agents jump once, on entry, and stay
+    in the commanded ``jump`` (doing nothing) while it stays; leaving the wrappers for a
+    counter state, which runs no behavior, sends them back to ``start``."""
+    boss = Automaton(
+        "boss",
+        (
+            State("start", S),
+            State("jump", B, Ref("jump")),
+            State("rest", B, Ref("rest")),
+            State("count", StateKind.INCREMENT_COUNTER),
+        ),
+        (),
+    )
+    world = Testbed(6, 0)
+    h = Hierarchy(
+        world,
+        Catalog(Testbed.VOCABULARY),
+        branching=(3,),
+        top=boss,
+        specs=[controllers_for_testbed(1)],
+        runtime=RUNTIMES[name],
+    )
+    assert h.layers[0].vocabulary().behaviors["jump"].one_shot
+    assert not h.layers[0].vocabulary().behaviors["rest"].one_shot
+    agents = h.runtimes[0]
+    names = agents.program.root.state_names
+
+    def commanded() -> list[str]:
+        return [names[i] for i in agents.stacks()[:, 0]]
+
+    for want in ["jump", "jump", "jump", "rest", "rest", "count", "count", "jump"]:
+        h.step(np.full(2, boss.state_names.index(want), dtype=np.intp))
+        below = "start" if want == "count" else want
+        assert commanded() == [below] * 6, (want, commanded())
+    assert world.jumps.tolist() == [2] * 6  # once per entry of the controller's jump
+
+
+def homing_team(branching: tuple[int, ...], runtime: Callable[..., Runtime]) -> Hierarchy:
+    """Agents sent home by level-1 controllers (``lead``: go-home until everyone is done, then
+    raise ``done``), under a level-2 controller that keeps them leading: agents and level-1
+    controllers raise ``done`` at different steps."""
+    agents = Catalog(Testbed.VOCABULARY, [go_home()])
+    lead = Automaton(
+        "lead",
+        (State("start", S), State("home", B, Ref("go-home")), State("done", F)),
+        (Ref("everyone-done"),),
+        (),
+        (
+            always("start", "home", **{"everyone-done": 0.0}),
+            always("home", "home", **{"everyone-done": 0.0}),
+            always("home", "done", **{"everyone-done": 1.0}),
+        ),
+    )
+    specs = [controllers_for_testbed(k + 1) for k in range(len(branching))]
+    top: Automaton = lead
+    libraries: list[list[Automaton]] = [[]]
+    if len(branching) == 2:
+        top = Automaton(
+            "top",
+            (State("start", S), State("lead", B, Ref("lead"))),
+            (),
+            (),
+            (always("start", "lead"),),
+        )
+        libraries = [[lead], []]
+    return Hierarchy(
+        Testbed(int(np.prod(branching)) * 2, 4),
+        agents,
+        branching=branching,
+        top=top,
+        controller_libraries=libraries,
+        specs=specs,
+        runtime=runtime,
+    )
+
+
+@pytest.mark.skipif("numba" not in available_backends(), reason="Numba cannot run here")
+@pytest.mark.parametrize("branching", [(3,), (2, 3)])
+def test_compiled_counts_equal_their_numpy_forms(branching: tuple[int, ...]) -> None:
+    """``count_flag``, ``count_feature`` and ``count_leaf_flag`` (the testbed controllers'
+    ``how-many-done``, ``how-many-near-home`` and ``agents-done``): the compiled form gives the
+    numpy form's values at every level and step, on random teams and on one whose members
+    raise ``done`` one after another, and every count takes more than one value."""
+    from hitab.model.compiled import arguments
+
+    names = ("how-many-done", "how-many-near-home", "agents-done")
+    seen: dict[str, set[float]] = {f: set() for f in names}
+    numba = partial(VectorisedRuntime, backend="numba")
+    teams = [homing_team(branching, numba)] + [
+        random_hierarchy(s, branching, numba) for s in range(2)
+    ]
+    for h in teams:
+        for _ in range(150):
+            h.step()
+            for layer in h.layers:
+                idx = np.arange(layer.n_agents, dtype=np.int64)
+                for f in names:
+                    spec = layer.vocabulary().features[f]
+                    assert spec.compiled is not None
+                    want = spec.fn(layer, idx, ())
+                    got = np.full(layer.n_agents, -1.0)
+                    ints = np.asarray(arguments(spec.compiled, layer, ()), dtype=np.int64)
+                    spec.compiled.fn(layer.compiled_state(), idx, ints, got)
+                    np.testing.assert_array_equal(want, got, err_msg=f)
+                    seen[f].update(want.tolist())
+    assert all(len(v) > 1 for v in seen.values()), seen

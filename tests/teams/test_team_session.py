@@ -168,3 +168,47 @@ def test_a_flat_team_session_is_an_agent_session() -> None:
     assert [r.example for r in plain.examples] == [r.example for r in flat.examples]
     np.testing.assert_array_equal(plain.world.pos, flat.world.pos)  # type: ignore[attr-defined]
     np.testing.assert_array_equal(plain.runtime.stacks(), flat.runtime.stacks())
+
+
+def _jump_or_rest(name: str, features: tuple[str, ...]) -> Automaton:
+    return Automaton(
+        name,
+        (State("start", S), State("jump", B, Ref("jump")), State("rest", B, Ref("rest"))),
+        tuple(Ref.parse(f) for f in features),
+    )
+
+
+@pytest.mark.parametrize(("state", "recorded"), [("jump", 1), ("rest", 2)])
+def test_a_commanded_one_shot_behavior_gets_no_default_example(state: str, recorded: int) -> None:
+    """Line 932: entering a one-shot state records <S, f, S'> alone, a lasting one also the
+    default <S', f, S'>. A controller's wrapper of the one-shot ``jump`` is one-shot too, so a
+    controller's session records exactly what an agent's does."""
+    agent = TrainingSession(Testbed(1, 0), _jump_or_rest("hop", ("energy",)))
+    team = hierarchy()
+    boss = TeamSession(
+        team,
+        _jump_or_rest("boss", ("someone-near-home",)),
+        library=team_library(Database(":memory:"), team),
+    )
+    assert team.layers[0].vocabulary().behaviors["jump"].one_shot
+    for s in (agent, boss):
+        assert s.one_shot(state) is (state == "jump")
+        assert len(s.select(state)) == recorded
+        assert [(r.example.from_state, r.example.to_state) for r in s.examples] == [
+            ("start", state),
+            *([(state, state)] if recorded == 2 else []),
+        ]
+
+
+def test_the_trainer_offers_a_count_among_the_controller_features() -> None:
+    """The palette of a foraging controller session (what the trainer lists) has the count
+    statistic ``agents-done`` at every level."""
+    from hitab.app.views import palette
+    from hitab.domains import get_domain
+
+    spec = get_domain("foraging")
+    for branching in ((5,), (5, 5)):
+        team = spec.new_team(int(np.prod(branching)), 0, branching)
+        lib = team_library(Database(":memory:"), team)
+        listed = palette(team, lib, [{}] * len(branching), world="foraging", structure="5")
+        assert "agents-done" in [f["ref"] for f in listed["features"]]

@@ -3,15 +3,19 @@
 A hierarchy is a tree whose leaves are the world's agents and whose inner nodes are controller
 agents. The controllers of one level form a :class:`ControllerLayer`, which the runtimes treat as
 a world of its own: its agents are the controllers, its features are statistics over each
-controller's subordinates, and its basic behaviors are *wrappers*. A controller performing the
+controller's subordinates (:mod:`hitab.teams.statistics`), and its basic behaviors are
+*wrappers*. A controller performing the
 wrapper ``forage`` makes all its subordinates run their ``forage`` as their top-level behavior;
 ``goto(closest-attached-agent)`` makes them run ``goto(from-controller)`` with the position of
 that controller target written into their :attr:`~hitab.model.world.World.superior_target`.
 
 How a command reaches the level below: the subordinates' root is a *commanded* automaton with a
-``start`` state and one state per (behavior, binding) the controllers' automata can command. Each
-step, after the controllers act, the hierarchy forces every subordinate's root into the state its
-controller's current wrapper names (``start`` when the controller performs no wrapper). Forcing
+``start`` state and one state per (behavior, binding) the controllers' automata can command. A
+wrapper writes its command when the controller enters it and takes it back (``start``) when the
+controller leaves it; each step, after the controllers act, the hierarchy forces every
+subordinate's root into the state its controller's command names (``start`` when the controller
+performs no wrapper). A wrapper of a one-shot behavior is one-shot (stepped on entry only): its
+command stands all the same until the controller leaves it. Forcing
 is training mode's mechanism, so a command is entered exactly as a learned transition would be:
 a subordinate whose controller keeps the same wrapper keeps running, one whose controller
 switches gets a fresh instance of the new behavior.
@@ -37,7 +41,7 @@ from hitab.errors import DefinitionError, HitabError
 from hitab.model.automaton import Automaton, Catalog, State, StateKind, Vocabulary
 from hitab.model.behaviors import BasicBehavior, TargetSpec
 from hitab.model.compiled import CompiledBehavior, Kernel
-from hitab.model.features import BOOLEAN, Domain, FeatureSpec, FloatArray, IntArray
+from hitab.model.features import FeatureSpec, FloatArray, IntArray
 from hitab.model.refs import Ref
 from hitab.model.world import SUPERIOR_TARGET, World
 from hitab.runtime.base import Runtime
@@ -72,20 +76,41 @@ def parse_structure(spec: str) -> tuple[int, ...]:
 
 
 class Wrapper(BasicBehavior):
-    """A controller's basic behavior that commands its subordinates to run ``name``."""
+    """A controller's basic behavior that commands its subordinates to run ``name``.
 
-    def __init__(self, name: str, params: tuple[str, ...]) -> None:
+    Entering it (``step``) writes the command; the command stands until the controller leaves
+    the wrapper (``stop``: its subordinates go back to ``start``, idle), so a one-shot wrapper,
+    which the runtimes step on entry only, keeps its subordinates in the commanded state too.
+
+    Args:
+        name, params: the behavior or automaton of the level below it commands.
+        one_shot: whether the wrapper is one-shot: :func:`controller_vocabulary` passes the
+            commanded basic behavior's own (a controller's training then records no default
+            example on entering it, as an agent's does, line 932 of the dissertation).
+    """
+
+    def __init__(self, name: str, params: tuple[str, ...], *, one_shot: bool = False) -> None:
         self.name = name
         self.params = params
+        self.one_shot = one_shot
         self.doc = f"all subordinates run {name}"
         self.compiled = CompiledBehavior(
-            kernels.command, args=self._compiled_args, target=self._compiled_target
+            kernels.command,
+            stop=kernels.release,
+            args=self._compiled_args,
+            target=self._compiled_target,
         )
 
     def step(self, world: World, idx: IntArray, args: tuple[str, ...]) -> None:
+        self._layer(world).command(idx, self.name, args)
+
+    def stop(self, world: World, idx: IntArray, args: tuple[str, ...]) -> None:
+        self._layer(world).release(idx)
+
+    def _layer(self, world: World) -> ControllerLayer:
         if not isinstance(world, ControllerLayer):
             raise HitabError(f"wrapper {self.name!r} run outside a controller layer")
-        world.command(idx, self.name, args)
+        return world
 
     def _compiled_args(self, world: World, args: tuple[str, ...]) -> list[int]:
         code, pointed = controller_layer(world).command_of(self.name, args)
@@ -120,12 +145,13 @@ def controller_vocabulary(
     """The vocabulary of a controller level: wrappers, statistics and targets.
 
     Wrappers: one per basic behavior and per library automaton of the level below, with the same
-    parameters. Targets: the spec's controller targets, ``from-controller`` when a level above
+    parameters; a wrapper of a one-shot basic behavior (or of a one-shot wrapper) is one-shot.
+    Targets: the spec's controller targets, ``from-controller`` when a level above
     exists, and the targets of the level below (bindings to those pass through unchanged).
     Available before the hierarchy is built, so controller automata can be defined and checked.
     """
     wrappers: list[BasicBehavior] = [
-        Wrapper(b.name, b.params) for b in below.vocabulary.behaviors.values()
+        Wrapper(b.name, b.params, one_shot=b.one_shot) for b in below.vocabulary.behaviors.values()
     ]
     wrappers += [Wrapper(a.name, a.params) for a in below.automata.values()]
     targets = [t for t, _ in spec.targets]
@@ -182,8 +208,12 @@ class ControllerLayer(World):
         if has_superior:
             self._compiled_targets[SUPERIOR_TARGET] = kernels.superior
         self.flag_rows: dict[str, int] = {}
-        self._flag_tables: tuple[object, NDArray[np.int64]] = (None, np.zeros((0, 0), np.int64))
         """The agents' flags compiled statistics read, by row of the layer's ``leaf_flags``."""
+        self.sub_flag_rows: dict[str, int] = {}
+        """The subordinates' flags compiled counts read, by row of ``sub_flags``."""
+        self.value_rows: dict[Ref, int] = {}
+        """The features of the level below compiled counts read, by row of ``sub_values``."""
+        self._flag_tables: dict[str, tuple[object, NDArray[np.int64]]] = {}
         self.vocab = controller_vocabulary(below, spec, has_superior=has_superior)
         self.own_targets = {t.name for t, _ in spec.targets}
         if has_superior:
@@ -269,6 +299,13 @@ class ControllerLayer(World):
             # broadcast over the (n, branching) subordinates.
             command_pos[rows] = self.resolve(pointed, idx)[:, None, :]
 
+    def release(self, idx: IntArray) -> None:
+        """The subordinates of controllers ``idx`` go back to ``start`` (a wrapper's ``stop``)."""
+        if self._sub_blocks:
+            self.commands.reshape(self.subordinates.shape)[idx] = 0
+        else:
+            self.commands[self.subordinates[idx]] = 0
+
     def resolve(self, target: str, idx: IntArray) -> FloatArray:
         if target == SUPERIOR_TARGET:
             return self.superior_target.take(idx, axis=0)
@@ -284,23 +321,24 @@ class ControllerLayer(World):
         """The row of :meth:`compiled_state`'s ``leaf_flags`` that holds ``flag``."""
         return self.flag_rows.setdefault(flag, len(self.flag_rows))
 
+    def sub_flag_row(self, flag: str) -> int:
+        """The row of :meth:`compiled_state`'s ``sub_flags`` that holds ``flag``."""
+        return self.sub_flag_rows.setdefault(flag, len(self.sub_flag_rows))
+
+    def value_row(self, feature: Ref) -> int:
+        """The row of :meth:`compiled_state`'s ``sub_values`` that holds ``feature``."""
+        return self.value_rows.setdefault(feature, len(self.value_rows))
+
     def compiled_state(self) -> tuple[Any, ...]:
         """The layer's arrays for compiled statistics and wrappers (:data:`LayerState`)."""
-        rt = self.agents_runtime
-        names = tuple(self.flag_rows)
-        n = self.base.n_agents
+        leaf_names, sub_names = tuple(self.flag_rows), tuple(self.sub_flag_rows)
+        refs = tuple(self.value_rows)
+        n_below = self.commands.size
 
-        def raised() -> NDArray[np.bool_]:
-            out = np.zeros((max(len(names), 1), n), dtype=bool)
-            if isinstance(rt, VectorisedRuntime) and names:
-                key = (id(rt), names)
-                if self._flag_tables[0] != key:  # the root's states never change
-                    tables = [rt.child_flag_table(f) for f in names]
-                    self._flag_tables = (key, np.stack(tables).astype(np.int64))
-                flags, table = rt.flags, self._flag_tables[1]
-                kernels.gather_flags(table, rt.state[0], flags.reshape(-1), flags.shape[2], out)
-            elif rt is not None and names:
-                out[:] = [rt.child_flag(f) for f in names]
+        def values() -> FloatArray:
+            out = np.zeros((max(len(refs), 1), n_below))
+            for i, ref in enumerate(refs):
+                out[i] = self.below_feature(ref)
             return out
 
         base = self.base.compiled_state()
@@ -310,9 +348,55 @@ class ControllerLayer(World):
             self.commands,
             self.command_pos,
             self.superior_target,
-            self.per_pass(("leaf-flags", names), raised),
+            self.per_pass(
+                ("leaf-flags", leaf_names),
+                lambda: self._raised("leaf", self.agents_runtime, leaf_names, self.base.n_agents),
+            ),
+            self.per_pass(
+                ("sub-flags", self.level, sub_names),
+                lambda: self._raised("sub", self.below_runtime, sub_names, n_below),
+            ),
+            self.per_pass(("sub-values", self.level, refs), values),
             () if base is None else base,
         )
+
+    def below_feature(self, ref: Ref) -> FloatArray:
+        """Feature ``ref`` of the level below for all its members: array of shape (n_below,).
+
+        Raises:
+            HitabError: the layer is not attached to a level below.
+            DefinitionError: a controller level below has no such feature.
+        """
+        below = self.below_world
+        if below is None:
+            raise HitabError("controller layer is not attached to a level below")
+        if isinstance(below, ControllerLayer):
+            spec = below.vocab.features.get(ref.name)
+            if spec is None:
+                raise DefinitionError(f"level {below.level} has no feature {ref.name!r}")
+            out: FloatArray = np.asarray(
+                spec.fn(below, np.arange(below.n_agents), ref.args), dtype=np.float64
+            )
+            return out
+        return below.feature(ref)
+
+    def _raised(
+        self, slot: str, rt: Runtime | None, names: tuple[str, ...], n: int
+    ) -> NDArray[np.bool_]:
+        """Array of shape (max(len(names), 1), n): whether each member of ``rt``'s level runs
+        a behavior that raised each flag of ``names``."""
+        out = np.zeros((max(len(names), 1), n), dtype=bool)
+        if isinstance(rt, VectorisedRuntime) and names:
+            key = (id(rt), names)
+            cached = self._flag_tables.get(slot)
+            if cached is None or cached[0] != key:  # the root's states never change
+                tables = [rt.child_flag_table(f) for f in names]
+                cached = self._flag_tables[slot] = (key, np.stack(tables).astype(np.int64))
+            flags, table = rt.flags, cached[1]
+            kernels.gather_flags(table, rt.state[0], flags.reshape(-1), flags.shape[2], out)
+        elif rt is not None and names:
+            out[:] = [rt.child_flag(f) for f in names]
+        return out
 
     def compiled_targets(self) -> Mapping[str, Kernel]:
         return self._compiled_targets
@@ -503,6 +587,7 @@ class Hierarchy:
         for layer in self.layers:
             layer.codes.clear()
             layer._commands.clear()
+            layer.commands[:] = 0  # start: idle until a wrapper is entered
         runtime = self._runtime_class
         runtimes: list[Runtime] = [None] * (n_levels + 1)  # type: ignore[list-item]
         worlds: list[World] = [self.world, *self.layers]
@@ -570,7 +655,6 @@ class Hierarchy:
             for k in range(n_levels, 0, -1):
                 layer = layers[k - 1]
                 layer.begin_step()
-                layer.commands[:] = 0  # start: idle unless a wrapper commands otherwise
                 if k == n_levels:
                     top = runtimes[k].decide_and_act(forced)
                 else:  # forced by the level above: one valid commanded state per agent
@@ -599,72 +683,8 @@ class Hierarchy:
         return [rt.stacks() for rt in self.runtimes]
 
 
-def any_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
-    """Controller feature: some subordinate's commanded behavior has raised ``flag``."""
-
-    def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        ly = controller_layer(layer)
-        raised = ly.below_runtime.child_flag(flag) if ly.below_runtime is not None else None
-        if raised is None:
-            return np.zeros(len(idx))
-        return np.asarray(ly.subordinate_values(raised, idx).any(axis=1), dtype=np.float64)
-
-    return FeatureSpec(name, BOOLEAN, fn, (), doc or f"a subordinate raised {flag}")
-
-
-def all_flag(name: str, flag: str, doc: str = "") -> FeatureSpec:
-    """Controller feature: every subordinate's commanded behavior has raised ``flag``."""
-
-    def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        ly = controller_layer(layer)
-        if ly.below_runtime is None:
-            return np.zeros(len(idx))
-        raised = ly.below_runtime.child_flag(flag)
-        return np.asarray(ly.subordinate_values(raised, idx).all(axis=1), dtype=np.float64)
-
-    return FeatureSpec(name, BOOLEAN, fn, (), doc or f"every subordinate raised {flag}")
-
-
-def any_feature(name: str, feature: str, doc: str = "") -> FeatureSpec:
-    """Controller feature: a boolean feature of the level below is true for some subordinate."""
-    ref = Ref.parse(feature)
-
-    def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        ly = controller_layer(layer)
-        values = _below_feature(ly, ref)
-        return np.asarray((ly.subordinate_values(values, idx) > 0.5).any(axis=1), dtype=np.float64)
-
-    return FeatureSpec(name, BOOLEAN, fn, (), doc or f"some subordinate has {feature}")
-
-
-def mean_feature(name: str, feature: str, domain: Domain, doc: str = "") -> FeatureSpec:
-    """Controller feature: the mean over subordinates of a feature of the level below."""
-    ref = Ref.parse(feature)
-
-    def fn(layer: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
-        ly = controller_layer(layer)
-        return np.asarray(ly.subordinate_values(_below_feature(ly, ref), idx).mean(axis=1))
-
-    return FeatureSpec(name, domain, fn, (), doc or f"mean of {feature} over subordinates")
-
-
 def controller_layer(world: World) -> ControllerLayer:
     """``world`` as a controller layer, or a clear error (a controller feature run elsewhere)."""
     if not isinstance(world, ControllerLayer):
         raise HitabError(f"a controller feature was evaluated on world {world.name!r}")
     return world
-
-
-def _below_feature(layer: ControllerLayer, ref: Ref) -> FloatArray:
-    below = layer.below_world
-    if below is None:
-        raise HitabError("controller layer is not attached to a level below")
-    if isinstance(below, ControllerLayer):
-        spec = below.vocab.features.get(ref.name)
-        if spec is None:
-            raise DefinitionError(f"level {below.level} has no feature {ref.name!r}")
-        out: FloatArray = np.asarray(
-            spec.fn(below, np.arange(below.n_agents), ref.args), dtype=np.float64
-        )
-        return out
-    return below.feature(ref)

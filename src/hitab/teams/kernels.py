@@ -1,5 +1,6 @@
 """Compiled forms of the controllers' parts every world shares: wrappers' commands, the
-statistics over the flags of the agents under a controller, and ``from-controller``.
+statistics over the flags of the agents under a controller, the counts over the subordinates,
+and ``from-controller``.
 
 Each redoes the numpy code it stands for in :mod:`hitab.teams.hierarchy` and
 :mod:`hitab.teams.statistics` (the hierarchy tests run both backends side by side). Written by
@@ -16,12 +17,16 @@ from hitab.runtime.jit import kernel
 
 LayerState = namedtuple(
     "LayerState",
-    ["leaves", "subordinates", "commands", "command_pos", "superior", "leaf_flags", "base"],
-)
+    [
+        "leaves", "subordinates", "commands", "command_pos", "superior", "leaf_flags",
+        "sub_flags", "sub_values", "base",
+    ],
+)  # fmt: skip
 """A controller layer's arrays (:meth:`ControllerLayer.compiled_state`): who is under whom,
 the commands being written for the level below, where each controller is pointed, the raised
-flags of the agents' current behaviors (a row per flag the statistics read, a column per agent)
-and the agents' world's own compiled state."""
+flags of the agents' current behaviors (a row per flag the statistics read, a column per agent),
+those of the immediate subordinates' and the values of the level below's features the counts
+read (a row each, a column per subordinate), and the agents' world's own compiled state."""
 
 
 @kernel
@@ -37,6 +42,15 @@ def command(w: Any, idx: Any, args: Any, pos: Any) -> None:
             commands[b] = code
             if pointed:
                 command_pos[b, 0], command_pos[b, 1] = pos[r, 0], pos[r, 1]
+
+
+@kernel
+def release(w: Any, idx: Any, args: Any, pos: Any) -> None:
+    """A wrapper's stop (:meth:`ControllerLayer.release`): the subordinates go back to start."""
+    subordinates, commands = w.subordinates, w.commands
+    for r in range(idx.size):
+        for j in range(subordinates.shape[1]):
+            commands[subordinates[idx[r], j]] = 0
 
 
 @kernel
@@ -71,6 +85,37 @@ def all_leaf_flag(w: Any, idx: Any, args: Any, out: Any) -> None:
             if not raised[leaves[i, j]]:
                 out[r] = 0.0
                 break
+
+
+@kernel
+def _count(values: Any, members: Any, idx: Any, out: Any) -> None:
+    """``out[r]``: how many members of controller ``idx[r]`` (a row of ``members``) have their
+    value above one half (a raised flag, a true boolean feature)."""
+    for r in range(idx.size):
+        c = 0.0
+        for j in range(members.shape[1]):
+            if values[members[idx[r], j]] > 0.5:
+                c += 1.0
+        out[r] = c
+
+
+@kernel
+def count_leaf_flag(w: Any, idx: Any, args: Any, out: Any) -> None:
+    """How many agents under the controller raised the flag of row ``args[0]``."""
+    _count(w.leaf_flags[args[0]], w.leaves, idx, out)
+
+
+@kernel
+def count_flag(w: Any, idx: Any, args: Any, out: Any) -> None:
+    """How many subordinates of the controller raised the flag of row ``args[0]``."""
+    _count(w.sub_flags[args[0]], w.subordinates, idx, out)
+
+
+@kernel
+def count_feature(w: Any, idx: Any, args: Any, out: Any) -> None:
+    """How many subordinates of the controller have the feature of row ``args[0]`` true
+    (above one half, as the boolean rule reads it)."""
+    _count(w.sub_values[args[0]], w.subordinates, idx, out)
 
 
 @kernel

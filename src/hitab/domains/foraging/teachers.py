@@ -516,6 +516,10 @@ def controller_spec(design: Design | None = None) -> ControllerSpec:
                 + (", and fewer than it needs hold it" if lacking else ""),
                 CompiledFeature(kernels.needs_help_lacking if lacking else kernels.needs_help),
             ),
+            # Offered to trainers; no scripted controller reads it. The bound scales only.
+            statistics.count_leaf_flag(
+                "agents-done", "done", 5.0, "how many agents under me finished their goto or join"
+            ),
         ),
         targets=(
             (
