@@ -26,7 +26,7 @@ training data (``SVC`` cannot fit one class) it always predicts that class.
 
 Far outside its training range, an RBF machine's kernel values all vanish, so its decision
 values are its intercepts alone: it predicts one fixed class there, the *intercept class*
-(:meth:`SVM.intercept_class`), whatever the direction (``tests/learn/test_sampling.py``).
+(:meth:`SVM.intercept_class`), whatever the direction (``tests/learn/test_sampling_rules.py``).
 """
 
 from __future__ import annotations
