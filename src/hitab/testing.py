@@ -62,7 +62,7 @@ def _value(domain: Domain, rng: np.random.Generator) -> float:
 def _classifier(rng: np.random.Generator, allow_svm: bool) -> ClassifierSpec:
     """A random classifier spec, its sampling rule (``docs/model.md``) drawn too."""
     r = rng.random()
-    sampling = "majority" if rng.random() < 0.5 else "proportional"
+    sampling = "majority" if rng.random() < 0.25 else "proportional"
     if r < 0.7:
         return ClassifierSpec(
             "c45",
