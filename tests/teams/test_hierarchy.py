@@ -482,6 +482,7 @@ def test_compiled_counts_equal_their_numpy_forms(branching: tuple[int, ...]) -> 
     numpy form's values at every level and step, on random teams and on one whose members
     raise ``done`` one after another, and every count takes more than one value."""
     from hitab.model.compiled import arguments
+    from hitab.runtime.jit import compiled
 
     names = ("how-many-done", "how-many-near-home", "agents-done")
     seen: dict[str, set[float]] = {f: set() for f in names}
@@ -500,7 +501,7 @@ def test_compiled_counts_equal_their_numpy_forms(branching: tuple[int, ...]) -> 
                     want = spec.fn(layer, idx, ())
                     got = np.full(layer.n_agents, -1.0)
                     ints = np.asarray(arguments(spec.compiled, layer, ()), dtype=np.int64)
-                    spec.compiled.fn(layer.compiled_state(), idx, ints, got)
+                    compiled(spec.compiled.fn)(layer.compiled_state(), idx, ints, got)
                     np.testing.assert_array_equal(want, got, err_msg=f)
                     seen[f].update(want.tolist())
     assert all(len(v) > 1 for v in seen.values()), seen
