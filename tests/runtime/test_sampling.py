@@ -97,3 +97,19 @@ def test_majority_takes_the_plurality_and_proportional_draws(kind: str) -> None:
     assert chosen["majority"].tolist() == [1] * 300  # go, for every agent
     resting = float(np.mean(chosen["proportional"] == 2))
     assert 0.25 < resting < 0.42, resting
+
+
+def test_a_knn_vote_tie_under_majority_goes_to_the_nearest_on_every_runtime() -> None:
+    """2-NN with one neighbour of each class: ``KNN.predict`` gives the tie to the nearer
+    one's class (``rest``, the higher state index), and so does the compiled kernel."""
+    near = {"energy": 0.50, "heading": 1.0, "zone": 2.0}
+    far = {"energy": 0.60, "heading": 1.0, "zone": 2.0}
+    examples = (Example("start", "go", far), Example("start", "rest", near))
+    spec = ClassifierSpec("knn", {"k": 2, "sampling": "majority"})
+    a = Automaton("tie", STATES, FEATURES, examples=examples, classifier=spec)
+    runs = _runtimes(Testbed, 20, a)
+    for name, rt in runs.items():
+        world = rt.world
+        assert isinstance(world, Testbed)
+        world.energy[:] = 0.52  # nearer to the rest example, in the start step's features
+        assert rt.step().stacks[:, 0].tolist() == [2] * 20, name
