@@ -116,8 +116,8 @@ def test_foraging_hierarchies_compiled_match_numpy(kind: str) -> None:
 
 def test_random_hierarchies_exercise_commands() -> None:
     """Across seeds, controllers do switch their subordinates' behaviors. (Random controllers
-    whose classifiers take their majority settle more often than those that draw: 6 of these 24
-    seeds switch, 13 before the sampling rule was drawn and the counts were added.)"""
+    whose classifiers take their majority settle more often than those that draw, so it takes
+    more seeds than when every classifier drew.)"""
     switched = 0
     for seed in range(24):
         h = random_hierarchy(seed, (2, 2), VectorisedRuntime)
