@@ -335,7 +335,7 @@ def _two_step() -> Automaton:
 def test_same_behavior_in_two_states_restarts_an_agent_but_not_a_command(
     runtime: type[Runtime],
 ) -> None:
-    """Design section 3 applies to each automaton's own state (issue 18, item 11).
+    """Design section 3 applies to each automaton's own state.
 
     A single agent moving between two states that run the same automaton restarts it (``s' !=
     s``: the child gets a fresh instance). A controller moving between two states that command
