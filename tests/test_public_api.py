@@ -33,7 +33,8 @@ PUBLIC = {
     "Script", "Decision", "HandCoded", "install_hand_coded",
     # training
     "TrainingSession", "Mode", "Library", "Database", "SampleCounts", "Teacher",
-    "FunctionTeacher", "ScriptTeacher", "View", "run_teacher", "coach", "teach", "trim",
+    "FunctionTeacher", "ScriptTeacher", "View", "run_teacher", "coach", "Curriculum", "Lesson",
+    "trim",
     # teams
     "Hierarchy", "ControllerSpec", "TeamSession", "team_library", "parse_structure",
     # domains

@@ -56,8 +56,10 @@ from hitab.runtime import Program, ReferenceInterpreter, Runtime, StepRecord, Ve
 from hitab.runtime.policies import Decision, HandCoded, Script, install_hand_coded
 from hitab.teams import ControllerSpec, Hierarchy, TeamSession, parse_structure, team_library
 from hitab.training import (
+    Curriculum,
     Database,
     FunctionTeacher,
+    Lesson,
     Library,
     Mode,
     SampleCounts,
@@ -67,7 +69,6 @@ from hitab.training import (
     View,
     coach,
     run_teacher,
-    teach,
     trim,
 )
 
@@ -87,6 +88,7 @@ __all__ = [
     "ClassifierSpec",
     "Column",
     "ControllerSpec",
+    "Curriculum",
     "Database",
     "Decision",
     "DefinitionError",
@@ -104,6 +106,7 @@ __all__ = [
     "Hierarchy",
     "HitabError",
     "Keepaway",
+    "Lesson",
     "Library",
     "Mode",
     "NotFittedError",
@@ -144,7 +147,6 @@ __all__ = [
     "parse",
     "parse_structure",
     "run_teacher",
-    "teach",
     "team_library",
     "to_document",
     "trim",

@@ -114,26 +114,66 @@ def test_demo_smoke(tmp_path: Path) -> None:
     assert hitab("check", str(out)).returncode == 0
 
 
-def test_train_foraging_writes_the_behaviors(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    """`hitab train foraging` writes a behaviors file the experiments read back."""
+def test_train_foraging_writes_the_behaviors(tmp_path: Path) -> None:
+    """`hitab train foraging` teaches the curriculum into the library and writes a behaviors
+    file the experiments read back."""
     from typer.testing import CliRunner
 
-    import hitab.domains.foraging.training as training
     from hitab.cli import app
     from hitab.domains.foraging.teams import ForagingBehaviors
 
-    real = training.train_behaviors
-    monkeypatch.setattr(
-        training, "train_behaviors", lambda seed, design=None: real(seed, 0.1, design)
-    )  # quick
     out = tmp_path / "deep" / "behaviors.json"
-    result = CliRunner().invoke(app, ["train", "foraging", "--out", str(out)])
+    db = tmp_path / "lib.sqlite"
+    args = ["train", "foraging", "--db", str(db), "--effort", "0.1", "--out", str(out)]
+    result = CliRunner().invoke(app, [*args, "--design", "gather=join"])
     assert result.exit_code == 0, result.output
-    assert "control-forage-2:" in result.output
+    assert "control-forage-2 v1 (foraging:L2):" in result.output
+    assert "wander v1:" in result.output
     behaviors = ForagingBehaviors.from_dict(json.loads(out.read_text()))
     assert behaviors.counts["control-forage-1"].total > 0
+    assert behaviors.design.gather == "join"
+    from hitab.training.storage import Database
+
+    with Database(db) as database:
+        rows = {(r.world, r.name) for r in database.latest()}
+    assert ("foraging:L1", "control-forage-1") in rows
+    assert ("foraging:L2", "control-forage-2") in rows
+    listed = hitab("library", "--db", str(db))  # a controller level's library is listed too
+    assert listed.returncode == 0, listed.stderr
+    assert "foraging:" in listed.stdout
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["train", "testbed"], "domain 'testbed' declares no curriculum to train"),
+        (["train", "foraging", "--colour", "red"], "has no option colour"),
+        (["train", "foraging", "--effort", "-1"], "--effort must be a number in (0, 10]"),
+        (["train", "foraging", "--design"], "option --design needs a value"),
+        (["train", "keepaway", "--decomposition", "C"], "decomposition must be A or B"),
+        (["train", "servo", "--lesson", "nope"], "has no lesson nope"),
+        (["train", "servo", "--out", "x.json"], "writes no behaviors file"),
+        (["train", "servo", "stray"], "unexpected argument 'stray'"),
+    ],
+)
+def test_train_refuses_bad_options_in_one_line(
+    args: list[str], message: str, tmp_path: Path
+) -> None:
+    r = hitab(*args, "--db", str(tmp_path / "x.sqlite"))
+    assert r.returncode == 1
+    assert r.stderr.startswith("error: ")
+    assert message in r.stderr
+    assert "Traceback" not in r.stderr
+    assert not (tmp_path / "x.sqlite").exists()
+
+
+def test_train_lists_a_curriculum() -> None:
+    r = hitab("train", "keepaway", "--list", "--decomposition", "B")
+    assert r.returncode == 0, r.stderr
+    assert "keepaway-b: the top level, by behavior bootstrapping" in r.stdout
+    assert "2 rounds" in r.stdout
+    assert "keepaway-a" not in r.stdout
+    assert "--decomposition: A or B" in r.stdout
 
 
 def _big_integer(path: Path) -> str:

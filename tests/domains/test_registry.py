@@ -45,6 +45,29 @@ def test_an_entry_point_domain_is_found_and_conforms() -> None:
     assert done.stdout.split("\n")[0] == "['foraging', 'keepaway', 'servo', 'testbed', 'tiny']"
 
 
+def test_hitab_train_teaches_a_plugin_domains_curriculum(tmp_path: Path) -> None:
+    """The generic ``hitab train`` runs a third-party domain's curriculum into the library."""
+    exe = Path(sys.executable).with_name("hitab")
+    db = str(tmp_path / "t.db")
+    listed = subprocess.run(
+        [str(exe), "train", "tiny", "--list"],
+        capture_output=True, text=True, env=_env(PLUGIN), timeout=120,
+    )  # fmt: skip
+    assert listed.returncode == 0, listed.stderr
+    assert "middle: step toward the middle (states start, left, right; features x;" in listed.stdout
+    done = subprocess.run(
+        [str(exe), "train", "tiny", "--db", db],
+        capture_output=True, text=True, env=_env(PLUGIN), timeout=120,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "middle v1:" in done.stdout
+    shown = subprocess.run(
+        [str(exe), "library", "--db", db],
+        capture_output=True, text=True, env=_env(PLUGIN), timeout=120,
+    )  # fmt: skip
+    assert "middle" in shown.stdout
+
+
 def test_a_broken_entry_point_is_skipped_with_a_warning(tmp_path: Path) -> None:
     dist = tmp_path / "broken-0.1.dist-info"
     dist.mkdir()

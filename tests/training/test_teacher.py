@@ -5,13 +5,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-import numpy as np
-
 from hitab.domains.testbed.world import Testbed
 from hitab.model.automaton import Automaton, State, StateKind
 from hitab.model.refs import Ref
 from hitab.training.session import Mode, TrainingSession
-from hitab.training.teacher import FunctionTeacher, Teacher, View, coach, run_teacher, teach
+from hitab.training.teacher import FunctionTeacher, Teacher, View, coach, run_teacher
 
 
 def draft() -> Automaton:
@@ -99,18 +97,3 @@ def test_coach_corrects_until_the_automaton_agrees() -> None:
             agree += 1
         s.step()
     assert agree >= 99
-
-
-def test_teach_runs_episodes_until_quiet() -> None:
-    s = TrainingSession(Testbed(1, 5), draft())
-    rng = np.random.default_rng(0)
-
-    def place(world: object, k: int) -> None:
-        assert isinstance(world, Testbed)
-        world.pos[0] = rng.uniform(0, 20, 2)
-
-    logs = teach(s, Strict(), place, steps=80, demonstrations=1, quiet=2, max_episodes=20)
-    assert logs[0].kind == "demonstration"
-    assert all(log.kind == "correction" for log in logs[1:])
-    assert [log.run.corrections for log in logs[-2:]] == [0, 0]
-    assert logs[-1].counts == s.counts

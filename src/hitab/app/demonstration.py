@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 
 from hitab.app import protocol as p
 from hitab.errors import HitabError
-from hitab.teams.bootstrap import Bootstrap
+from hitab.training.bootstrap import Bootstrap
 from hitab.training.session import Mode
 
 if TYPE_CHECKING:  # the trainer holds its parts: they name it only in annotations

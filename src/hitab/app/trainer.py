@@ -53,8 +53,8 @@ from hitab.learn.fitting import fit_transitions
 from hitab.learn.render import edge_counts, graph_lines, rule_lines
 from hitab.model.automaton import START
 from hitab.model.world import World
-from hitab.teams.bootstrap import Bootstrap
 from hitab.teams.session import TeamSession
+from hitab.training.bootstrap import Bootstrap
 from hitab.training.session import Mode
 
 __all__ = ["MAX_AGENTS", "SETTINGS_KEY", "STEP_SLICE", "Reply", "Settings", "Trainer"]

@@ -10,7 +10,7 @@ import importlib.util
 import os
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.console import Console
@@ -20,6 +20,7 @@ from hitab.errors import HitabError
 
 if TYPE_CHECKING:
     from hitab.model.automaton import Automaton, Catalog
+    from hitab.training.curriculum import Lesson
     from hitab.training.storage import Database
 
 app = typer.Typer(
@@ -218,43 +219,115 @@ OutOption = Annotated[
 ]
 """An experiment's report folder (each command gives its own default)."""
 WorkersOption = Annotated[int, typer.Option(help="worker processes (0: one per core)", min=0)]
-train_app = typer.Typer(help="Train behaviors with scripted demonstrators into the library.")
 experiment_app = typer.Typer(help="Reproduce the dissertation's experiments and write reports.")
-app.add_typer(train_app, name="train")
 app.add_typer(experiment_app, name="experiment")
 
 
-@train_app.command("servo")
-def train_servo(
+def _domain_options(args: list[str]) -> dict[str, list[str]]:
+    """A curriculum's own options from the words ``hitab train`` does not know itself
+    (``--design X``, ``--design=X``), each option's values in order."""
+    given: dict[str, list[str]] = {}
+    words = iter(args)
+    for word in words:
+        if not word.startswith("--") or len(word) < 3:
+            raise HitabError(f"unexpected argument {word!r} (options are written --name value)")
+        name, eq, value = word[2:].partition("=")
+        if not eq:
+            following = next(words, None)
+            if following is None or following.startswith("--"):
+                raise HitabError(f"option --{name} needs a value")
+            value = following
+        given.setdefault(name.replace("-", "_"), []).append(value)
+    return given
+
+
+@app.command(context_settings={"allow_extra_args": True, "ignore_unknown_options": True})
+def train(
+    ctx: typer.Context,
+    domain: Annotated[str, typer.Argument(help="the domain whose curriculum to teach")],
     db: DbOption = Path("hitab.sqlite"),
-    seed: Annotated[int, typer.Option(help="training seed")] = 0,
+    seed: Annotated[int, typer.Option(help="the curriculum's seed", min=0)] = 0,
+    lesson: Annotated[
+        list[str] | None,
+        typer.Option(help="teach only this lesson (repeatable; the others' are the library's)"),
+    ] = None,
+    show: Annotated[
+        bool, typer.Option("--list", help="list the lessons and the domain's options; teach none")
+    ] = False,
+    out_file: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            help="also write the trained behaviors as the JSON file the "
+            "domain's experiments read (foraging: behaviors.json)",
+        ),
+    ] = None,
 ) -> None:
-    """Train the four ball-servoing behaviors (section 4.2.1) into the library."""
+    """Teach a domain's curriculum with its scripted demonstrators into the library.
+
+    A domain's own options follow the others (--list shows them), e.g. foraging's --design D
+    and --effort F, keepaway's --decomposition A|B (repeatable).
+    """
+    import json
+
     from rich.progress import Progress
 
-    from hitab.experiments.servo import TASKS, train_all
+    from hitab.domains import get_domain
     from hitab.training.library import Library
     from hitab.training.storage import Database
 
+    spec = get_domain(domain)
+    if spec.curriculum is None:
+        raise HitabError(f"domain {domain!r} declares no curriculum to train")
+    curriculum = spec.curriculum
+    options = curriculum.parse(_domain_options(ctx.args))
+    plan = spec.lessons(options)
+    if show:
+        out.print(f"{domain}: {curriculum.summary}", markup=False)
+        for les in plan:
+            o = les.outline()
+            rounds = f", {o['rounds']} rounds" if o["rounds"] else ""
+            out.print(
+                f"  {o['name']}: {o['summary']} (states {', '.join(o['states'])}; "
+                f"features {', '.join(o['features']) or 'none'}; "
+                f"episodes: at most {o['episodes']}{rounds})",
+                markup=False,
+            )
+        for opt in curriculum.options:
+            out.print(f"  --{opt.name.replace('_', '-')}: {opt.help}", markup=False)
+        return
+    if out_file is not None and curriculum.export is None:
+        raise HitabError(f"domain {domain!r} writes no behaviors file: they are in the library")
+    chosen = curriculum.select(lesson, **options)  # a bad name fails before the database opens
+    done: list[str] = []
+    doc: dict[str, Any] | None = None
     with Database(db) as database, Progress(console=err, transient=True) as bar:
-        library = Library(database, get_world("servo"))
-        task = bar.add_task("training", total=len(TASKS))
-        done = 0
+        task = bar.add_task("training", total=len(chosen))
 
-        def step(name: str) -> None:
-            nonlocal done
-            bar.update(task, description=f"training {name}", completed=done)
-            done += 1
+        def step(les: Lesson) -> None:
+            bar.update(task, description=f"training {les.name}", completed=len(done))
+            done.append(les.name)
 
-        trained = train_all(library, seed, curve_trials=None, progress=step)
-    out.print(f"trained into {db} (world servo):", markup=False)
-    for name, t in trained.items():
-        c = t.saved.counts
+        taught = spec.train(database, seed=seed, options=options, lessons=lesson, progress=step)
+        if out_file is not None and curriculum.export is not None:
+            library = Library(database, spec.world)
+            doc = curriculum.export(library, taught, curriculum.values(**options))
+    out.print(f"trained into {db} (world {domain}):", markup=False)
+    for name, t in taught.items():
+        where = "" if t.library == domain else f" ({t.library})"
+        c = t.counts
         out.print(
-            f"  {name} v{t.saved.version}: {c.total} samples, {c.provided} provided, "
-            f"{len(t.logs)} episodes, {t.corrections} corrections",
+            f"  {name} v{t.saved.version}{where}: {c.total} samples, {c.provided} provided, "
+            f"{len(t.episodes)} episodes, {t.corrections} corrections",
             markup=False,
         )
+    if out_file is not None and doc is not None:
+        try:
+            out_file.parent.mkdir(parents=True, exist_ok=True)
+            out_file.write_text(json.dumps(doc) + "\n")
+        except OSError as e:
+            raise HitabError(f"cannot write {out_file}: {e.strerror or e}") from None
+        out.print(f"wrote {out_file}", markup=False)
 
 
 @experiment_app.command("servo")
@@ -493,6 +566,28 @@ def _world_of_name(database: Database, name: str, world: str | None) -> str:
     return worlds[0]
 
 
+def _level_rows(
+    database: Database, key: str
+) -> list[tuple[str, int, int, int, int, int, tuple[str, ...]]]:
+    """The listing of a controller level's library (``"<world>:L<level>"``), read from the
+    stored documents: parsing them needs the level's vocabulary, which only a team has."""
+    from hitab.model.document import loads
+
+    out = []
+    for row in database.latest(key):
+        doc = loads(row.document)
+        automata = {a["name"]: a for a in doc["automata"]}
+        main = automata[row.name]
+        runs = {str(s.get("run", "")).split("(")[0] for s in main["states"]}
+        uses = tuple(sorted(runs & (set(automata) - {row.name})))
+        versions = database.count_versions(key, row.name)
+        out.append(
+            (row.name, row.version, versions, row.n_examples, row.n_provided,
+             len(main["states"]), uses)
+        )  # fmt: skip
+    return out
+
+
 @app.command("library")
 def library_list(
     db: DbOption = Path("hitab.sqlite"),
@@ -508,16 +603,24 @@ def library_list(
         table = Table("world", "automaton", "version", "samples", "provided", "states", "uses")
         n = 0
         for w in worlds:
-            for e in Library(database, get_world(w)).entries():
+            if ":L" in w:  # a controller level's library: its vocabulary is its team's
+                rows = _level_rows(database, w)
+            else:
+                rows = [
+                    (e.name, e.version, e.versions, e.counts.total, e.counts.provided, e.states,
+                     e.uses)
+                    for e in Library(database, get_world(w)).entries()
+                ]  # fmt: skip
+            for name, version, versions, total, provided, states, uses in rows:
                 n += 1
                 table.add_row(
                     w,
-                    e.name,
-                    f"{e.version} of {e.versions}",
-                    str(e.counts.total),
-                    str(e.counts.provided),
-                    str(e.states),
-                    ", ".join(e.uses) or "-",
+                    name,
+                    f"{version} of {versions}",
+                    str(total),
+                    str(provided),
+                    str(states),
+                    ", ".join(uses) or "-",
                 )
     if not n:
         out.print(f"the library in {db} is empty", markup=False)
@@ -581,8 +684,8 @@ def main() -> None:
         sys.exit(1)
 
 
-# The foraging, keepaway and prior (chapter 3) commands live in their own modules (registered
-# on the apps above when imported).
+# The foraging, keepaway and prior (chapter 3) experiments live in their own modules (registered
+# on the experiment app above when imported).
 from hitab.cli import foraging as _foraging  # noqa: E402, F401
 from hitab.cli import keepaway as _keepaway  # noqa: E402, F401
 from hitab.cli import prior as _prior  # noqa: E402, F401

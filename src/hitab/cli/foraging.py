@@ -1,6 +1,6 @@
-"""The box-foraging commands (dissertation section 7.4): ``hitab train foraging`` and ``hitab
-experiment foraging``, ``foraging-ablation`` and ``foraging-diagnostics``, registered on the
-command line's ``train`` and ``experiment`` apps.
+"""The box-foraging experiments (dissertation section 7.4): ``hitab experiment foraging``,
+``foraging-ablation`` and ``foraging-diagnostics``, registered on the command line's
+``experiment`` app (``hitab train foraging`` is the generic ``train`` command).
 
 Nothing heavy is imported here: each command imports what it runs when it runs.
 """
@@ -12,37 +12,8 @@ from typing import Annotated
 
 import typer
 
-from hitab.cli import OutOption, WorkersOption, err, experiment_app, out, train_app
+from hitab.cli import OutOption, WorkersOption, err, experiment_app, out
 from hitab.errors import HitabError
-
-
-@train_app.command("foraging")
-def train_foraging(
-    seed: Annotated[int, typer.Option(help="seed of the scenes and teachers", min=0)] = 0,
-    out_file: Annotated[
-        Path, typer.Option("--out", help="where to write the trained behaviors (JSON)")
-    ] = Path("hitab-results/foraging/behaviors.json"),
-    design: Annotated[
-        str, typer.Option(help="the controllers' design, e.g. gather=join,help=lacking")
-    ] = "default",
-) -> None:
-    """Train every box-foraging behavior (section 7.4) with its teacher; write behaviors.json."""
-    import json
-
-    from hitab.domains.foraging.design import Design
-    from hitab.domains.foraging.training import sample_counts_table, train_behaviors
-
-    the_design = Design.parse(design)
-    err.print(
-        f"training the foraging behaviors (seed {seed}, design {the_design.label}) ...",
-        markup=False,
-    )
-    behaviors = train_behaviors(seed, design=the_design)
-    out_file.parent.mkdir(parents=True, exist_ok=True)
-    out_file.write_text(json.dumps(behaviors.to_dict()) + "\n")
-    for name, provided, total in sample_counts_table(behaviors):
-        out.print(f"  {name}: {total} samples, {provided} provided", markup=False)
-    out.print(f"wrote {out_file}", markup=False)
 
 
 @experiment_app.command("foraging")

@@ -1,5 +1,6 @@
-"""The keepaway commands (dissertation chapter 6): ``hitab train keepaway`` and ``hitab experiment
-keepaway``, registered on the command line's ``train`` and ``experiment`` apps.
+"""The keepaway experiment (dissertation chapter 6): ``hitab experiment keepaway``, registered on
+the command line's ``experiment`` app (``hitab train keepaway`` is the generic ``train``
+command).
 
 Nothing heavy is imported here: each command imports what it runs when it runs.
 """
@@ -11,40 +12,7 @@ from typing import Annotated
 
 import typer
 
-from hitab.cli import DbOption, OutOption, _needs, err, experiment_app, out, train_app
-from hitab.domains import get_world
-from hitab.errors import HitabError
-
-
-@train_app.command("keepaway")
-def train_keepaway(
-    db: DbOption = Path("hitab.sqlite"),
-    seed: Annotated[int, typer.Option(help="training seed", min=0)] = 0,
-    decomposition: Annotated[
-        list[str] | None, typer.Option(help="A or B (repeat for both; default both)")
-    ] = None,
-) -> None:
-    """Train keepaway's decompositions (chapter 6) with bootstrapping into the library."""
-    from hitab.domains.keepaway.training import train
-    from hitab.training.library import Library
-    from hitab.training.storage import Database
-
-    wanted = decomposition or ["A", "B"]
-    for d in wanted:
-        if d not in ("A", "B"):
-            raise HitabError(f"decomposition must be A or B, got {d!r}")
-    with Database(db) as database:
-        library = Library(database, get_world("keepaway"))
-        for d in wanted:
-            err.print(f"training decomposition {d} (seed {seed}) ...", markup=False)
-            trained = train(d, seed)
-            for item in library.import_document(trained.document):
-                c = trained.counts[item.name]
-                out.print(
-                    f"  {item.name} v{item.version}: {c.total} samples, {c.provided} provided",
-                    markup=False,
-                )
-    out.print(f"trained into {db} (world keepaway)", markup=False)
+from hitab.cli import OutOption, _needs, err, experiment_app
 
 
 @experiment_app.command("keepaway")

@@ -6,14 +6,18 @@ domain: a domain package imports only this module, so domains stay independent o
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from hitab.errors import HitabError
 from hitab.model.automaton import Automaton, Catalog, State, StateKind, Vocabulary
 from hitab.model.refs import Ref
 from hitab.model.world import World
 from hitab.teams.hierarchy import Hierarchy
+from hitab.training.curriculum import Curriculum, Lesson, Taught
+from hitab.training.library import Library
+from hitab.training.storage import Database
 
 SavedFn = Callable[[int, Vocabulary], Sequence[Automaton]]
 """``saved(level, vocabulary)``: the automata a user saved for ``level`` of a team (0: the
@@ -38,6 +42,9 @@ class DomainSpec:
             the domain offers no controllers (flat teams of agents are always possible).
         draft: the structure a new behavior starts from in the trainer; default: the first four
             basic behaviors without parameters and the first three features without parameters.
+        curriculum: how the domain's behaviors are taught by scripted demonstrators
+            (:class:`~hitab.training.curriculum.Curriculum`; ``hitab train DOMAIN`` and the
+            trainer run it through :meth:`train`); None when it has none.
     """
 
     world: type[World]
@@ -45,6 +52,7 @@ class DomainSpec:
     make: Callable[[int, int], World] | None = None
     team: TeamFn | None = None
     draft: Callable[[], Automaton] | None = None
+    curriculum: Curriculum | None = None
 
     @property
     def name(self) -> str:
@@ -98,6 +106,49 @@ class DomainSpec:
         ]
         features = [Ref(f.name) for f in v.features.values() if not f.params][:3]
         return Automaton(f"{self.name}-behavior", tuple(states), tuple(features))
+
+    def _curriculum(self) -> Curriculum:
+        if self.curriculum is None:
+            raise HitabError(f"domain {self.name!r} declares no curriculum to train")
+        return self.curriculum
+
+    def lessons(self, options: Mapping[str, Any] | None = None) -> tuple[Lesson, ...]:
+        """The lessons of the domain's curriculum, for the options' values (default theirs).
+
+        Raises:
+            HitabError: the domain has no curriculum, or an unknown option.
+        """
+        return self._curriculum().plan(**dict(options or {}))
+
+    def train(
+        self,
+        db: Database,
+        *,
+        seed: int = 0,
+        options: Mapping[str, Any] | None = None,
+        lessons: Sequence[str] | None = None,
+        progress: Callable[[Lesson], None] | None = None,
+    ) -> dict[str, Taught]:
+        """Teach the domain's curriculum (or some of its lessons) into the library of ``db``.
+
+        The one way the command line (``hitab train DOMAIN``) and the trainer page train a
+        domain's behaviors: the agents' automata go into the world's library, a controller
+        level's into that level's (``"<world>:L<level>"``).
+
+        Args:
+            db: the database.
+            seed: the curriculum's seed.
+            options: the curriculum's options (parsed values; default theirs).
+            lessons: only these lessons, by name (the others' automata are the library's).
+            progress: called with each lesson before it is taught.
+
+        Raises:
+            HitabError: no curriculum, an unknown lesson or option, or a lesson whose
+                prerequisites are neither taught now nor in the library.
+        """
+        return self._curriculum().run(
+            Library(db, self.world), seed, options=options, lessons=lessons, progress=progress
+        )
 
 
 __all__ = ["DomainSpec", "SavedFn", "TeamFn"]

@@ -3,11 +3,10 @@
 :class:`Hierarchy` arranges a world's agents under levels of controllers whose basic behaviors
 command their subordinates; :class:`TeamSession` trains a team's top level with the ordinary
 training session; :mod:`~hitab.teams.statistics` holds the controllers' features over the
-agents under them; :mod:`~hitab.teams.bootstrap` trains coordination in a flat team by behavior
-bootstrapping (chapter 6).
+agents under them. Behavior bootstrapping (chapter 6), which needs a session only, is
+:mod:`hitab.training.bootstrap`.
 """
 
-from hitab.teams.bootstrap import Bootstrap, BootstrapRound, bootstrap
 from hitab.teams.hierarchy import (
     ControllerLayer,
     ControllerSpec,
@@ -18,13 +17,10 @@ from hitab.teams.hierarchy import (
 from hitab.teams.session import TeamSession, team_library, top_world
 
 __all__ = [
-    "Bootstrap",
-    "BootstrapRound",
     "ControllerLayer",
     "ControllerSpec",
     "Hierarchy",
     "TeamSession",
-    "bootstrap",
     "controller_vocabulary",
     "parse_structure",
     "team_library",

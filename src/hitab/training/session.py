@@ -534,7 +534,7 @@ class TrainingSession:
     def held(self) -> np.ndarray | None:
         """Agents every :meth:`step` keeps in ``start`` unless told otherwise: boolean array of
         shape (n_agents,), or None (nobody). Behavior bootstrapping's first round holds the
-        trainee's teammates this way (:mod:`hitab.teams.bootstrap`)."""
+        trainee's teammates this way (:mod:`hitab.training.bootstrap`)."""
         return self._held
 
     @held.setter

@@ -15,10 +15,10 @@ Two ways to drive a session, matching the two modes of section 4.1:
   state it wants (or says "keep doing this" if it wants the trainee to stay), steps once and
   switches back to testing, which relearns. This is the demonstrator's train/test turn-taking.
 
-:func:`teach` runs episodes of both (demonstrations first, then corrections) until the teacher
-has had nothing to correct for a few episodes. Every example a teacher causes is either
-*provided* (a change it made or an explicit keep-doing) or a *default* example, the two columns of
-Table 4.3 of the dissertation (:class:`~hitab.training.library.SampleCounts`).
+A lesson of a curriculum (:mod:`hitab.training.curriculum`) runs episodes of both
+(demonstrations first, then corrections). Every example a teacher causes is either *provided* (a
+change it made or an explicit keep-doing) or a *default* example, the two columns of Table 4.3 of
+the dissertation (:class:`~hitab.training.library.SampleCounts`).
 """
 
 from __future__ import annotations
@@ -59,8 +59,8 @@ class View:
 class Teacher(ABC):
     """A scripted demonstrator.
 
-    Subclasses implement :meth:`choose`; :meth:`accepts`, :meth:`keep_doing` and :meth:`reset`
-    are optional hooks.
+    Subclasses implement :meth:`choose`; :meth:`accepts`, :meth:`keep_doing`,
+    :meth:`keeps_default` and :meth:`reset` are optional hooks.
     """
 
     @abstractmethod
@@ -79,6 +79,12 @@ class Teacher(ABC):
     def keep_doing(self, view: View) -> bool:
         """In training mode, whether to add an explicit "keep doing this" example now."""
         return False
+
+    def keeps_default(self, view: View, state: str) -> bool:
+        """Whether the default example ``<state, f_t, state>`` that a change to ``state`` just
+        recorded stays (the default: yes). A demonstrator who saw the trainee wiggle deletes it,
+        as one who shows one-step turns of a random walk does."""
+        return True
 
     def reset(self) -> None:  # noqa: B027 - an optional hook
         """Called at the start of every episode (for teachers that remember something)."""
@@ -150,6 +156,17 @@ class TeacherRun:
     added: SampleCounts
     stopped: bool
 
+    def __add__(self, other: TeacherRun) -> TeacherRun:
+        """Two runs in a row (one episode of several runs): the sums, stopped if the last was."""
+        return TeacherRun(
+            self.steps + other.steps,
+            self.selections + other.selections,
+            self.keep_doings + other.keep_doings,
+            self.corrections + other.corrections,
+            self.added + other.added,
+            other.stopped,
+        )
+
 
 class _Tracker:
     """Counts steps in the current state, to fill :attr:`View.steps_in_state`."""
@@ -176,6 +193,13 @@ class _Tracker:
 
 def _diff(after: SampleCounts, before: SampleCounts) -> SampleCounts:
     return SampleCounts(after.total - before.total, after.provided - before.provided)
+
+
+def _select(session: TrainingSession, teacher: Teacher, view: View, want: str) -> None:
+    """Select ``want``, deleting the default example if the teacher does not keep it."""
+    ids = session.select(want)
+    if len(ids) == 2 and not teacher.keeps_default(view, want):
+        session.delete(ids[1])
 
 
 Scene = Callable[[TrainingSession], None]
@@ -214,7 +238,7 @@ def run_teacher(
             break
         want = teacher.choose(view)
         if want != view.state:
-            session.select(want)
+            _select(session, teacher, view, want)
             selections += 1
         elif teacher.keep_doing(view):
             session.keep_doing()
@@ -264,7 +288,7 @@ def coach(
             want = teacher.choose(view)
             session.mode = Mode.TRAINING
             if want != view.state:
-                session.select(want)
+                _select(session, teacher, view, want)
                 selections += 1
             else:
                 session.keep_doing()
@@ -276,82 +300,3 @@ def coach(
         track.stepped()
         taken += 1
     return TeacherRun(taken, selections, keeps, corrections, _diff(session.counts, before), stopped)
-
-
-@dataclass(frozen=True)
-class EpisodeLog:
-    """One episode of :func:`teach`.
-
-    Attributes:
-        episode: its index.
-        kind: ``"demonstration"`` (training mode) or ``"correction"`` (testing mode).
-        run: what the teacher did.
-        counts: the session's sample counts after the episode.
-    """
-
-    episode: int
-    kind: str
-    run: TeacherRun
-    counts: SampleCounts
-
-
-def teach(
-    session: TrainingSession,
-    teacher: Teacher,
-    place: Callable[[World, int], None],
-    *,
-    steps: int,
-    demonstrations: int = 1,
-    demonstration_steps: int | None = None,
-    quiet: int = 3,
-    max_episodes: int = 40,
-    stop: Callable[[View], bool] | None = None,
-    after_episode: Callable[[TrainingSession, EpisodeLog], None] | None = None,
-    scene: Scene | None = None,
-) -> list[EpisodeLog]:
-    """Train in episodes: demonstrate first, then correct until there is nothing to correct.
-
-    Every episode starts with ``place(world, episode)`` (the demonstrator sets the scene, e.g.
-    puts the robot somewhere new) and :meth:`TrainingSession.restart`. The first
-    ``demonstrations`` episodes are :func:`run_teacher`; the following ones :func:`coach`, until
-    ``quiet`` correction episodes in a row needed no correction, or ``max_episodes``.
-
-    Args:
-        session: the session.
-        teacher: the demonstrator.
-        place: sets up episode ``k``.
-        steps: at most this many steps per episode.
-        demonstrations: episodes in training mode before correcting starts.
-        demonstration_steps: at most this many steps per demonstration episode (default:
-            ``steps``).
-        quiet: correction episodes without a correction that end the training.
-        max_episodes: an upper bound on episodes.
-        stop: ends an episode early (e.g. the robot reached the ball).
-        after_episode: called after every episode (e.g. to measure a learning curve).
-        scene: called before every step (see :data:`Scene`).
-
-    Returns:
-        one log per episode.
-    """
-    logs: list[EpisodeLog] = []
-    calm = 0
-    for k in range(max_episodes):
-        place(session.world, k)
-        session.restart()
-        teacher.reset()
-        if k < demonstrations:
-            limit = steps if demonstration_steps is None else demonstration_steps
-            run = run_teacher(session, teacher, limit, stop=stop, scene=scene)
-            kind = "demonstration"
-        else:
-            run = coach(session, teacher, steps, stop=stop, scene=scene)
-            kind = "correction"
-        log = EpisodeLog(k, kind, run, session.counts)
-        logs.append(log)
-        if after_episode is not None:
-            after_episode(session, log)
-        if kind == "correction":
-            calm = calm + 1 if run.corrections == 0 else 0
-            if calm >= quiet:
-                break
-    return logs

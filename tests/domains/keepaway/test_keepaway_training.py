@@ -22,7 +22,7 @@ from hitab.domains.keepaway.training import (
 from hitab.learn.fitting import check_spec
 from hitab.model import Automaton, Ref, State, StateKind
 from hitab.model.document import parse
-from hitab.teams.bootstrap import Bootstrap
+from hitab.training.bootstrap import Bootstrap
 from hitab.training.session import Mode, TrainingSession
 from hitab.training.teacher import View
 

@@ -6,6 +6,7 @@ import math
 
 from hitab.domains.keepaway import vocabulary as _vocabulary  # noqa: F401  (sets VOCABULARY)
 from hitab.domains.keepaway.physics import ServerParams
+from hitab.domains.keepaway.training import CURRICULUM
 from hitab.domains.keepaway.world import KEEPERS, Episodes, Keepaway
 from hitab.domains.spec import DomainSpec
 from hitab.model.automaton import Automaton, State, StateKind
@@ -53,6 +54,7 @@ DOMAIN = DomainSpec(
     "three keepers keep the ball from two takers in the soccer server's keepaway (chapter 6)",
     make=trainer_world,
     draft=trainer_draft,
+    curriculum=CURRICULUM,
 )
 
 __all__ = ["DOMAIN", "Episodes", "Keepaway", "ServerParams", "trainer_draft", "trainer_world"]

@@ -1,11 +1,12 @@
 """Training keepaway's two decompositions with scripted demonstrators and behavior bootstrapping.
 
-:func:`train` produces every trained automaton of one decomposition (chapter 6), bottom-up, each
-driven by its demonstrator (:mod:`hitab.domains.keepaway.teachers`) through a
+:data:`CURRICULUM` holds the lessons of both decompositions (chapter 6), one
+:class:`~hitab.training.curriculum.Lesson` per automaton, bottom-up, each driven by its
+demonstrator (:mod:`hitab.domains.keepaway.teachers`) through a
 :class:`~hitab.training.session.TrainingSession` exactly as a human would drive it: the lower
 automata on one keeper among two idle teammates (``Keepaway(1)``), demonstrated and then
-corrected (:func:`~hitab.training.teacher.teach`); the top level by behavior bootstrapping
-(:func:`~hitab.teams.bootstrap.bootstrap`) on a field of three keepers, in the order of the
+corrected; the top level by behavior bootstrapping (the lesson's
+:class:`~hitab.training.curriculum.Round`) on a field of three keepers, in the order of the
 dissertation:
 
 - decomposition A (line 1416): (0) ``control`` or ``get-open`` when started, among do-nothing
@@ -16,8 +17,8 @@ dissertation:
 
 "An example is recorded only when the other agents are in a relevant state" (line 1383): each
 round says what relevant means as the pairs of top-level states the trainee's two teammates may
-be in (:class:`TeammatesIn`); while they are in another, the demonstrator drives but nothing is
-recorded. The pairs, with the text:
+be in (:class:`TeammatesIn`, :data:`RELEVANT`); while they are in another, the demonstrator
+drives but nothing is recorded. The pairs, with the text:
 
 - round 0 (both): ``(start, start)``, "in the context of do-nothing teammates" (line 1374);
 - A, round 1: ``(get-open, get-open)``, "one agent to CONTROLBALL while the other two keepers
@@ -27,18 +28,20 @@ recorded. The pairs, with the text:
 - B, round 1: ``(get-ball, get-open)`` or ``(get-open, get-open)``: the same for B's states.
 
 Rounds after the first start in testing mode: the demonstrator watches the distributed behavior
-and corrects only the transitions the round teaches (:class:`~hitab.domains.keepaway.teachers.
-Demonstrator`'s ``teaches``), as line 1416 describes one new transition per round.
+and corrects only the transitions the round teaches (the round's ``teaches``), as line 1416
+describes one new transition per round.
 
-:func:`train_without_bootstrap` is the control: the same demonstrator shows the whole top level
-to one keeper among idle teammates, no rounds, until it has recorded as many examples as
-bootstrapping did. Everything is drawn from the seed, so the same seed trains the same automata.
+:func:`train` teaches one decomposition into a private library and returns what the experiment
+measures. :func:`train_without_bootstrap` is the control: the same demonstrator shows the whole
+top level to one keeper among idle teammates, no rounds, until it has recorded as many examples
+as bootstrapping did. Everything is drawn from the seed, so the same seed trains the same automata.
 
 **Choices** (the text does not say): decomposition A is trained with the takers at a quarter of
 their speed (line 1420: slowed "to ease the collection of training examples"), decomposition B at
 full speed (line 1469 says the second experiment addressed that weakness); the lower automata
 are trained in scenes a demonstrator sets up by hand (ball and keeper placed, the ball rolled
-now and then, the takers put far away or close), listed in each ``_scene_*`` function.
+now and then, the takers put far away or close), listed in each ``_scene_*`` function and
+:data:`LOWER`.
 """
 
 from __future__ import annotations
@@ -53,13 +56,26 @@ import numpy as np
 from hitab.domains.keepaway.teachers import DECOMPOSITIONS, Demonstrator, Part, Thresholds
 from hitab.domains.keepaway.world import KEEPERS, Keepaway
 from hitab.errors import HitabError
+from hitab.model.automaton import Automaton
 from hitab.model.document import to_document
 from hitab.model.world import World
-from hitab.teams.bootstrap import BootstrapRound, RoundLog, bootstrap
+from hitab.training.curriculum import (
+    Curriculum,
+    Episode,
+    Hook,
+    Lesson,
+    Option,
+    Over,
+    Round,
+    RoundLog,
+    SessionFn,
+    Setup,
+    agent_session,
+)
 from hitab.training.library import Library, SampleCounts
 from hitab.training.session import TrainingSession
 from hitab.training.storage import Database
-from hitab.training.teacher import View, coach, run_teacher, teach
+from hitab.training.teacher import View
 
 TRAIN_SPEED = {"A": 0.25, "B": 1.0}
 """The takers' speed while each decomposition is trained (see the module docstring)."""
@@ -239,150 +255,214 @@ def _scene_wait(w: Keepaway, k: int, rng: np.random.Generator) -> None:
 
 # -- the lower automata ---------------------------------------------------------------------------
 
-
-@dataclass(frozen=True)
-class Lesson:
-    """How one lower automaton is taught (:func:`~hitab.training.teacher.teach`).
-
-    Attributes:
-        scene: sets up episode ``k`` of the keeper's field.
-        steps: at most this many steps per episode.
-        demonstrations: episodes in training mode before the corrections.
-        until: ends an episode (besides a new episode of the referee's).
-        take_ball: in every third episode (the second, fifth, ...) the demonstrator takes the
-            ball away from the trainee once he has had it for :data:`HELD_BEFORE_TAKEN` cycles,
-            to show what to do when possession is lost.
-    """
-
-    scene: Callable[[Keepaway, int, np.random.Generator], None]
-    steps: int
-    demonstrations: int
-    until: Callable[[View, int], bool]
-    take_ball: bool = False
-
-
 HELD_BEFORE_TAKEN = 5
-"""Cycles the trainee has the ball before the demonstrator takes it away (:class:`Lesson`)."""
+"""Cycles the trainee has the ball before the demonstrator takes it away (see :data:`LOWER`)."""
 
 
-def _at_rest_in(state: str, steps: int) -> Callable[[View, int], bool]:
-    return lambda v, t0: v.state == state and v.steps_in_state >= steps
+def _at_rest_in(state: str, steps: int) -> Over:
+    return lambda v, ep: v.state == state and v.steps_in_state >= steps
 
 
-def _flag_raised(v: View, t0: int) -> bool:
+def _flag_raised(v: View, ep: Episode) -> bool:
     """Back in ``start`` after the episode began: a flag state was entered."""
-    return v.state == "start" and v.t > t0 + 1
+    return v.state == "start" and v.t > ep.start + 1
 
 
-def _reached(v: View, t0: int) -> bool:
-    return v.features["distance-to(ball)"] < Thresholds().stop_within and v.t > t0 + 3
+def _reached(v: View, ep: Episode) -> bool:
+    return v.features["distance-to(ball)"] < Thresholds().stop_within and v.t > ep.start + 3
 
 
-LESSONS: Mapping[str, Lesson] = {
-    "approach-ball": Lesson(_scene_approach, 120, 1, _at_rest_in("stop", 3)),
-    "goto-ball": Lesson(_scene_goto, 150, 1, _reached),
-    "control-ball": Lesson(_scene_control, 400, 1, _flag_raised),
-    "freeze-and-hold": Lesson(_scene_with_ball, 200, 1, _flag_raised, take_ball=True),
-    "hold-and-pass": Lesson(_scene_with_ball, 200, 1, _flag_raised, take_ball=True),
-    "get-ball": Lesson(_scene_get_ball, 300, 1, _flag_raised, take_ball=True),
-    "wait-for-ball": Lesson(_scene_wait, 100, 1, _flag_raised),
+SceneFn = Callable[[Keepaway, int, np.random.Generator], None]
+"""``scene(field, episode, rng)``: the demonstrator sets up an episode of the keeper's field."""
+
+LOWER: Mapping[str, tuple[SceneFn, int, Over, bool]] = {
+    "approach-ball": (_scene_approach, 120, _at_rest_in("stop", 3), False),
+    "goto-ball": (_scene_goto, 150, _reached, False),
+    "control-ball": (_scene_control, 400, _flag_raised, False),
+    "freeze-and-hold": (_scene_with_ball, 200, _flag_raised, True),
+    "hold-and-pass": (_scene_with_ball, 200, _flag_raised, True),
+    "get-ball": (_scene_get_ball, 300, _flag_raised, True),
+    "wait-for-ball": (_scene_wait, 100, _flag_raised, False),
 }
-"""How each lower automaton is taught: scene, episode length, demonstrations, end."""
+"""How each lower automaton is taught: ``(scene, steps per episode, end, take the ball)``.
+An episode also ends when the referee starts a new one. With *take the ball*, in every third
+episode (the second, fifth, ...) the demonstrator takes the ball away from the trainee once he
+has had it for :data:`HELD_BEFORE_TAKEN` cycles, to show what to do when possession is lost."""
 
 
-def _lesson(library: Library, part: Part, speed: float, seed: int) -> None:
-    """Teach one lower automaton to one keeper among idle teammates; save it."""
-    lesson = LESSONS[part.name]
-    world = Keepaway(1, seed, taker_speed=speed)
-    rng = np.random.default_rng(seed)
-    session = TrainingSession(world, part.draft(), library=library)
-    t0, episode, held = [0], [0], [0]
+def _take_ball(ep: Episode) -> None:
+    w = _field(ep.world)
+    if ep.index % 3 != 1 or ep.notes["held"] < 0:
+        return
+    ep.notes["held"] = ep.notes["held"] + 1 if w.derived().kickable[0, 0] else 0
+    if ep.notes["held"] == HELD_BEFORE_TAKEN:
+        w.set_scene(0, ball=tuple(_near(ep.rng, w.pos[0, 0], 3.0, 4.0)))
+        ep.notes["held"] = -1  # once per episode
 
-    def place(w: World, k: int) -> None:
-        lesson.scene(_field(w), k, rng)
-        t0[0], episode[0], held[0] = w.t, k, 0
 
-    def stop(v: View) -> bool:
-        return bool(_field(v.world).restarted[0]) or lesson.until(v, t0[0])
+def _lower_lesson(part: Part, speed: float, seed: int) -> Lesson:
+    """One lower automaton taught to one keeper among idle teammates: a demonstration, then
+    corrections until two episodes in a row need none."""
+    scene, steps, until, take_ball = LOWER[part.name]
 
-    def take_ball(s: TrainingSession) -> None:
-        w = _field(s.world)
-        if episode[0] % 3 != 1 or held[0] < 0:
-            return
-        held[0] = held[0] + 1 if w.derived().kickable[0, 0] else 0
-        if held[0] == HELD_BEFORE_TAKEN:
-            w.set_scene(0, ball=tuple(_near(rng, w.pos[0, 0], 3.0, 4.0)))
-            held[0] = -1  # once per episode
+    def place(ep: Episode) -> None:
+        scene(_field(ep.world), ep.index, ep.rng)
+        ep.notes["held"] = 0
 
-    teach(
-        session,
-        Demonstrator(part),
-        place,
-        steps=lesson.steps,
-        demonstrations=lesson.demonstrations,
+    def over(v: View, ep: Episode) -> bool:
+        return bool(_field(v.world).restarted[0]) or until(v, ep)
+
+    return Lesson(
+        part.name,
+        part.draft,
+        agent_session(lambda s: Keepaway(1, s.lesson_seed, taker_speed=speed)),
+        lambda _: Demonstrator(part),
+        summary="one keeper among idle teammates, in scenes set up by hand",
+        episodes=12,
+        steps=steps,
+        place=place,
+        over=over,
+        scene=_take_ball if take_ball else None,
         quiet=2,
-        max_episodes=12,
-        stop=stop,
-        scene=take_ball if lesson.take_ball else None,
+        seed=seed,
     )
-    session.save()
 
 
 # -- the top level: bootstrapping ------------------------------------------------------------------
 
-
-@dataclass(frozen=True)
-class Round:
-    """One round of bootstrapping the top level, as data.
-
-    Attributes:
-        teaches: the from-states whose transitions the demonstrator shows (or corrects).
-        relevant: when an example is worth recording.
-        episodes: episodes in the round.
-        demonstrations: of which the first ones are in training mode.
-        steps: at most this many steps per episode.
-        trainee_at_ball: the demonstrator sets up each episode with the trainee closest to
-            the ball (True), away from it (False), or alternately (None, starting closest).
-        until_choice: end each episode once the trainee has left ``start`` (round 0 teaches
-            only the first choice).
-    """
-
-    teaches: frozenset[str]
-    relevant: TeammatesIn
-    episodes: int
-    demonstrations: int
-    steps: int
-    trainee_at_ball: bool | None
-    until_choice: bool = False
-
-
 IDLE = TeammatesIn.of(("start", "start"))
-ROUNDS: Mapping[str, tuple[Round, ...]] = {
+RELEVANT: Mapping[str, tuple[TeammatesIn, ...]] = {
     "A": (
-        Round(frozenset({"start"}), IDLE, 2, 2, 5, None, until_choice=True),
-        Round(frozenset({"control"}), TeammatesIn.of(("get-open", "get-open")), 3, 0, 400, True),
-        Round(
-            frozenset({"get-open"}),
-            TeammatesIn.of(("control", "get-open"), ("get-open", "get-open")),
-            4,
-            0,
-            400,
-            False,
-        ),
+        IDLE,
+        TeammatesIn.of(("get-open", "get-open")),
+        TeammatesIn.of(("control", "get-open"), ("get-open", "get-open")),
     ),
-    "B": (
-        Round(frozenset({"start", "get-open", "get-ball"}), IDLE, 4, 2, 300, None),
-        Round(
-            frozenset({"get-open", "wait"}),
-            TeammatesIn.of(("get-ball", "get-open"), ("get-open", "get-open")),
-            4,
-            0,
-            400,
-            False,
-        ),
-    ),
+    "B": (IDLE, TeammatesIn.of(("get-ball", "get-open"), ("get-open", "get-open"))),
 }
-"""The bootstrapping rounds of each decomposition (lines 1416 and 1465)."""
+"""Each bootstrapping round's recording condition (see the module docstring)."""
+
+
+def _placer(trainee_at_ball: bool | None) -> Hook:
+    """Each episode with the trainee closest to the ball (True), away from it (False), or
+    alternately (None, starting closest)."""
+
+    def place(ep: Episode) -> None:
+        at_ball = trainee_at_ball if trainee_at_ball is not None else ep.index % 2 == 0
+        restart_with(_field(ep.world), ep.session.trainee, closest=at_ball, rng=ep.rng)
+
+    return place
+
+
+def _new_episode(v: View, ep: Episode) -> bool:
+    """The referee started a new episode in the trainee's field."""
+    return bool(_field(v.world).restarted[v.agent])
+
+
+def _first_choice(v: View, ep: Episode) -> bool:
+    """A new episode, or the trainee has left ``start`` (round 0 teaches only the first choice)."""
+    return _new_episode(v, ep) or (v.state != "start" and v.steps_in_state >= 1)
+
+
+def _rounds(decomposition: str) -> tuple[Round, ...]:
+    a, b = RELEVANT["A"], RELEVANT["B"]
+    if decomposition == "A":
+        return (
+            Round(
+                2,
+                5,
+                2,
+                teaches=frozenset({"start"}),
+                relevant=a[0],
+                place=_placer(None),
+                over=_first_choice,
+            ),
+            Round(3, 400, 0, teaches=frozenset({"control"}), relevant=a[1], place=_placer(True)),
+            Round(4, 400, 0, teaches=frozenset({"get-open"}), relevant=a[2], place=_placer(False)),
+        )
+    return (
+        Round(
+            4,
+            300,
+            2,
+            teaches=frozenset({"start", "get-open", "get-ball"}),
+            relevant=b[0],
+            place=_placer(None),
+        ),
+        Round(
+            4, 400, 0, teaches=frozenset({"get-open", "wait"}), relevant=b[1], place=_placer(False)
+        ),
+    )
+
+
+ROUNDS: Mapping[str, tuple[Round, ...]] = {d: _rounds(d) for d in ("A", "B")}
+"""The bootstrapping rounds of each decomposition (lines 1416 and 1465): episodes, steps per
+episode, demonstrations, the from-states the demonstrator corrects, when an example is relevant,
+where each episode puts the trainee. Rounds after the first start in testing mode: the
+demonstrator watches the distributed behavior and corrects only the transitions the round
+teaches."""
+
+
+def _top_session(speed: float) -> SessionFn:
+    return agent_session(lambda s: Keepaway(KEEPERS, s.lesson_seed, taker_speed=speed))
+
+
+def _top_lesson(part: Part, decomposition: str) -> Lesson:
+    return Lesson(
+        part.name,
+        part.draft,
+        _top_session(TRAIN_SPEED[decomposition]),
+        lambda _: Demonstrator(part),
+        summary="the top level, by behavior bootstrapping on a field of three keepers",
+        over=_new_episode,
+        rounds=ROUNDS[decomposition],
+        seed=100,
+    )
+
+
+def _check(decomposition: str) -> tuple[Part, ...]:
+    parts = DECOMPOSITIONS.get(decomposition)
+    if parts is None:
+        raise HitabError(
+            f"unknown decomposition {decomposition!r}, expected one of {list(DECOMPOSITIONS)}"
+        )
+    return parts
+
+
+def _lower_lessons(decomposition: str) -> tuple[Lesson, ...]:
+    parts = _check(decomposition)
+    speed = TRAIN_SPEED[decomposition]
+    return tuple(_lower_lesson(p, speed, k) for k, p in enumerate(parts[:-1]))
+
+
+def lessons(decomposition: tuple[str, ...] = ("A", "B")) -> tuple[Lesson, ...]:
+    """The lessons of each decomposition: its lower automata bottom-up, then its top level."""
+    out: list[Lesson] = []
+    for d in decomposition:
+        out += [*_lower_lessons(d), _top_lesson(_check(d)[-1], d)]
+    return tuple(out)
+
+
+def _decomposition(text: str) -> str:
+    if text not in DECOMPOSITIONS:
+        raise HitabError(f"decomposition must be A or B, got {text!r}")
+    return text
+
+
+CURRICULUM = Curriculum(
+    Keepaway.name,
+    lessons,
+    options=(
+        Option(
+            "decomposition",
+            "A or B (repeat for both; default both)",
+            ("A", "B"),
+            _decomposition,
+            repeatable=True,
+        ),
+    ),
+    summary="both decompositions of chapter 6, their top levels by behavior bootstrapping",
+)
+"""The keepaway curriculum (``hitab train keepaway``)."""
 
 
 @dataclass(frozen=True)
@@ -402,60 +482,6 @@ class RoundResult:
     counts: SampleCounts
     document: Document
     corrections: int
-
-
-def _top_session(library: Library, part: Part, speed: float, seed: int) -> TrainingSession:
-    return TrainingSession(
-        Keepaway(KEEPERS, seed, taker_speed=speed), part.draft(), library=library
-    )
-
-
-def _document(session: TrainingSession) -> Document:
-    return to_document(session.automaton, session.catalog, Keepaway.name)
-
-
-def _bootstrap_top(
-    library: Library, decomposition: str, speed: float, seed: int
-) -> tuple[TrainingSession, list[RoundResult]]:
-    top = DECOMPOSITIONS[decomposition][-1]
-    session = _top_session(library, top, speed, seed)
-    rng = np.random.default_rng(seed)
-    results: list[RoundResult] = []
-
-    def placer(r: Round) -> Callable[[World, int], None]:
-        def place(w: World, episode: int) -> None:
-            at_ball = r.trainee_at_ball if r.trainee_at_ball is not None else episode % 2 == 0
-            restart_with(_field(w), session.trainee, closest=at_ball, rng=rng)
-
-        return place
-
-    def stopper(r: Round) -> Callable[[View], bool]:
-        def stop(v: View) -> bool:
-            if bool(_field(v.world).restarted[v.agent]):
-                return True
-            return r.until_choice and v.state != "start" and v.steps_in_state >= 1
-
-        return stop
-
-    rounds = [
-        BootstrapRound(
-            Demonstrator(top, teaches=r.teaches),
-            episodes=r.episodes,
-            steps=r.steps,
-            relevant=r.relevant,
-            stop=stopper(r),
-            demonstrations=r.demonstrations,
-            place=placer(r),
-        )
-        for r in ROUNDS[decomposition]
-    ]
-
-    def after(_: object, log: RoundLog) -> None:
-        fixes = sum(run.corrections for run in log.runs)
-        results.append(RoundResult(log.round, log.trainee, log.counts, _document(session), fixes))
-
-    bootstrap(session, rounds, placer(ROUNDS[decomposition][0]), seed=seed, after_round=after)
-    return session, results
 
 
 @dataclass(frozen=True)
@@ -524,39 +550,74 @@ class Trained:
         )
 
 
-def _check(decomposition: str) -> tuple[Part, ...]:
-    parts = DECOMPOSITIONS.get(decomposition)
-    if parts is None:
-        raise HitabError(
-            f"unknown decomposition {decomposition!r}, expected one of {list(DECOMPOSITIONS)}"
-        )
-    return parts
+def _counts(
+    library: Library, parts: tuple[Part, ...], top: SampleCounts
+) -> dict[str, SampleCounts]:
+    counts = {p.name: SampleCounts.of(library.get(p.name)) for p in parts[:-1]}
+    counts[parts[-1].name] = top
+    return counts
 
 
 def train_lower(decomposition: str, seed: int = 0) -> Library:
     """Train the lower automata of a decomposition, bottom-up, into a fresh in-memory library."""
-    parts = _check(decomposition)
     library = Library(Database(":memory:"), Keepaway)
-    for k, part in enumerate(parts[:-1]):
-        _lesson(library, part, TRAIN_SPEED[decomposition], seed * 1000 + k)
+    Curriculum(Keepaway.name, _lower_lessons(decomposition)).run(library, seed)
     return library
 
 
 def train(decomposition: str, seed: int = 0) -> Trained:
     """Train every automaton of a decomposition (see the module docstring)."""
     parts = _check(decomposition)
-    library = train_lower(decomposition, seed)
-    session, rounds = _bootstrap_top(
-        library, decomposition, TRAIN_SPEED[decomposition], seed * 1000 + 100
+    library = Library(Database(":memory:"), Keepaway)
+    rounds: list[RoundResult] = []
+
+    def after(lesson: Lesson, session: TrainingSession, log: RoundLog) -> None:
+        doc = to_document(session.automaton, session.catalog, Keepaway.name)
+        rounds.append(RoundResult(log.round, log.trainee, log.counts, doc, log.corrections))
+
+    taught = CURRICULUM.run(
+        library, seed, options={"decomposition": (decomposition,)}, after_round=after
     )
-    saved = session.save()
-    counts = {p.name: SampleCounts.of(library.get(p.name)) for p in parts[:-1]}
-    counts[parts[-1].name] = saved.counts
-    return Trained(decomposition, seed, library.export(parts[-1].name), counts, tuple(rounds))
+    top = parts[-1].name
+    counts = _counts(library, parts, taught[top].counts)
+    return Trained(decomposition, seed, library.export(top), counts, tuple(rounds))
 
 
 CONTROL_EPISODES = 40
 """Episodes the control without bootstrapping may take to reach its budget of examples."""
+
+
+def control_lesson(
+    decomposition: str, budget: int, *, max_episodes: int = CONTROL_EPISODES
+) -> Lesson:
+    """The control's top level: shown to one keeper among idle teammates, no rounds, by the
+    same demonstrator teaching every transition, in episodes set up alternately with the
+    trainee closest to the ball and away from it (a demonstration, then corrections), until the
+    session holds ``budget`` examples or more."""
+    part = _check(decomposition)[-1]
+    top = _top_session(TRAIN_SPEED[decomposition])
+
+    def session(setup: Setup, draft: Automaton) -> TrainingSession:
+        s = top(setup, draft)
+        s.held = np.arange(KEEPERS) != s.trainee
+        return s
+
+    def enough(s: TrainingSession) -> bool:
+        return s.counts.total >= budget
+
+    return Lesson(
+        part.name,
+        part.draft,
+        session,
+        lambda _: Demonstrator(part),
+        summary="the top level without bootstrapping (the control)",
+        episodes=max_episodes,
+        steps=400,
+        place=_placer(None),
+        over=lambda v, ep: _new_episode(v, ep) or enough(ep.session),
+        enough=enough,
+        seed=200,
+    )
 
 
 def train_without_bootstrap(
@@ -564,48 +625,33 @@ def train_without_bootstrap(
 ) -> Trained:
     """The control: the top level shown to one keeper among idle teammates, no rounds.
 
-    The lower automata are trained as by :func:`train` (same seed, so the same automata); the
-    same demonstrator, teaching every transition, shows the top level in episodes set up
-    alternately with the trainee closest to the ball and away from it (a demonstration, then
-    corrections) until the session holds ``budget`` examples or more.
+    The lower automata are trained as by :func:`train` (same seed, so the same automata), then
+    the top level by :func:`control_lesson`.
 
     Returns:
         the result, its ``rounds`` empty.
     """
     parts = _check(decomposition)
-    library = train_lower(decomposition, seed)
-    speed = TRAIN_SPEED[decomposition]
-    session = _top_session(library, parts[-1], speed, seed * 1000 + 200)
-    session.held = np.arange(KEEPERS) != session.trainee
-    rng = np.random.default_rng(seed * 1000 + 200)
-    teacher = Demonstrator(parts[-1])
-
-    def stop(v: View) -> bool:
-        return bool(_field(v.world).restarted[v.agent]) or session.counts.total >= budget
-
-    for episode in range(max_episodes):
-        if session.counts.total >= budget:
-            break
-        restart_with(_field(session.world), session.trainee, closest=episode % 2 == 0, rng=rng)
-        session.restart()
-        drive = run_teacher if episode == 0 else coach
-        drive(session, teacher, 400, stop=stop)
-    saved = session.save()
-    counts = {p.name: SampleCounts.of(library.get(p.name)) for p in parts[:-1]}
-    counts[parts[-1].name] = saved.counts
-    return Trained(decomposition, seed, library.export(parts[-1].name), counts, ())
+    control = control_lesson(decomposition, budget, max_episodes=max_episodes)
+    library = Library(Database(":memory:"), Keepaway)
+    plan = (*_lower_lessons(decomposition), control)
+    taught = Curriculum(Keepaway.name, plan).run(library, seed)
+    counts = _counts(library, parts, taught[control.name].counts)
+    return Trained(decomposition, seed, library.export(control.name), counts, ())
 
 
 __all__ = [
     "CONTROL_EPISODES",
-    "LESSONS",
+    "CURRICULUM",
+    "LOWER",
+    "RELEVANT",
     "ROUNDS",
     "TRAIN_SPEED",
-    "Lesson",
-    "Round",
     "RoundResult",
     "TeammatesIn",
     "Trained",
+    "control_lesson",
+    "lessons",
     "restart_with",
     "teammate_states",
     "train",

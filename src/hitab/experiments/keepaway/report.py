@@ -20,7 +20,7 @@ import numpy as np
 
 from hitab.domains.keepaway.skills import PASS_END_SPEED
 from hitab.domains.keepaway.teachers import Thresholds
-from hitab.domains.keepaway.training import CONTROL_EPISODES, ROUNDS, TRAIN_SPEED, Trained
+from hitab.domains.keepaway.training import CONTROL_EPISODES, RELEVANT, TRAIN_SPEED, Trained
 from hitab.domains.keepaway.world import Episodes
 from hitab.experiments import stats
 from hitab.experiments.keepaway.analysis import (
@@ -245,7 +245,7 @@ def _bootstrap_section(result: Result) -> list[str]:
         for speed, es in speeds:
             for r in b.trained[d].rounds:
                 m = result.cell("rounds", f"{d}-round{r.round}", speed, pass_end_speed=es)
-                relevant = ROUNDS[d][r.round].relevant.describe()
+                relevant = RELEVANT[d][r.round].describe()
                 lines.append(
                     f"| {d} | after round {r.round} (trainee {r.trainee}) | {relevant} | "
                     f"{r.counts.total} | {es:g} | {_cells(row(m))} |"

@@ -1,11 +1,12 @@
 """Ball servoing (dissertation section 4.2.1): trained by scripted demonstrators, then measured.
 
-Four behaviors are trained on the simulated :mod:`~hitab.domains.servo.world` world, each by its
-scripted teacher (:mod:`~hitab.domains.servo.teachers`) driving a
-:class:`~hitab.training.session.TrainingSession` exactly as a human would: one short
-demonstration in training mode, then episodes in testing mode in which the teacher corrects the
-learned automaton, until it has had nothing to correct for three episodes. Every episode starts
-from a random pose 60 to 200 cm from the ball; none starts from the test positions.
+Four behaviors are trained on the simulated :mod:`~hitab.domains.servo.world` world by the servo
+curriculum (:mod:`~hitab.domains.servo.training`): each by its scripted teacher
+(:mod:`~hitab.domains.servo.teachers`) driving a :class:`~hitab.training.session.TrainingSession`
+exactly as a human would: one short demonstration in training mode, then episodes in testing
+mode in which the teacher corrects the learned automaton, until it has had nothing to correct for
+three episodes. Every episode starts from a random pose 60 to 200 cm from the ball; none starts
+from the test positions.
 
 - ``servo``: the stateful automaton of Figure 4.5 (left, right, forwardL, forwardR);
 - ``servo-stateless``: the same behaviors with one forward state, a policy of the features alone;
@@ -39,7 +40,6 @@ from hitab.experiments.servo.run import (
     evaluate,
     evaluate_teacher,
     run,
-    train,
     train_all,
 )
 
@@ -55,7 +55,6 @@ __all__ = [
     "plot_histograms",
     "report_markdown",
     "run",
-    "train",
     "train_all",
     "write_report",
 ]

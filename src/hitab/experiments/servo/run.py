@@ -9,16 +9,14 @@ from typing import Any
 
 import numpy as np
 
-from hitab.domains.servo.world import REACH, STEP_SECONDS, Servo, training_pose
+from hitab.domains.servo.training import CURRICULUM
+from hitab.domains.servo.world import REACH, STEP_SECONDS, Servo
 from hitab.errors import HitabError
 from hitab.experiments import stats
 from hitab.experiments.servo.design import (
-    DEMONSTRATION_STEPS,
     EVAL_SEED,
     HOLD_STEPS,
-    MAX_EPISODES,
     MAX_STEPS,
-    QUIET_EPISODES,
     TASKS,
     Task,
     Trials,
@@ -27,10 +25,11 @@ from hitab.experiments.servo.design import (
 from hitab.model.automaton import Automaton, Catalog
 from hitab.model.refs import Ref
 from hitab.runtime.vectorised import VectorisedRuntime
+from hitab.training.curriculum import EpisodeLog, Lesson
 from hitab.training.library import Library, SampleCounts
 from hitab.training.session import Saved, TrainingSession
 from hitab.training.storage import Database
-from hitab.training.teacher import EpisodeLog, View, teach
+from hitab.training.teacher import View
 
 
 def evaluate(
@@ -86,10 +85,11 @@ def evaluate_teacher(
 ) -> Trials:
     """Run the scripted demonstrator itself as the controller (a hand-coded baseline)."""
     world = _trial_world(trials, seed)
-    draft = task.draft()
     if task.kind != "reach":
         raise HitabError("the teacher baseline is measured for the servo behaviors only")
-    teacher = task.teacher()
+    lesson = {lesson.name: lesson for lesson in CURRICULUM.plan()}[task.name]
+    draft = lesson.draft()
+    teacher = lesson.teacher(seed)
     vocab = world.vocabulary()
     states = ["start"] * world.n_agents
     end = np.full(world.n_agents, -1)
@@ -154,65 +154,6 @@ class Trained:
         return sum(log.run.corrections for log in self.logs)
 
 
-def _episode_over(kind: str) -> Callable[[View], bool]:
-    def reach(view: View) -> bool:
-        w = view.world
-        return isinstance(w, Servo) and bool(w.distance(np.array([view.agent]))[0] <= REACH)
-
-    def stop(view: View) -> bool:
-        w = view.world
-        touched = isinstance(w, Servo) and bool(w.touched[view.agent])
-        return touched or (view.state == "stop" and view.steps_in_state >= HOLD_STEPS // 2)
-
-    return reach if kind == "reach" else stop
-
-
-def train(
-    library: Library,
-    task: Task,
-    seed: int,
-    *,
-    curve_trials: int | None = 10,
-) -> Trained:
-    """Train one behavior with its teacher and save it in ``library``.
-
-    Args:
-        library: a ``servo`` library (holding ``task.reuses`` if the task reuses an automaton).
-        task: what to train.
-        seed: seeds the training world and the episodes' starting poses.
-        curve_trials: test trials per position after every episode for the learning curve;
-            None measures no curve.
-    """
-    t0 = time.perf_counter()
-    world = Servo(1, seed)
-    poses = np.random.default_rng([seed, 1])
-    session = TrainingSession(world, task.draft(), library=library)
-    curve: list[CurvePoint] = []
-
-    def place(w: Any, k: int) -> None:
-        w.set_pose(0, training_pose(poses, k))
-
-    def measure(s: TrainingSession, log: EpisodeLog) -> None:
-        if curve_trials is None:
-            return
-        res = evaluate(s.automaton, s.catalog, task.kind, trials=curve_trials)
-        curve.append(CurvePoint(log.episode, log.counts, res.successes))
-
-    logs = teach(
-        session,
-        task.teacher(),
-        place,
-        steps=MAX_STEPS,
-        demonstration_steps=DEMONSTRATION_STEPS,
-        quiet=QUIET_EPISODES,
-        max_episodes=MAX_EPISODES,
-        stop=_episode_over(task.kind),
-        after_episode=measure,
-    )
-    saved = session.save()
-    return Trained(task, saved, logs, curve, time.perf_counter() - t0)
-
-
 def train_all(
     library: Library,
     seed: int = 0,
@@ -220,18 +161,36 @@ def train_all(
     curve_trials: int | None = 10,
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, Trained]:
-    """Train the four behaviors of :data:`TASKS` into ``library`` (``hitab train servo``).
+    """Train the four behaviors of :data:`TASKS` into ``library`` with the servo curriculum
+    (:data:`~hitab.domains.servo.training.CURRICULUM`, as ``hitab train servo`` does).
 
-    Task ``k`` is trained with seed ``1000 * seed + k``.
+    Args:
+        library: a ``servo`` library.
+        seed: the curriculum's seed (behavior ``k`` is trained with seed ``1000 * seed + k``).
+        curve_trials: test trials per position after every episode for the learning curve;
+            None measures no curve.
+        progress: called with each behavior's name before it is trained.
     """
     if library.world != Servo.name:
         raise HitabError(f"the servo behaviors need a servo library, got {library.world!r}")
-    out = {}
-    for k, task in enumerate(TASKS.values()):
-        if progress is not None:
-            progress(task.name)
-        out[task.name] = train(library, task, 1000 * seed + k, curve_trials=curve_trials)
-    return out
+    curves: dict[str, list[CurvePoint]] = {name: [] for name in TASKS}
+
+    def measure(lesson: Lesson, s: TrainingSession, log: EpisodeLog) -> None:
+        if curve_trials is None:
+            return
+        res = evaluate(s.automaton, s.catalog, TASKS[lesson.name].kind, trials=curve_trials)
+        curves[lesson.name].append(CurvePoint(log.episode, log.counts, res.successes))
+
+    taught = CURRICULUM.run(
+        library,
+        seed,
+        after_episode=measure,
+        progress=None if progress is None else (lambda lesson: progress(lesson.name)),
+    )
+    return {
+        name: Trained(TASKS[name], t.saved, list(t.episodes), curves[name], t.seconds)
+        for name, t in taught.items()
+    }
 
 
 def examples_to_reach(curve: Sequence[CurvePoint], successes: int) -> CurvePoint | None:
@@ -417,6 +376,5 @@ __all__ = [
     "evaluate",
     "evaluate_teacher",
     "run",
-    "train",
     "train_all",
 ]

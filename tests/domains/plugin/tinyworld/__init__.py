@@ -1,15 +1,33 @@
 """A third-party domain, as another package would ship one: registered through the
 ``hitab.domains`` entry point of its distribution metadata (``tinyworld-0.1.dist-info``), never
-named anywhere in hitab."""
+named anywhere in hitab. It declares a curriculum of one lesson, which ``hitab train tiny`` and
+the trainer page run as they run the built-in domains'."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import numpy as np
 
-from hitab import Domain, DomainSpec, Drawing, FeatureSpec, FunctionBehavior, Vocabulary, World
+from hitab import (
+    Automaton,
+    Curriculum,
+    Domain,
+    DomainSpec,
+    Drawing,
+    FeatureSpec,
+    FunctionBehavior,
+    FunctionTeacher,
+    Lesson,
+    Ref,
+    State,
+    StateKind,
+    Vocabulary,
+    World,
+)
 from hitab.model.features import FloatArray, IntArray
+from hitab.training.curriculum import Episode, agent_session
 
 
 class Tiny(World):
@@ -66,4 +84,45 @@ Tiny.VOCABULARY = Vocabulary.build(
     [],
 )
 
-DOMAIN = DomainSpec(Tiny, "agents on a line (a test plug-in)")
+
+def middle_draft() -> Automaton:
+    """``middle``: step toward the middle of the line."""
+    b = StateKind.BEHAVIOR
+    return Automaton(
+        "middle",
+        (
+            State("start", StateKind.START),
+            State("left", b, Ref("left")),
+            State("right", b, Ref("right")),
+        ),
+        (Ref("x"),),
+    )
+
+
+def toward_middle(state: str, f: Mapping[str, float]) -> str:
+    return "right" if f["x"] < 5.0 else "left"
+
+
+def _anywhere(ep: Episode) -> None:
+    assert isinstance(ep.world, Tiny)
+    ep.world.x[0] = ep.rng.uniform(0.0, 10.0)
+
+
+CURRICULUM = Curriculum(
+    "tiny",
+    (
+        Lesson(
+            "middle",
+            middle_draft,
+            agent_session(lambda setup: Tiny(1, setup.lesson_seed)),
+            lambda seed: FunctionTeacher(toward_middle),
+            summary="step toward the middle",
+            episodes=6,
+            steps=60,
+            place=_anywhere,
+            quiet=2,
+        ),
+    ),
+)
+
+DOMAIN = DomainSpec(Tiny, "agents on a line (a test plug-in)", curriculum=CURRICULUM)

@@ -17,8 +17,12 @@ flat :class:`~hitab.teams.session.TeamSession`) whose world holds the whole team
 - :attr:`Bootstrap.relevant` is the demonstrator's recording condition (the session's
   ``record_when``): while it is false, the trainee is still driven but nothing is recorded.
 
-:func:`bootstrap` drives the rounds with scripted teachers, as a human demonstrator would, each
-round with its own teacher and condition (the order of lines 1416 and 1465).
+A curriculum lesson with rounds (:class:`~hitab.training.curriculum.Round`) drives the rounds
+with scripted teachers, as a human demonstrator would, each round with its own teacher and
+condition (the order of lines 1416 and 1465); the web trainer drives them by hand.
+
+The protocol needs a session only, not a team of controllers, which is why it lives here, beside
+the session, and not in :mod:`hitab.teams`.
 
 **Choice** (the text does not say): the session holds one automaton for the whole team, so the
 teammates run the version learned last: the one distributed when the round began, and, within a
@@ -28,17 +32,13 @@ mode only keeps the teammates on the distributed version throughout.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable
 
 import numpy as np
 
 from hitab.errors import HitabError
 from hitab.model.features import IntArray
-from hitab.model.world import World
-from hitab.training.library import SampleCounts
 from hitab.training.session import TrainingSession
-from hitab.training.teacher import Teacher, TeacherRun, View, coach, run_teacher
 
 Relevant = Callable[[TrainingSession], bool]
 """``relevant(session)``: whether the other agents are in a state worth recording now."""
@@ -114,99 +114,4 @@ class Bootstrap:
         return nxt
 
 
-@dataclass(frozen=True)
-class BootstrapRound:
-    """One round of :func:`bootstrap`: who demonstrates what, when it is worth recording.
-
-    Args:
-        teacher: the round's demonstrator.
-        episodes: episodes in the round.
-        steps: at most this many steps per episode.
-        relevant: the round's recording condition (None: always record).
-        corrections: whether episodes after the demonstrations are in testing mode, the
-            teacher correcting the learned automaton (True), or demonstrations too (False).
-        stop: ends an episode early.
-        demonstrations: episodes in training mode at the start of the round; 0 makes the
-            round correct the distributed behavior from its first episode (the demonstrator
-            watches the team and steps in only where the new transition is needed).
-        place: sets up this round's episodes instead of :func:`bootstrap`'s ``place``.
-    """
-
-    teacher: Teacher
-    episodes: int
-    steps: int
-    relevant: Relevant | None = None
-    corrections: bool = True
-    stop: Callable[[View], bool] | None = None
-    demonstrations: int = 1
-    place: Callable[[World, int], None] | None = None
-
-
-@dataclass(frozen=True)
-class RoundLog:
-    """What one round of :func:`bootstrap` did.
-
-    Attributes:
-        round: its index.
-        trainee: the agent trained.
-        runs: one :class:`~hitab.training.teacher.TeacherRun` per episode.
-        counts: the session's sample counts at the end of the round.
-    """
-
-    round: int
-    trainee: int
-    runs: tuple[TeacherRun, ...]
-    counts: SampleCounts
-
-
-def bootstrap(
-    session: TrainingSession,
-    rounds: Sequence[BootstrapRound],
-    place: Callable[[World, int], None],
-    *,
-    seed: int = 0,
-    after_round: Callable[[Bootstrap, RoundLog], None] | None = None,
-) -> list[RoundLog]:
-    """Train by behavior bootstrapping: each round among the previous round's behavior.
-
-    Every episode starts with ``place(world, episode)`` (the demonstrator sets the scene; a
-    global episode counter; a round's own ``place`` wins) and :meth:`TrainingSession.restart`.
-    The round's first ``demonstrations`` episodes (one by default) are in training mode; the
-    others are corrections (testing mode) unless the round says not. After each round but the
-    last the behavior is distributed.
-
-    Args:
-        session: the session (its world holds the team).
-        rounds: the rounds, in training order.
-        place: sets up each episode.
-        seed: seed of the trainees' draw.
-        after_round: called after every round (e.g. to measure the team).
-
-    Returns:
-        one log per round.
-    """
-    boot = Bootstrap(session, seed=seed)
-    logs: list[RoundLog] = []
-    episode = 0
-    for k, r in enumerate(rounds):
-        boot.relevant = r.relevant
-        runs = []
-        for e in range(r.episodes):
-            (r.place or place)(session.world, episode)
-            episode += 1
-            session.restart()
-            r.teacher.reset()
-            correcting = r.corrections and e >= r.demonstrations
-            drive = coach if correcting else run_teacher
-            runs.append(drive(session, r.teacher, r.steps, stop=r.stop))
-        log = RoundLog(k, session.trainee, tuple(runs), session.counts)
-        logs.append(log)
-        if after_round is not None:
-            after_round(boot, log)
-        if k + 1 < len(rounds):
-            boot.distribute()
-    boot.relevant = None
-    return logs
-
-
-__all__ = ["Bootstrap", "BootstrapRound", "Relevant", "RoundLog", "bootstrap"]
+__all__ = ["Bootstrap", "Relevant"]
