@@ -231,6 +231,15 @@ class Bootstrap(_Msg):
     on: bool
 
 
+class TrainLesson(_Msg):
+    """Teach one lesson of a world's curriculum into the library (as ``hitab train`` does)."""
+
+    type: Literal["train_lesson"]
+    world: Name
+    lesson: Name
+    seed: int = Field(0, ge=0, le=2**31 - 1)
+
+
 ClientMessage = Annotated[
     Pause
     | Resume
@@ -257,7 +266,8 @@ ClientMessage = Annotated[
     | Export
     | Import
     | Distribute
-    | Bootstrap,
+    | Bootstrap
+    | TrainLesson,
     Field(discriminator="type"),
 ]
 

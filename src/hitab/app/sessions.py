@@ -3,8 +3,9 @@
 :class:`Sessions` resumes the last session when the trainer starts, and handles the messages
 that change the session (``new_session``, ``continue``, ``open_session``), say what a new one
 may use (``palette``) and move automata in and out of the library (``save``, ``export``,
-``import``). What it changes is the
-:class:`~hitab.app.trainer.Trainer`'s state; the settings and teams it records go through the
+``import``, and ``train_lesson``: a lesson of the world's curriculum teaches one, through the
+domain's :meth:`~hitab.domains.spec.DomainSpec.train` as ``hitab train`` does). What it changes
+is the :class:`~hitab.app.trainer.Trainer`'s state; the settings and teams it records go through the
 trainer's :class:`~hitab.app.store.Store`.
 
 **Choices** (documented in docs/trainer.md):
@@ -214,3 +215,13 @@ class Sessions:
         names = ", ".join(f"{i.name} v{i.version}" for i in done) or "nothing new"
         reply = ("me", {"type": "info", "message": f"imported {names}"})
         return [*self.trainer.library_reply(), reply]
+
+    def _on_train_lesson(self, msg: p.TrainLesson) -> list[Reply]:
+        t = get_domain(msg.world).train(self.trainer.db, seed=msg.seed, lessons=[msg.lesson])
+        taught = t[msg.lesson]
+        info = (
+            f"taught {msg.lesson}: {taught.library} v{taught.saved.version} "
+            f"({taught.counts.total} examples, {taught.counts.provided} provided, "
+            f"{len(taught.episodes)} episodes)"
+        )
+        return [*self.trainer.library_reply(), ("me", {"type": "info", "message": info})]

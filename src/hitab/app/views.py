@@ -69,6 +69,7 @@ def world_info(spec: DomainSpec) -> dict[str, Any]:
         "targets": sorted(v.targets),
         "drawing": spec.world.drawing.to_dict(),
         "controllers": spec.team is not None,
+        "lessons": [lesson.outline() for lesson in spec.lessons()] if spec.curriculum else [],
         "draft": {
             "states": [
                 {"name": st.name, "run": str(st.run) if st.run else None, "kind": st.kind.value}

@@ -127,6 +127,7 @@ class Library:
             self.world = world.name
             self.vocabulary = world.VOCABULARY
         self._catalog: Catalog | None = None
+        self._seen = -1  # the database's versions_added when the catalog was made
 
     def _parse_row(self, row: AutomatonRow) -> tuple[Automaton, Catalog]:
         try:
@@ -149,11 +150,13 @@ class Library:
     def catalog(self) -> Catalog:
         """The world's vocabulary and the latest version of every library automaton.
 
-        The catalog is shared and cached until the next save or import: read from it, resolve
+        The catalog is shared and cached until the next save or import (through this library or
+        another on the same database object, such as a curriculum's): read from it, resolve
         names with it, run automata with it; add automata through :meth:`save`.
         """
-        if self._catalog is None:
+        if self._catalog is None or self._seen != self.db.versions_added:
             self._catalog = self._readable_catalog()
+            self._seen = self.db.versions_added
         return self._catalog
 
     def _readable_catalog(self) -> Catalog:
@@ -275,7 +278,7 @@ class Library:
             n_provided=counts.provided,
             session=session,
         )
-        self._catalog = catalog
+        self._catalog, self._seen = catalog, self.db.versions_added
         return version
 
     def entries(self) -> list[LibraryEntry]:
@@ -363,5 +366,5 @@ class Library:
                     out.append(Imported(a.name, version, False))
                     continue
             out.append(Imported(a.name, self._store(a, catalog, None), True))
-        self._catalog = catalog
+        self._catalog, self._seen = catalog, self.db.versions_added
         return out

@@ -215,6 +215,9 @@ class Database:
         """Rows skipped because they do not read: what each is, and why (in the order found;
         each once). The rows stay in the file as they are."""
         self._lost: str | None = None
+        self.versions_added = 0
+        """Library versions stored through this connection so far (libraries reading it see
+        when their cached catalog is out of date)."""
         prepare(self.path)
         try:
             self._conn = sqlite3.connect(
@@ -502,6 +505,7 @@ class Database:
                     document,
                 ),
             )
+        self.versions_added += 1
         return version
 
     def _automaton_rows(self, rows: Sequence[Sequence[Any]]) -> list[AutomatonRow]:

@@ -142,7 +142,7 @@ function handle(msg) {
       break;
     case "notice": status("note: " + msg.message, true); break;
     case "info":
-      answered(["save", "import", "take_over"], msg.message);
+      answered(["save", "import", "take_over", "train_lesson"], msg.message);
       succeeded(msg.message);
       break;
   }
@@ -203,6 +203,7 @@ function showSession(s) {
   $("rules").textContent = s.rules || "(switch to testing (T) to learn the transitions and see their rules)";
   $("warnings").replaceChildren(...(s.warnings || []).map((w) => h("div", {}, `warning: ${w}`)));
   view.setSession(s, drawingOf(s.world));
+  if (isNew) showLessons(s.world);
   if (isNew) {
     $("savename").value = s.name;
     $("savemsg").textContent = "";
@@ -329,6 +330,20 @@ window.addEventListener("resize", layout);
 const libraryActions = {
   continue: (name) => { expect("continue", $("savemsg")); send({ type: "continue", name, agents: +$("nagents").value || 1 }); },
   export: (name) => { expect("export", $("savemsg")); send({ type: "export", name }); },
+};
+
+/** The lessons of the world's curriculum, to teach one into the library. */
+function showLessons(world) {
+  const w = worlds.find((x) => x.name === world);
+  const lessons = (w && w.lessons) || [];
+  $("curriculum").hidden = !lessons.length;
+  $("lesson").replaceChildren(...lessons.map((l) => h("option", { value: l.name, title: l.summary }, l.name)));
+}
+
+$("teach").onclick = () => {
+  if (!session || !$("lesson").value) return;
+  expect("train_lesson", $("savemsg"));
+  send({ type: "train_lesson", world: session.world, lesson: $("lesson").value });
 };
 
 function openSession(id) {
