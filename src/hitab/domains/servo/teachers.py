@@ -7,7 +7,8 @@ that stops turning a few pixels early, so each threshold comes with some slack.
 
 The teachers read only what the trainee reads (the camera features and its state), so that what
 they demonstrate can be learned from the features the automaton selects. They are kept apart from
-the world module because they build on :mod:`hitab.training`, which imports the worlds.
+the world module because they build on :mod:`hitab.training`; the curriculum that uses them is
+:mod:`hitab.domains.servo.training`.
 """
 
 from __future__ import annotations
@@ -118,11 +119,16 @@ def _stop_sets(view: View) -> tuple[bool, bool]:
 
 
 class _NotYet:
-    """Says "keep doing this" once per episode while the ball is nearly large enough to stop."""
+    """Says "keep doing this" once per episode while the ball is nearly large enough to stop
+    (the teachers that stop hold one; :meth:`reset` starts an episode)."""
 
-    said = False
+    def __init__(self) -> None:
+        self.said = False
 
-    def not_yet(self, view: View) -> bool:
+    def reset(self) -> None:
+        self.said = False
+
+    def __call__(self, view: View) -> bool:
         f = view.features
         lo, hi = NOT_YET
         if self.said or view.state == "stop" or not _seen(f):
@@ -133,12 +139,15 @@ class _NotYet:
         return False
 
 
-class MonolithicTeacher(StatefulTeacher, _NotYet):
+class MonolithicTeacher(StatefulTeacher):
     """Demonstrates approach-then-stop in one automaton: :class:`StatefulTeacher`, and stop (and
     stay stopped) once the ball is large."""
 
+    def __init__(self) -> None:
+        self.not_yet = _NotYet()
+
     def reset(self) -> None:
-        self.said = False
+        self.not_yet.reset()
 
     def keep_doing(self, view: View) -> bool:
         return view.state in FORWARD_STATES and self.not_yet(view)
@@ -161,11 +170,14 @@ class MonolithicTeacher(StatefulTeacher, _NotYet):
         return out
 
 
-class StopTeacher(ServoTeacher, _NotYet):
+class StopTeacher(ServoTeacher):
     """Demonstrates the upper automaton of the hierarchical version: approach, then stop."""
 
+    def __init__(self) -> None:
+        self.not_yet = _NotYet()
+
     def reset(self) -> None:
-        self.said = False
+        self.not_yet.reset()
 
     def keep_doing(self, view: View) -> bool:
         return view.state == "approach" and self.not_yet(view)
