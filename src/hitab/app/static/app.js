@@ -336,7 +336,7 @@ const libraryActions = {
 function showLessons(world) {
   const w = worlds.find((x) => x.name === world);
   const lessons = (w && w.lessons) || [];
-  $("curriculum").hidden = !lessons.length;
+  $("curriculum").style.display = lessons.length ? "" : "none";   // .row's display wins over hidden
   $("lesson").replaceChildren(...lessons.map((l) => h("option", { value: l.name, title: l.summary }, l.name)));
 }
 
