@@ -20,4 +20,4 @@ def test_the_page_teaches_a_lesson_of_the_worlds_curriculum(
     page.click("#teach")
     page.wait_for_selector("#library td:text-is('servo')", timeout=120_000)
     wait_for(page, "() => document.getElementById('savemsg').textContent.startsWith('taught')")
-    assert "taught servo: servo v1 (23 examples" in page.inner_text("#savemsg")
+    assert "taught servo v1: 23 samples, 12 provided" in page.inner_text("#savemsg")

@@ -40,7 +40,9 @@ def test_a_lesson_is_taught_into_the_library(trainer: Trainer) -> None:
     replies = send(trainer, type="train_lesson", world="servo", lesson="servo")
     kinds = [m["type"] for _, m in replies]
     assert kinds == ["library", "info"]
-    assert replies[1][1]["message"].startswith("taught servo: servo v1 (23 examples, 12 provided")
+    assert replies[1][1]["message"].startswith(
+        "taught servo v1: 23 samples, 12 provided, 8 episodes"
+    )
     assert [i["name"] for i in replies[0][1]["items"]] == ["servo"]
     # the same lesson as the command line's: its next lesson builds on it
     send(trainer, type="train_lesson", world="servo", lesson="approach-stop")

@@ -218,10 +218,5 @@ class Sessions:
 
     def _on_train_lesson(self, msg: p.TrainLesson) -> list[Reply]:
         t = get_domain(msg.world).train(self.trainer.db, seed=msg.seed, lessons=[msg.lesson])
-        taught = t[msg.lesson]
-        info = (
-            f"taught {msg.lesson}: {taught.library} v{taught.saved.version} "
-            f"({taught.counts.total} examples, {taught.counts.provided} provided, "
-            f"{len(taught.episodes)} episodes)"
-        )
-        return [*self.trainer.library_reply(), ("me", {"type": "info", "message": info})]
+        info = {"type": "info", "message": f"taught {t[msg.lesson].describe()}"}
+        return [*self.trainer.library_reply(), ("me", info)]

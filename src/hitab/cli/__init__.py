@@ -313,14 +313,8 @@ def train(
             library = Library(database, spec.world)
             doc = curriculum.export(library, taught, curriculum.values(**options))
     out.print(f"trained into {db} (world {domain}):", markup=False)
-    for name, t in taught.items():
-        where = "" if t.library == domain else f" ({t.library})"
-        c = t.counts
-        out.print(
-            f"  {name} v{t.saved.version}{where}: {c.total} samples, {c.provided} provided, "
-            f"{len(t.episodes)} episodes, {t.corrections} corrections",
-            markup=False,
-        )
+    for t in taught.values():
+        out.print(f"  {t.describe()}", markup=False)
     if out_file is not None and doc is not None:
         try:
             out_file.parent.mkdir(parents=True, exist_ok=True)

@@ -330,6 +330,16 @@ class Taught:
         """Corrections over all episodes."""
         return sum(e.run.corrections for e in self.episodes)
 
+    def describe(self) -> str:
+        """One line, e.g. ``servo v1: 23 samples, 12 provided, 8 episodes, 10 corrections``
+        (``control-forage-1 v1 (foraging:L1): ...`` for a controller level's library)."""
+        where = f" ({self.library})" if ":" in self.library else ""
+        c = self.counts
+        return (
+            f"{self.lesson.name} v{self.saved.version}{where}: {c.total} samples, "
+            f"{c.provided} provided, {len(self.episodes)} episodes, {self.corrections} corrections"
+        )
+
 
 AfterEpisode = Callable[[Lesson, TrainingSession, EpisodeLog], None]
 """``after_episode(lesson, session, log)``: called after every episode (a learning curve)."""
