@@ -11,7 +11,7 @@ database before the pages are told it exists; what changes is the
 
 - Other agents of the trainee's level are held in ``start`` until *distribute* is pressed; from
   then on they run the session's learned automaton, and every switch to testing updates what
-  they run. With *bootstrap* on, the session is bootstrapped (:class:`~hitab.teams.Bootstrap`,
+  they run. With *bootstrap* on, the session is bootstrapped (:class:`~hitab.training.Bootstrap`,
   chapter 6): the others idle in ``start`` in round 0, and each *distribute* ends a round (the
   automaton is learned, everyone runs it) and draws the next trainee at random.
 - *Take over* (testing mode) is the demonstrator's correction in one key: training mode, the
