@@ -24,6 +24,10 @@ A :class:`TrainingSession` follows design section 4 and section 4.1 of the disse
 - **Saving.** :meth:`~TrainingSession.save` trims the states no example uses and the features no
   classifier reads (:func:`trim`), keeps the examples, and stores a new library version.
   :meth:`TrainingSession.resume` continues training a library automaton.
+
+The session extends :class:`~hitab.training.trainee.TraineeWorld` (the world, the trainee, the
+runtime stepping them, held agents, hooks) and holds an :class:`~hitab.training.records.ExampleLog`
+(the stored examples and their undo history); this module records, learns, corrects and saves.
 """
 
 from __future__ import annotations
@@ -36,24 +40,15 @@ import numpy as np
 from hitab.errors import DefinitionError, HitabError
 from hitab.learn.base import TransitionClassifier
 from hitab.learn.fitting import fit_transitions
-from hitab.model.automaton import (
-    START,
-    Automaton,
-    Catalog,
-    Example,
-    StateKind,
-    builtin_domain,
-)
+from hitab.model.automaton import START, Automaton, Example, StateKind
 from hitab.model.document import automaton_to_dict
-from hitab.model.features import IntArray
 from hitab.model.refs import Ref
 from hitab.model.world import World
-from hitab.runtime.base import Hook, Runtime, StepRecord
-from hitab.runtime.vectorised import VectorisedRuntime
 from hitab.training.library import Library, SampleCounts
-from hitab.training.records import Mode, Recorded, Saved, _Action
+from hitab.training.records import ExampleLog, Mode, Recorded, Saved
 from hitab.training.storage import Database
-from hitab.training.trim import available_features, one_shot, trim
+from hitab.training.trainee import TraineeWorld
+from hitab.training.trim import one_shot, trim
 
 __all__ = ["Mode", "Recorded", "Saved", "TrainingSession"]
 
@@ -61,7 +56,7 @@ if TYPE_CHECKING:
     from hitab.training.unlearn import UnlearningResult
 
 
-class TrainingSession:
+class TrainingSession(TraineeWorld):
     """One demonstrator training one automaton for one trainee agent of a world.
 
     Args:
@@ -95,65 +90,21 @@ class TrainingSession:
     ) -> None:
         if library is None:
             library = Library(Database(":memory:"), type(world))
-        if library.world != world.library_name():
-            raise HitabError(
-                f"the library is for world {library.world!r}, the session's world is "
-                f"{world.library_name()!r}"
-            )
-        if not 0 <= trainee < world.n_agents:
-            raise HitabError(f"trainee must be in [0, {world.n_agents}), got {trainee}")
-        self.world = world
-        self.library = library
-        self.trainee = trainee
-        bindings = dict(bindings or {})
-        targets = library.vocabulary.targets
-        for p in draft.params:
-            if bindings.get(p) not in targets:
-                raise DefinitionError(
-                    f"parameter {p!r} of {draft.name!r} must be bound to a target for training, "
-                    f"got {bindings.get(p)!r} (targets: {', '.join(sorted(targets))})"
-                )
-        self.bindings = {p: bindings[p] for p in draft.params}
-        lib = library.catalog()
-        deps: dict[str, Automaton] = {}
-        for s in draft.states:
-            if s.kind is StateKind.AUTOMATON and s.run is not None:
-                child = lib[s.run.name]
-                for x in [*lib.dependencies(child), child]:
-                    if x.name != draft.name:
-                        deps.setdefault(x.name, x)
-        self._draft = draft.replace(examples=())
-        self.catalog = Catalog(lib.vocabulary)
-        """The session's private catalog: the draft and the library automata it runs."""
-        self.catalog.add_all([*deps.values(), self._draft])
-        self._root = Ref(draft.name, tuple(self.bindings[p] for p in draft.params))
-        self._features = available_features(self.catalog, self._draft)
-        self._hooks: list[Hook] = []
-        self._rt = self._make_runtime()
-        self._examples: dict[int, Recorded] = {}
-        self._undo: list[_Action] = []
-        self._next_action = 1
+        bare = draft.replace(examples=())
+        super().__init__(world, bare, library=library, trainee=trainee, bindings=bindings)
         self._automaton: Automaton | None = None
         self._learned: dict[str, TransitionClassifier] = {}
-        self._mode = Mode.TRAINING
-        self._selected = START
-        self._held: np.ndarray | None = None
         self._record_when: Callable[[TrainingSession], bool] | None = None
         db = library.db
         if session_id is not None:
             self.id = db.session(session_id).id
-            for row in db.examples(self.id):
-                self._examples[row.id] = Recorded(row.id, row.example, row.action)
-                self._next_action = max(self._next_action, row.action + 1)
+            self._log = ExampleLog(db, self.id)
+            self._log.load()
             self.automaton  # noqa: B018 - checks the stored examples against the draft now
             return
-        self.id = db.new_session(
-            library.world, draft.name, automaton_to_dict(self._draft), base_version
-        )
-        if draft.examples:
-            ids = db.add_examples(self.id, 0, draft.examples)
-            for i, e in zip(ids, draft.examples, strict=True):
-                self._examples[i] = Recorded(i, e, 0)
+        self.id = db.new_session(library.world, draft.name, automaton_to_dict(bare), base_version)
+        self._log = ExampleLog(db, self.id)
+        self._log.inherit(draft.examples)
 
     @classmethod
     def resume(
@@ -222,11 +173,6 @@ class TrainingSession:
     # -- what the demonstrator sees -----------------------------------------------------------
 
     @property
-    def runtime(self) -> VectorisedRuntime:
-        """The runtime stepping the world (replaced by :meth:`restart`)."""
-        return self._rt
-
-    @property
     def mode(self) -> Mode:
         """Training or testing; setting it to testing learns the classifiers."""
         return self._mode
@@ -244,51 +190,16 @@ class TrainingSession:
         self._mode = new
 
     @property
-    def state(self) -> str:
-        """The trainee's current root state (in training mode: the one selected)."""
-        if self._mode is Mode.TRAINING:
-            return self._selected
-        return self._runtime_state()
-
-    def _runtime_state(self) -> str:
-        index = int(self._rt.stacks()[self.trainee, 0])
-        return self._draft.states[index].name
-
-    @property
-    def stack(self) -> list[str]:
-        """The trainee's state names from the root down, as the runtime has them."""
-        return self._rt.stack_names(self.trainee)
-
-    @property
-    def feature_refs(self) -> tuple[Ref, ...]:
-        """Every feature recorded with each example (see :func:`available_features`)."""
-        return tuple(self._features)
-
-    def features(self) -> dict[str, float]:
-        """The value of every available feature for the trainee now, keyed by reference text."""
-        rt, agent = self._rt, self.trainee
-        idx = np.array([agent])
-        out: dict[str, float] = {}
-        for ref in self._features:
-            if builtin_domain(ref) is not None:
-                value = rt.builtin_feature(ref)[agent]
-            else:
-                args = tuple(self.bindings.get(a, a) for a in ref.args)
-                value = self.world.feature(Ref(ref.name, args), idx)[0]
-            out[str(ref)] = float(value)
-        return out
-
-    @property
     def examples(self) -> list[Recorded]:
         """The session's live examples with their ids, in recording order."""
-        return list(self._examples.values())
+        return self._log.records
 
     @property
     def automaton(self) -> Automaton:
         """The draft with the session's examples (not trimmed)."""
         if self._automaton is None:
             self._automaton = self._draft.replace(
-                examples=tuple(r.example for r in self._examples.values())
+                examples=tuple(r.example for r in self._log.records)
             )
         return self._automaton
 
@@ -336,13 +247,7 @@ class TrainingSession:
             raise HitabError(f"{what} needs training mode, the session is in {self._mode} mode")
 
     def _record(self, examples: Sequence[Example]) -> list[int]:
-        action = self._next_action
-        self._next_action += 1
-        ids = self.library.db.add_examples(self.id, action, examples)
-        items = [Recorded(i, e, action) for i, e in zip(ids, examples, strict=True)]
-        for r in items:
-            self._examples[r.id] = r
-        self._undo.append(_Action("record", items))
+        ids = self._log.record(examples)
         self._automaton = None
         return ids
 
@@ -384,16 +289,12 @@ class TrainingSession:
         return self._record([Example(cur, cur, self.features(), True)])[0]
 
     def delete(self, example_id: int) -> None:
-        """Delete one example of the session (undoable)."""
-        item = self._examples.get(example_id)
-        if item is None:
-            raise HitabError(
-                f"session {self.id} has no example {example_id} "
-                f"(ids: {', '.join(map(str, self._examples)) or 'none'})"
-            )
-        self.library.db.set_deleted([example_id], True)
-        del self._examples[example_id]
-        self._undo.append(_Action("delete", [item]))
+        """Delete one example of the session (undoable).
+
+        Raises:
+            HitabError: no such example (naming the session's ids).
+        """
+        self._log.delete([example_id])
         self._automaton = None
 
     def undo(self) -> list[int]:
@@ -404,19 +305,7 @@ class TrainingSession:
         Raises:
             HitabError: nothing to undo.
         """
-        if not self._undo:
-            raise HitabError("nothing to undo")
-        action = self._undo.pop()
-        ids = [r.id for r in action.items]
-        if action.kind == "record":
-            self.library.db.set_deleted(ids, True)
-            for i in ids:
-                self._examples.pop(i, None)
-        else:
-            self.library.db.set_deleted(ids, False)
-            for r in action.items:
-                self._examples[r.id] = r
-            self._examples = dict(sorted(self._examples.items()))
+        ids = self._log.undo()
         self._automaton = None
         return ids
 
@@ -451,13 +340,10 @@ class TrainingSession:
         )
         if preview:
             return result
-        ids = list(self._examples)  # aligned with self.automaton.examples
-        removed = [self._examples[ids[i]] for i in result.removed_indices]
+        ids = [r.id for r in self._log.records]  # aligned with self.automaton.examples
+        removed = [ids[i] for i in result.removed_indices]
         if removed:
-            self.library.db.set_deleted([r.id for r in removed], True)
-            for r in removed:
-                del self._examples[r.id]
-            self._undo.append(_Action("delete", removed))
+            self._log.delete(removed)
         dropped = set(result.dropped_corrective)
         kept = [e for i, e in enumerate(corrective) if i not in dropped]
         if kept:
@@ -502,49 +388,6 @@ class TrainingSession:
         self._learned = fit_transitions(self.catalog, a)
         return dict(self._learned)
 
-    def step(self, hold: np.ndarray | None = None) -> StepRecord:
-        """Advance the world by one step.
-
-        In training mode the trainee is forced into the selected state (entered exactly as a
-        learned transition would enter it); in testing mode it runs the learned automaton. Other
-        agents run the learned automaton too, unless held.
-
-        Args:
-            hold: optional boolean array of shape (n_agents,): agents kept in the start state
-                this step (idle), e.g. the rest of a team while only the trainee is trained. The
-                trainee is never held in training mode. Default: :attr:`held`.
-        """
-        n = self.world.n_agents
-        forced = np.full(n, -1, dtype=np.intp)
-        if hold is None:
-            hold = self.held
-        if hold is not None:
-            mask = np.asarray(hold, dtype=bool)
-            if mask.shape != (n,):
-                raise HitabError(f"hold must have shape ({n},), got {mask.shape}")
-            forced[mask] = self._draft.index(START)
-        if self._mode is Mode.TRAINING:
-            forced[self.trainee] = self._draft.index(self._selected)
-        record = self._advance(forced if (forced >= 0).any() else None)
-        if self._mode is Mode.TRAINING:
-            self._selected = self._runtime_state()  # a flag state returns to start at once
-        return record
-
-    @property
-    def held(self) -> np.ndarray | None:
-        """Agents every :meth:`step` keeps in ``start`` unless told otherwise: boolean array of
-        shape (n_agents,), or None (nobody). Behavior bootstrapping's first round holds the
-        trainee's teammates this way (:mod:`hitab.training.bootstrap`)."""
-        return self._held
-
-    @held.setter
-    def held(self, mask: np.ndarray | None) -> None:
-        if mask is not None:
-            mask = np.asarray(mask, dtype=bool)
-            if mask.shape != (self.world.n_agents,):
-                raise HitabError(f"held must have shape ({self.world.n_agents},), got {mask.shape}")
-        self._held = mask
-
     @property
     def record_when(self) -> Callable[[TrainingSession], bool] | None:
         """The demonstrator's recording condition, or None (always record).
@@ -562,81 +405,6 @@ class TrainingSession:
 
     def _recording(self) -> bool:
         return self._record_when is None or bool(self._record_when(self))
-
-    def set_trainee(self, agent: int) -> None:
-        """Train another agent of the world from now on (its current state is kept)."""
-        if not 0 <= agent < self.world.n_agents:
-            raise HitabError(f"trainee must be in [0, {self.world.n_agents}), got {agent}")
-        self.trainee = agent
-        self._selected = self._runtime_state()
-
-    @property
-    def level(self) -> int:
-        """The trainee's level: 0 for an agent, ``k`` for a level-``k`` controller."""
-        return 0
-
-    @property
-    def base_world(self) -> World:
-        """The world the agents live in (for a controller, the world under its team)."""
-        return self.world
-
-    @property
-    def agents_runtime(self) -> Runtime:
-        """The runtime of the world's agents (for a controller, the bottom of its team)."""
-        return self._rt
-
-    def trainee_agents(self) -> IntArray:
-        """The agents of :attr:`base_world` the trainee is or commands: array of indices."""
-        return np.array([self.trainee], dtype=np.intp)
-
-    def member_of(self, agent: int) -> int:
-        """The member of the trainee's level that agent ``agent`` of :attr:`base_world` is or
-        is commanded by (what a click on that agent selects).
-
-        Raises:
-            HitabError: no such agent.
-        """
-        if not 0 <= agent < self.base_world.n_agents:
-            raise HitabError(f"agent index must be in [0, {self.base_world.n_agents}), got {agent}")
-        return agent
-
-    def reset_world(self, world: World) -> None:
-        """Replace the world (e.g. a fresh one with another seed); every agent restarts.
-
-        Raises:
-            HitabError: a world of another kind, or too few agents for the trainee.
-        """
-        if world.name != self.world.name:
-            raise HitabError(f"reset_world needs a {self.world.name!r} world, got {world.name!r}")
-        if self.trainee >= world.n_agents:
-            raise HitabError(
-                f"the trainee is agent {self.trainee}, the new world has {world.n_agents} agents"
-            )
-        self.world = world
-        self.restart()
-
-    def restart(self) -> None:
-        """Put every agent back in the start state (as after repositioning the robot by hand).
-
-        Records nothing; the world itself is left as it is.
-        """
-        self._rt = self._make_runtime()
-        for h in self._hooks:
-            self._rt.add_hook(h)
-        self._selected = START
-
-    def _make_runtime(self) -> VectorisedRuntime:
-        """The runtime of the trainee's level (a subclass may build a whole hierarchy)."""
-        return VectorisedRuntime(self.world, self._root, self.catalog)
-
-    def _advance(self, forced: IntArray | None) -> StepRecord:
-        """Step everything one timestep with the trainee's level forced as given."""
-        return self._rt.step(forced)
-
-    def add_hook(self, hook: Hook) -> None:
-        """Call ``hook(runtime, record)`` after every step (kept across :meth:`restart`)."""
-        self._hooks.append(hook)
-        self._rt.add_hook(hook)
 
     def save(self, name: str | None = None) -> Saved:
         """Trim the automaton and store it in the library as a new version.
