@@ -8,20 +8,12 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-import pytest
-
 SRC = Path(__file__).resolve().parents[1] / "src" / "hitab"
 
 MAX_MODULE_LINES = 700
 MAX_METHODS = 30
 CAPPED = ("training", "app")
 """The packages whose classes are capped at :data:`MAX_METHODS`."""
-
-KNOWN_EXCEPTIONS = {
-    # TrainingSession (44 methods) is to be split by concern (recording, fitting, library
-    # I/O) on its own; remove this entry when that split lands.
-    ("training/session.py", "TrainingSession"),
-}
 
 
 def method_counts(source: str) -> dict[str, int]:
@@ -76,16 +68,6 @@ def test_no_module_over_700_lines() -> None:
 def test_no_class_of_training_or_app_over_30_methods() -> None:
     classes = _classes()
     assert ("app/trainer.py", "Trainer") in classes  # the walk found the classes
-    big = {
-        f"{where}:{name}": n
-        for (where, name), n in classes.items()
-        if n > MAX_METHODS and (where, name) not in KNOWN_EXCEPTIONS
-    }
+    assert ("training/session.py", "TrainingSession") in classes
+    big = {f"{where}:{name}": n for (where, name), n in classes.items() if n > MAX_METHODS}
     assert not big, f"classes over {MAX_METHODS} methods: {big}"
-
-
-@pytest.mark.parametrize(("where", "name"), sorted(KNOWN_EXCEPTIONS))
-def test_each_known_exception_is_still_needed(where: str, name: str) -> None:
-    n = _classes().get((where, name))
-    assert n is not None, f"{where}:{name} no longer exists: remove it from KNOWN_EXCEPTIONS"
-    assert n > MAX_METHODS, f"{where}:{name} has {n} methods now: remove it from KNOWN_EXCEPTIONS"
