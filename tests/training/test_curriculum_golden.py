@@ -11,7 +11,11 @@ old ``train_behaviors``, ``train_controllers`` with the legacy design, and keepa
 and ``train_without_bootstrap`` with the experiment's budget). The old code is gone, so comparing
 old and new in one run is impossible: the file is committed instead, and must never be
 regenerated from the new code to make this test pass. Foraging is recorded at the reduced effort
-its tests use (0.1); servo and keepaway have no effort to reduce.
+its tests use (0.1); servo and keepaway have no effort to reduce. The foraging controllers' four
+digests (and the foraging document's) were recorded again by the old code at commit b05c1c0,
+after the controllers gained a statistic (``agents-done``) that every controller example
+records: their sample counts did not move, and the old and the new code give the same digests
+there.
 
 A digest is the SHA-256 of an automaton's ``hitab.automaton/1`` object (its states, features,
 classifier and every example with every feature value) as canonical JSON, each float rounded to
