@@ -21,7 +21,10 @@ def experiment_prior(
         list[str] | None,
         typer.Option(
             "--table",
-            help="a table of chapter 3: 3.4-3.7, 3.9, 3.10 (lenience) (repeatable)",
+            help=(
+                "a table or figure of chapter 3: 3.1-3.3 (CTO), favors, 3.4-3.7, 3.9, 3.10"
+                " (lenience) (repeatable)"
+            ),
         ),
     ] = None,
     all_: Annotated[bool, typer.Option("--all", help="every table and figure")] = False,
@@ -36,7 +39,7 @@ def experiment_prior(
     ] = False,
     out_dir: OutOption = Path("hitab-results/prior"),
 ) -> None:
-    """Regenerate chapter 3's tables: lenience (Tables 3.4-3.7, 3.9, 3.10)."""
+    """Regenerate chapter 3's tables: CTO (3.1-3.3), favors (Figs. 3.6-3.10), lenience (3.4-3.10)."""
     _needs("experiments", "matplotlib")
     from hitab.experiments.prior import TABLES, Options, run_tables
 

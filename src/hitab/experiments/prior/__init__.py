@@ -1,9 +1,15 @@
 """Chapter 3's tables and figures regenerated (``hitab experiment prior``).
 
 :data:`TABLES` maps each table or figure id of the dissertation's chapter 3 to the runner that
-measures it and writes its report. Ids of one report share a runner (the lenience tables make
-one report), so the command calls each runner once with all the ids asked of it:
+measures it and writes its report. Ids of one report share a runner (Tables 3.1-3.3 compare the
+same three planners' runs; the lenience tables make one report), so the command calls each
+runner once with all the ids asked of it:
 
+- ``"3.1"``, ``"3.2"``, ``"3.3"``: cooperative target observation, K-means against
+  hill-climbing against their combination (:mod:`~hitab.experiments.prior.cto`, the report
+  ``prior-cto.md``);
+- ``"favors"``: the favors experiments 1-5, Figures 3.6-3.10
+  (:mod:`~hitab.experiments.prior.favors`, the report ``prior-favors.md``);
 - ``"3.4"`` to ``"3.7"``, ``"3.9"``, ``"3.10"``: lenience, the lenient CCEA's collaboration
   schemes and the lenient learners in the coordination games
   (:mod:`~hitab.experiments.prior.lenience`, the report ``prior-lenience.md``).
@@ -49,6 +55,18 @@ class Options:
 Runner = Callable[[Sequence[str], Options], list[Path]]
 
 
+def _cto(ids: Sequence[str], options: Options) -> list[Path]:
+    from hitab.experiments.prior.cto import run
+
+    return run(ids, options)
+
+
+def _favors(ids: Sequence[str], options: Options) -> list[Path]:
+    from hitab.experiments.prior.favors import run
+
+    return run(ids, options)
+
+
 def _lenience(ids: Sequence[str], options: Options) -> list[Path]:
     from hitab.experiments.prior.lenience import run
 
@@ -56,6 +74,10 @@ def _lenience(ids: Sequence[str], options: Options) -> list[Path]:
 
 
 TABLES: dict[str, Runner] = {
+    "3.1": _cto,
+    "3.2": _cto,
+    "3.3": _cto,
+    "favors": _favors,
     "3.4": _lenience,
     "3.5": _lenience,
     "3.6": _lenience,
