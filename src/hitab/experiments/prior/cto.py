@@ -17,6 +17,7 @@ This module runs and analyses; :mod:`hitab.experiments.prior.cto_report` writes 
 from __future__ import annotations
 
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -132,12 +133,6 @@ VARIANTS = (
         "half the team: a subset of 12 is then the whole team (centralised)",
     ),
     Variant(
-        "targets-96",
-        "96 targets",
-        Setup(targets=96),
-        "four targets per observer instead of two",
-    ),
-    Variant(
         "box-on-observer",
         "mutation box on the observer",
         Setup(box_on_candidate=False),
@@ -163,7 +158,11 @@ def cells() -> list[Cell]:
 def symbol(a: NDArray[np.float64], b: NDArray[np.float64]) -> tuple[str, float]:
     """The table symbol of two samples of a cell and Welch's p-value: ``>`` when ``a``'s mean
     is significantly higher at :data:`LEVEL`, ``<`` when ``b``'s is, ``=`` otherwise."""
-    _, p = welch(a, b)
+    with warnings.catch_warnings():
+        # Cells where nearly every run observes every target: scipy warns that the variance
+        # lost precision; the test there is far from significant either way.
+        warnings.simplefilter("ignore", RuntimeWarning)
+        _, p = welch(a, b)
     if not p < 1 - LEVEL:
         return "=", p
     return (">" if a.mean() > b.mean() else "<"), p
@@ -341,8 +340,22 @@ def run(
 ) -> list[Path]:
     """Measure the tables ``ids`` and write ``prior-cto.md`` (and its folder) to
     ``options.out``; ``variants`` and ``subset_sizes`` as :func:`measure`'s."""
-    from hitab.experiments.prior.cto_report import write_report
+    from hitab.experiments.prior.cto_report import load, write_report
 
+    if options.report_only:
+        measured, stored_ids, command, seconds = load(options.out)
+        missing = [i for i in ids if i not in stored_ids]
+        if missing:
+            raise HitabError(
+                f"the stored runs under {options.out} are of Tables {', '.join(stored_ids)}, "
+                f"not {', '.join(missing)}"
+            )
+        present = {k[0] for k in measured.values} | {k[0] for k in measured.shared}
+        known = [v for v in variants if v.name in present]
+        written = write_report(ids, measured, known, options.out, command=command, seconds=seconds)
+        for p in written:
+            options.progress(f"rewrote {p}")
+        return written
     runs = options.runs if options.runs is not None else RUNS
     if runs < 2:
         raise HitabError(f"the tables' Welch tests need at least 2 runs, got {runs}")

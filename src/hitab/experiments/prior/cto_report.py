@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from hitab.errors import HitabError
 from hitab.experiments.prior.cto import (
     LEVEL,
     RANGES,
@@ -145,7 +146,7 @@ def _table_section(measured: Measured, table: Table, variant: str) -> list[str]:
         "",
         f"Each cell: the published symbol (lines {table.lines}) / ours, ✓ when they are the "
         f"same. ≫: {a} observes significantly more targets, ≪: {b} does, ≃: no significant "
-        f"difference (Welch, {LEVEL:.3%} level).",
+        f"difference (Welch, {LEVEL * 100:.3f} % level).",
         "",
         *_grid_table(table, ours),
         "",
@@ -398,14 +399,23 @@ def report_markdown(
         f"{s.observers} observers keep as many of {s.targets} wandering targets as they can "
         "within their observation range in a bounded field ([`hitab.prior.cto`]"
         "(../../src/hitab/prior/cto.py)). Every update-rate steps they plan new destinations "
-        "in subsets of 12 with K-means, hill-climbing (1000 iterations, a shrinking mutation "
-        "box, lexicographic acceptance, greedy assignment) or K-means followed by "
+        f"in subsets of {s.subset_size} with K-means, hill-climbing (1000 iterations, a "
+        "shrinking mutation box, lexicographic acceptance, greedy assignment) or K-means "
+        "followed by "
         "hill-climbing ([`hitab.prior.planners`](../../src/hitab/prior/planners.py)). The "
         "measure is the mean over the run of the targets within range of an observer "
         "(line 424). From the text: targets' destinations in a box a quarter of the field "
         "around them, re-drawn on arrival or after 100 steps (line 360); the planners (lines "
         "366-418); subsets of 12 (line 448); the grid of update rates, ranges and speeds "
         "(Tables 3.1-3.3); Welch's tests at the 99.995 % level (line 424).",
+        "",
+        "Agreement with the published grids, cell by cell: "
+        + "; ".join(
+            f"Table {i} {agreement(TABLES[i], grid(measured, TABLES[i], main.name)).same} of 75"
+            for i in ids
+        )
+        + " (details and the opposite cells below; the grids under other choices in "
+        "*Sensitivity*).",
         "",
         "### Our choices (the text does not give them)",
         "",
@@ -504,8 +514,24 @@ def _runs_csv(measured: Measured, path: Path) -> None:
                 w.writerow([f"subset-{size}", p.value, 10, 15, 0.5, k, f"{x:.4f}"])
 
 
-def _summary(ids: Sequence[str], measured: Measured, variants: Sequence[Variant]) -> dict[str, Any]:
-    out: dict[str, Any] = {"runs": measured.runs, "seed": measured.seed, "tables": {}}
+def _summary(
+    ids: Sequence[str],
+    measured: Measured,
+    variants: Sequence[Variant],
+    command: str,
+    seconds: tuple[float, float],
+) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        "command": command,
+        "ids": list(ids),
+        "runs": measured.runs,
+        "seed": measured.seed,
+        "variants": [v.name for v in variants],
+        "seconds": list(seconds),
+        "planner_seconds": {f"{v}/{p.value}": list(t) for (v, p), t in measured.seconds.items()},
+        "shared": {f"{v}/{p.value}": w for (v, p), w in measured.shared.items()},
+        "tables": {},
+    }
     for i in ids:
         t = TABLES[i]
         per = {}
@@ -525,6 +551,48 @@ def _summary(ids: Sequence[str], measured: Measured, variants: Sequence[Variant]
             }
         out["tables"][i] = per
     return out
+
+
+def load(out: Path) -> tuple[Measured, list[str], str, tuple[float, float]]:
+    """The runs a report under ``out`` was written from (``prior-cto/runs.csv.gz`` and
+    ``summary.json``): the measurements, the table ids, the command and its seconds.
+
+    Raises:
+        HitabError: the files are missing or not a report's.
+    """
+    folder = out / "prior-cto"
+    try:
+        summary = json.loads((folder / "summary.json").read_text())
+        with gzip.open(folder / "runs.csv.gz", "rt", newline="") as fh:
+            rows = list(csv.DictReader(fh))
+        planner = {p.value: p for p in Planner}
+        m = Measured(int(summary["runs"]), int(summary["seed"]))
+        grouped: dict[Any, list[tuple[int, float]]] = {}
+        for row in rows:
+            p = planner[row["planner"]]
+            k, x = int(row["run"]), float(row["observed"])
+            if row["variant"].startswith("subset-"):
+                key: Any = ("subset", p, int(row["variant"].removeprefix("subset-")))
+            else:
+                cell = (int(row["update_rate"]), float(row["range"]), float(row["speed"]))
+                key = ("grid", row["variant"], p, cell)
+            grouped.setdefault(key, []).append((k, x))
+        for key, vals in grouped.items():
+            arr = np.array([x for _, x in sorted(vals)])
+            if key[0] == "subset":
+                m.subsets[(key[1], key[2])] = arr
+            else:
+                m.values[(key[1], key[2], key[3])] = arr
+        for k, t in summary["planner_seconds"].items():
+            v, p = k.split("/")
+            m.seconds[(v, planner[p])] = (float(t[0]), float(t[1]))
+        for k, w in summary["shared"].items():
+            v, p = k.split("/")
+            m.shared[(v, planner[p])] = w
+        secs = (float(summary["seconds"][0]), float(summary["seconds"][1]))
+        return m, list(summary["ids"]), str(summary["command"]), secs
+    except (OSError, ValueError, KeyError, IndexError, TypeError) as e:
+        raise HitabError(f"no CTO report's runs to rewrite under {folder}: {e}") from None
 
 
 def write_report(
@@ -554,8 +622,10 @@ def write_report(
     runs = folder / "runs.csv.gz"
     _runs_csv(measured, runs)
     summary = folder / "summary.json"
-    summary.write_text(json.dumps(_summary(ids, measured, variants), indent=1) + "\n")
+    summary.write_text(
+        json.dumps(_summary(ids, measured, variants, command, seconds), indent=1) + "\n"
+    )
     return [*written, runs, summary]
 
 
-__all__ = ["report_markdown", "write_report"]
+__all__ = ["load", "report_markdown", "write_report"]

@@ -573,6 +573,10 @@ def run(ids: Sequence[str], options: Options, *, design: Design | None = None) -
     from hitab.experiments.prior.favors_report import write_report
 
     del ids  # one report: "favors"
+    if options.report_only:
+        raise HitabError(
+            "the favors report keeps no runs to rewrite it from (they are many MB): run it again"
+        )
     runs = options.runs if options.runs is not None else RUNS
     if runs < 2:
         raise HitabError(f"the favors tests need at least 2 runs, got {runs}")
