@@ -95,10 +95,12 @@ def test_greedy_assignment_takes_the_closest_pair_first() -> None:
     assert out[0, 0] == pytest.approx((-10.0, 0.0))
 
 
-def test_kmeans_moves_only_its_subset_and_frozen_centres_keep_their_targets() -> None:
-    # Observer 0 (in the subset) at (0, 0); observer 1 (not: frozen) at (8, 0). Targets (3, 0)
-    # and (1, 3) are nearest to 0, (7, 0) to the frozen centre. Step 1 moves centre 0 by
-    # alpha = 0.25 towards the mean of its two targets, (2, 1.5): to (0.5, 0.375).
+def test_kmeans_assigns_targets_to_the_nearest_centre_and_moves_only_its_subset() -> None:
+    # The text's K-means (lines 408-418) has no range limit: every target goes to its nearest
+    # centre, frozen ones (observers outside the subset) included. Observer 0 (in the subset)
+    # at (0, 0); observer 1 (frozen) at (8, 0). Targets (3, 0) and (1, 3) are nearest to 0,
+    # (7, 0) to the frozen centre. Step 1 moves centre 0 by alpha = 0.25 towards the mean of
+    # its two targets, (2, 1.5): to (0.5, 0.375).
     obs = np.array([[[0.0, 0.0], [8.0, 0.0]]])
     tgt = np.array([[[3.0, 0.0], [7.0, 0.0], [1.0, 3.0]]])
     members = np.array([[0]], dtype=np.int64)

@@ -24,6 +24,8 @@ from hitab.experiments.prior.cto import (
 )
 from hitab.prior.cto import Setup
 
+pytestmark = pytest.mark.slow  # a whole report at a tiny size: a few minutes
+
 
 def test_the_published_grids_as_decoded() -> None:
     t1, t2, t3 = TABLES["3.1"], TABLES["3.2"], TABLES["3.3"]

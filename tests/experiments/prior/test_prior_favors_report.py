@@ -13,6 +13,8 @@ from hitab.experiments.prior import Options
 from hitab.experiments.prior.favors import READINGS, Design, final, run, throughput, warmup
 from hitab.prior.favors import FavorRuns, FavorSetup
 
+pytestmark = pytest.mark.slow  # a whole report at a tiny size: a few minutes
+
 TINY = Design(
     base=FavorSetup(agents=4, batch=10.0, arrival_gap=10.0),
     exp1_agents=(2, 5),

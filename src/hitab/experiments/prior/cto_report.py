@@ -321,6 +321,22 @@ def _sensitivity(measured: Measured, ids: Sequence[str], variants: Sequence[Vari
             eq = sum(1 for c in g if g[c][0] == "=")
             cols.append(f"{a.same} ({a.opposite}), {eq} ≃")
         out.append(f"| {n} | " + " | ".join(cols) + " |")
+    out += [
+        "",
+        "Where the agreement is, by range: cells that agree out of 15 (three update rates x "
+        "five speeds), per table and choices.",
+        "",
+        "| choices | table | " + " | ".join(f"range {r:g}" for r in RANGES) + " |",
+        "| --- | --- |" + " ---: |" * len(RANGES),
+    ]
+    for v in variants:
+        for i in ids:
+            g = grid(measured, TABLES[i], v.name)
+            per = [
+                sum(1 for c in cells() if c[1] == r and g[c][0] == published(TABLES[i], c))
+                for r in RANGES
+            ]
+            out.append(f"| {v.label} | {i} | " + " | ".join(map(str, per)) + " |")
     planners = [p for p in Planner if any((main, p, c) in measured.values for c in cells())]
     out += [
         "",

@@ -351,7 +351,7 @@ def claims_of(m: Measured, design: Design, sig: Sig, reading: Reading | None = N
         out += _exp2(m, d, sig)
     ex3 = d.exp3(reading)
     rr, rnd = m[ex3[0]], m[ex3[1]]
-    out.append(_spike(rr, rnd, d))
+    out.append(_spike(rr, d))
     c, p = _compare(throughput(rr), throughput(rnd), sig)
     out.append(
         Claim(
@@ -401,7 +401,7 @@ def _exp2(m: Measured, d: Design, sig: Sig) -> list[Claim]:
     ]
 
 
-def _spike(rr: FavorRuns, rnd: FavorRuns, d: Design) -> Claim:
+def _spike(rr: FavorRuns, d: Design) -> Claim:
     curve = rr.throughput.mean(axis=0) * (100 / rr.window)
     k = max(1, 500 // rr.window)
     smooth = np.convolve(curve, np.ones(k) / k, mode="same")
@@ -422,11 +422,11 @@ def _spike(rr: FavorRuns, rnd: FavorRuns, d: Design) -> Claim:
         "with round robin, once every agent has received tasks (around step 12,500), all "
         "grant one another a favor: a spike in the curve",
         spike,
-        f"round robin's mean curve (a moving mean over 500 steps) peaks at step {where} over the "
-        f"whole run and at step {peak_at} within {lo}-{hi}, where it reaches "
-        f"{inside.max():.2f} against {after.mean():.2f} afterwards (a spike: more than 3 "
-        f"standard errors ({sd:.2f}) above the levels before and after, at its highest in "
-        f"{lo}-{hi})",
+        f"round robin's mean curve (a moving mean over 500 steps) is highest at step {where}; "
+        f"within {lo}-{hi} it peaks at step {peak_at} with {inside.max():.2f}, against "
+        f"{after.mean():.2f} afterwards and {before.mean() if before.size else float('nan'):.2f} "
+        f"before (counted as a spike if the band holds the curve's highest point and rises "
+        f"more than 3 standard errors, {3 * sd:.2f}, above both)",
     )
 
 
@@ -454,7 +454,9 @@ def _noise(m: Measured, d: Design, sig: Sig) -> list[Claim]:
             "3",
             "569",
             "the model overcomes the noise, but takes longer to do so",
-            all(same) and all(times[i + 1] >= times[i] for i in range(len(times) - 1)),
+            all(same)
+            and all(times[i + 1] >= times[i] for i in range(len(times) - 1))
+            and times[-1] > times[0],
             f"steady state at noise {label}: "
             + ", ".join(_fmt(x) for x in fin)
             + f"; warm-up by step {', '.join(map(str, times))}",
@@ -534,15 +536,27 @@ def _exp5(m: Measured, d: Design, sig: Sig) -> list[Claim]:
                 ev,
             )
         )
-    if len(per_alpha) > 1:
-        oks = [ok for ok, _ in per_alpha.values()]
+    if len(d.exp5_alphas) > 1:
+        lo, hi = d.exp5_alphas[0], d.exp5_alphas[-1]
+        rows, same = [], []
+        for share in d.exp5_shares:
+            x, y = (
+                throughput(m[s], 0, d.early)
+                for al in (lo, hi)
+                for s in d.exp5()
+                if s.alpha == al and s.brokers == share
+            )
+            c, p = _compare(x, y, sig)
+            same.append(c == 0)
+            rows.append(f"brokers {share:.0%}: {_fmt(x)} vs {_fmt(y)} (p = {p:.1e})")
         out.append(
             Claim(
                 "5",
                 "593",
                 "changing alpha does not significantly alter the results",
-                len(set(oks)) == 1,
-                "; ".join(ev for _, ev in per_alpha.values()),
+                all(same),
+                f"throughput over the first {d.early} steps at alpha {lo:g} vs {hi:g}: "
+                + "; ".join(rows),
             )
         )
     return out
