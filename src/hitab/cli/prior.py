@@ -39,7 +39,7 @@ def experiment_prior(
     ] = False,
     out_dir: OutOption = Path("hitab-results/prior"),
 ) -> None:
-    """Regenerate chapter 3's tables: CTO (3.1-3.3), favors (Figs. 3.6-3.10), lenience (3.4-3.10)."""
+    """Regenerate chapter 3's tables: CTO (3.1-3.3), favors (Figs 3.6-3.10), lenience (3.4-3.10)."""
     _needs("experiments", "matplotlib")
     from hitab.experiments.prior import TABLES, Options, run_tables
 
