@@ -16,8 +16,10 @@ from hitab.experiments.prior import TABLES, Options, run_tables
 
 
 def test_every_table_and_figure_is_registered() -> None:
-    assert {"3.1", "3.2", "3.3", "favors"} <= set(TABLES)
+    assert {"3.1", "3.2", "3.3", "favors", "3.4", "3.9"} <= set(TABLES)
     assert TABLES["3.1"] is TABLES["3.2"] is TABLES["3.3"]
+    assert TABLES["favors"] is not TABLES["3.1"]
+    assert TABLES["3.4"] is not TABLES["3.1"]
 
 
 @pytest.fixture
@@ -44,7 +46,7 @@ def test_each_runner_is_called_once_with_its_ids(
     assert calls == [("cto", ["3.1", "3.3"]), ("favors", ["favors"])]
     assert [p.name for p in written] == ["cto.md", "favors.md"]
     with pytest.raises(HitabError, match="unknown table"):
-        run_tables(["3.9"], Options(out=tmp_path))
+        run_tables(["3.8"], Options(out=tmp_path))
 
 
 def test_the_command_prints_one_line_per_phase(
@@ -63,7 +65,7 @@ def test_the_command_prints_one_line_per_phase(
     ("args", "words"),
     [
         ([], "name a table"),
-        (["--table", "3.9"], "unknown table"),
+        (["--table", "3.8"], "unknown table"),
         (["--table", "3.1", "--all"], "not both"),
     ],
 )

@@ -96,6 +96,9 @@ def test_the_report_is_written(report: tuple[Path, list[Path], list[str]]) -> No
         "runs.csv.gz",
         "summary.json",
     }
+    # The variant is set beside the main grid cut to its runs.
+    assert "| tiny* | the first runs only | 2 |" in text
+    assert "| box on the observer | x | 2 |" in text
     # K-means does not depend on the mutation box: the variant reuses the main runs.
     assert any("kmeans: the runs of default" in line for line in lines)
     assert any(line.startswith("cto default hill-climbing update rate 5") for line in lines)
@@ -114,8 +117,10 @@ def test_the_summary_and_the_runs_agree_with_the_report(
     with gzip.open(out / "prior-cto" / "runs.csv.gz", "rt") as fh:
         rows = list(csv.DictReader(fh))
     grid_rows = [r for r in rows if not r["variant"].startswith("subset")]
-    # default: 3 planners, box variant: hill-climbing and combination only (K-means shared)
-    assert len(grid_rows) == (3 + 2) * 75 * 3
+    # default: 3 planners at 3 runs; the box variant: hill-climbing and combination only
+    # (K-means shared), at half the runs (at least 2)
+    assert len(grid_rows) == 3 * 75 * 3 + 2 * 75 * 2
+    assert summary["variant_runs"] == 2
     assert len(rows) - len(grid_rows) == 3 * 3 * 3  # 3 planners x 3 subset sizes x 3 runs
 
 

@@ -37,6 +37,15 @@ LEVEL = 0.99995
 """Each test's confidence level (line 424)."""
 RUNS = 50
 """Runs per planner and cell: our choice (the text gives no count; Section 3.2 used 50)."""
+
+
+def variant_runs(runs: int) -> int:
+    """The runs per planner and cell of the sensitivity variants: half the main grid's (at
+    least 2), so the variants cost less than the main grid; the report compares each with the
+    main grid cut to the same count."""
+    return max(2, runs // 2)
+
+
 SUBSET_SIZES = (1, 2, 3, 4, 6, 8, 12, 24)
 """The subset sizes of the decentralisation check: every divisor of the default 24 observers."""
 
@@ -174,6 +183,8 @@ class Measured:
 
     runs: int
     seed: int
+    variant_runs: int = 0
+    """Runs per planner and cell of the variants after the first (0: as many as ``runs``)."""
     values: dict[tuple[str, Planner, Cell], NDArray[np.float64]] = field(default_factory=dict)
     subsets: dict[tuple[Planner, int], NDArray[np.float64]] = field(default_factory=dict)
     seconds: dict[tuple[str, Planner], tuple[float, float]] = field(default_factory=dict)
@@ -210,6 +221,7 @@ def measure(
     variants: Sequence[Variant] = VARIANTS,
     subset_sizes: Sequence[int] = SUBSET_SIZES,
     progress: Callable[[str], None] | None = None,
+    runs_of_variants: int | None = None,
 ) -> Measured:
     """Measure every cell of the tables ``ids`` under each variant, and the subset sizes.
 
@@ -221,9 +233,12 @@ def measure(
         subset_sizes: the subset sizes of the decentralisation check at the main variant's
             defaults (empty: no check).
         progress: called with one line per phase, or None.
+        runs_of_variants: runs per planner and cell of the variants after the first (None:
+            :func:`variant_runs` of ``runs``).
     """
     say = progress if progress is not None else (lambda line: None)
-    out = Measured(runs, seed)
+    others = variant_runs(runs) if runs_of_variants is None else runs_of_variants
+    out = Measured(runs, seed, others)
     planners = planners_of(ids)
     for v in variants:
         for planner in planners:
@@ -243,17 +258,18 @@ def measure(
                 say(f"cto {v.name} {planner.value}: the runs of {twin} (same choices)")
                 continue
             wall, cpu = time.perf_counter(), time.process_time()
+            n = runs if v is variants[0] else others
             for ur in UPDATE_RATES:
                 w0 = time.perf_counter()
                 for r in RANGES:
                     for s in SPEEDS:
                         c = (ur, r, s)
                         out.values[(v.name, planner, c)] = simulate(
-                            cell_setup(v.setup, c), planner, runs, seed
+                            cell_setup(v.setup, c), planner, n, seed
                         )
                 say(
                     f"cto {v.name} {planner.value} update rate {ur}: "
-                    f"{len(RANGES) * len(SPEEDS)} cells x {runs} runs in "
+                    f"{len(RANGES) * len(SPEEDS)} cells x {n} runs in "
                     f"{time.perf_counter() - w0:.0f} s"
                 )
             out.seconds[(v.name, planner)] = (
@@ -281,15 +297,15 @@ def measure(
 def grid(
     measured: Measured, table: Table, variant: str, runs: int | None = None
 ) -> dict[Cell, tuple[str, float]]:
-    """Our symbol and p-value of every cell of one table (the first ``runs`` runs, or all)."""
-    n = runs if runs is not None else measured.runs
-    return {
-        c: symbol(
-            measured.values_of(variant, table.a, c)[:n],
-            measured.values_of(variant, table.b, c)[:n],
-        )
-        for c in cells()
-    }
+    """Our symbol and p-value of every cell of one table: the first ``runs`` runs, or as many
+    as both planners have (a variant may take one planner's runs from the main grid, which
+    has more)."""
+    out = {}
+    for c in cells():
+        a, b = measured.values_of(variant, table.a, c), measured.values_of(variant, table.b, c)
+        n = runs if runs is not None else min(len(a), len(b))
+        out[c] = symbol(a[:n], b[:n])
+    return out
 
 
 def published(table: Table, cell: Cell) -> str:
@@ -399,4 +415,5 @@ __all__ = [
     "published",
     "run",
     "symbol",
+    "variant_runs",
 ]

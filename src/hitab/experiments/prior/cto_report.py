@@ -17,6 +17,7 @@ from hitab.errors import HitabError
 from hitab.experiments.prior.cto import (
     LEVEL,
     RANGES,
+    RUNS,
     SPEEDS,
     TABLES,
     UPDATE_RATES,
@@ -40,7 +41,13 @@ def _minutes(s: float) -> str:
     return f"{s / 60:.1f} min" if s >= 60 else f"{s:.0f} s"
 
 
-def _choices(setup: Setup, runs: int, seed: int) -> list[str]:
+def _choices(setup: Setup, runs: int, seed: int, few: int) -> list[str]:
+    why_runs = (
+        "the count of section 3.2 (line 553)"
+        if runs == RUNS
+        else f"fewer than the default {RUNS} (the count of section 3.2, line 553), to fit the "
+        "machine's time; fewer still are measured below"
+    )
     rows = [
         (
             "observers N",
@@ -57,8 +64,8 @@ def _choices(setup: Setup, runs: int, seed: int) -> list[str]:
         ("run length", f"{setup.steps} steps", "15 re-draws of each target's destination"),
         (
             "runs",
-            f"{runs} per planner and cell",
-            "the count of section 3.2 (line 553); fewer are measured below",
+            f"{runs} per planner and cell ({few} in the sensitivity variants)",
+            why_runs,
         ),
         (
             "observer speed",
@@ -285,25 +292,35 @@ def _subsets(measured: Measured, runs: int) -> list[str]:
 
 
 def _sensitivity(measured: Measured, ids: Sequence[str], variants: Sequence[Variant]) -> list[str]:
+    few = measured.variant_runs or measured.runs
     out = [
         "## Sensitivity to our choices",
         "",
         "The whole grid measured again under other choices, each changing one thing from "
-        "ours; the cells that agree with the published grid out of 75, and (in brackets) the "
-        "opposite ones.",
+        f"ours, at {few} runs per planner and cell; the cells that agree with the published "
+        "grid out of 75, and (in brackets) the opposite ones. Fewer runs alone make fewer "
+        "cells significant, so each variant is to be read against our choices cut to the same "
+        f"{few} runs (the row marked *).",
         "",
-        "| choices | what changes | " + " | ".join(f"Table {i}" for i in ids) + " | all |",
-        "| --- | --- |" + " ---: |" * (len(ids) + 1),
+        "| choices | what changes | runs | " + " | ".join(f"Table {i}" for i in ids) + " | all |",
+        "| --- | --- | ---: |" + " ---: |" * (len(ids) + 1),
     ]
-    for v in variants:
-        ags = [agreement(TABLES[i], grid(measured, TABLES[i], v.name)) for i in ids]
+    main = variants[0].name
+    rows: list[tuple[str, str, str, int | None]] = [
+        (variants[0].label, variants[0].why, variants[0].name, None)
+    ]
+    if few < measured.runs and len(variants) > 1:
+        rows.append((f"{variants[0].label}*", "the first runs only", main, few))
+    rows += [(v.label, v.why, v.name, None) for v in variants[1:]]
+    for label, why, name, n in rows:
+        ags = [agreement(TABLES[i], grid(measured, TABLES[i], name, runs=n)) for i in ids]
         total = sum(a.same for a in ags)
+        count = n if n is not None else (measured.runs if name == main else few)
         out.append(
-            f"| {v.label} | {v.why} | "
+            f"| {label} | {why} | {count} | "
             + " | ".join(f"{a.same} ({a.opposite})" for a in ags)
             + f" | {total} of {75 * len(ids)} |"
         )
-    main = variants[0].name
     counts = [n for n in (10, 20, 30) if n < measured.runs] + [measured.runs]
     out += [
         "",
@@ -435,7 +452,7 @@ def report_markdown(
         "",
         "### Our choices (the text does not give them)",
         "",
-        *_choices(s, measured.runs, measured.seed),
+        *_choices(s, measured.runs, measured.seed, measured.variant_runs or measured.runs),
         "",
         "Figure: [mean targets observed in every cell](prior-cto/means.png).",
         "",
@@ -541,6 +558,7 @@ def _summary(
         "command": command,
         "ids": list(ids),
         "runs": measured.runs,
+        "variant_runs": measured.variant_runs,
         "seed": measured.seed,
         "variants": [v.name for v in variants],
         "seconds": list(seconds),
@@ -582,7 +600,9 @@ def load(out: Path) -> tuple[Measured, list[str], str, tuple[float, float]]:
         with gzip.open(folder / "runs.csv.gz", "rt", newline="") as fh:
             rows = list(csv.DictReader(fh))
         planner = {p.value: p for p in Planner}
-        m = Measured(int(summary["runs"]), int(summary["seed"]))
+        m = Measured(
+            int(summary["runs"]), int(summary["seed"]), int(summary.get("variant_runs", 0))
+        )
         grouped: dict[Any, list[tuple[int, float]]] = {}
         for row in rows:
             p = planner[row["planner"]]
