@@ -1,5 +1,5 @@
 """What explains each lenience table, written for the committed run (``hitab experiment prior
---all --seed 0``, ``docs/results/prior-lenience.md``).
+--table 3.4 ... --table 3.10 --seed 0``, ``docs/results/prior-lenience.md``).
 
 The tables regenerate from the code; these paragraphs do not: they read the committed run's
 tables and ablations, and say so where they are printed. Every number in them is in the tables
