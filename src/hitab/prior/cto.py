@@ -13,9 +13,9 @@ over the steps of the number of targets within R of at least one observer (line 
 What the dissertation does not state, and :class:`Setup` therefore chooses (its defaults; the
 experiment's report states them and measures the tables' sensitivity to them): the numbers of
 observers and targets, the field's size, the run length, the observers' speed (1 a step; the
-target speeds 0.1-0.9 are read as fractions of it, line 348 says observers are faster), the
+target speeds 0.1-0.9 are read as fractions of it, line 352 says observers are faster), the
 K-means step size and stopping rule, where the mutation box is centred, and that the observers
-are split into subsets by index (line 348: "independent of location", static).
+are split into subsets by index (line 350: "independent of location", static).
 
 Runs are rows of the arrays. Run ``r`` of a planner draws everything from two
 :class:`numpy.random.Generator` streams of ``SeedSequence(seed, spawn_key=(planner, r))``: one
@@ -49,7 +49,7 @@ class Planner(enum.Enum):
     HILL = "hill-climbing"
     """Hill-climbing with subsets from the observers' positions, then greedy assignment."""
     COMBINED = "combined"
-    """K-means, then hill-climbing from K-means' destinations (line 366)."""
+    """K-means, then hill-climbing from K-means' destinations (lines 362-364)."""
 
 
 _CODE = {Planner.KMEANS: 0, Planner.HILL: 1, Planner.COMBINED: 2}
@@ -63,18 +63,18 @@ class Setup:
 
     Attributes:
         observers: N.
-        targets: M (more than N, line 348).
+        targets: M (more than N, line 352).
         field: the square field's side.
         steps: the length of a run.
         sensor_range: R.
         target_speed: distance a target moves per step.
-        update_rate: steps between plans (alpha, line 364).
+        update_rate: steps between plans (alpha, line 362).
         subset_size: observers per subset (12 in Tables 3.1-3.3, line 448); divides N.
         observer_speed: distance an observer moves per step.
         target_horizon: steps before a target draws a new destination (100, line 360).
         target_box: the side of a target's destination box, as a fraction of the field (1/4).
-        iterations: hill-climbing iterations per subset and plan (1000, line 370).
-        box_start: the mutation box's first side, as a fraction of the field (1/2, line 374).
+        iterations: hill-climbing iterations per subset and plan (1000, line 368).
+        box_start: the mutation box's first side, as a fraction of the field (1/2, line 372).
         box_shrink: its side is multiplied by this each iteration (1 % smaller, line 374).
         box_min: its smallest side, as a fraction of the field (1/10, line 374).
         box_on_candidate: centre the box on the mutated observer's candidate destination

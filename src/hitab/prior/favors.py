@@ -10,16 +10,16 @@ Eq. 3.1 holds,
 with ``V[i, j]`` the value ``i`` has received from the favors ``j`` granted it and ``C[i, j]`` the
 cost ``i`` has borne for the favors it granted ``j``. (The text names the value ``v_ij`` in its
 definition and ``v_ji`` in Eq. 3.1, lines 534-540; both mean what ``j`` has done for ``i``.) The
-grantor bears the task's cost (2) and the asker receives its value (3) (lines 549-553). If no
+grantor bears the task's cost (2) and the asker receives its value (3) (lines 551-553). If no
 agent grants the favor, the task is lost.
 
-Favor brokers (line 545): a broker that is asked, would grant, but has no room asks the others in
+Favor brokers (line 547): a broker that is asked, would grant, but has no room asks the others in
 random order on the asker's behalf. The agent that takes the task records a favor granted to the
 broker, the asker records one received from the broker, and the broker records both; the asker
 and the agent that took the task change nothing between themselves.
 
-Noise (line 567): with probability ``noise`` the agent a favor was done for does not record its
-value (it believes the favor was not granted, while the grantor records its cost).
+Noise (lines 571, 579): with probability ``noise`` the agent a favor was done for does not record
+its value (it believes the favor was not granted, while the grantor records its cost).
 
 What the text leaves open, and :class:`FavorSetup` therefore chooses (each a field):
 
@@ -28,9 +28,9 @@ What the text leaves open, and :class:`FavorSetup` therefore chooses (each a fie
   number a step); each brings a batch of tasks whose size is Poisson with mean ``batch`` and
   goes to the next agent in round-robin order, or to a uniformly random one. The batch size is
   not given; the default, 100, makes the load one task per agent and step, the least at which
-  the queues can stay full, as Experiment 2 says they do (line 577). The other reading, 100
+  the queues can stay full, as Experiment 2 says they do (line 569). The other reading, 100
   steps between any two arrivals on the floor (``gap_of="floor"``), is the one under which 125
-  agents have all received tasks by step 12,500 (line 569), but it loads each agent with
+  agents have all received tasks by step 12,500 (line 579), but it loads each agent with
   ``batch / (100 agents)`` tasks a step;
 - asking "another random agent, then another" (line 553) is asking without repetition, so the
   agent that takes the task is uniform over those that would; the simulation draws it directly;
@@ -68,7 +68,7 @@ GAPS = ("agent", "floor")
 
 @dataclass(frozen=True)
 class FavorSetup:
-    """One favors configuration (the defaults are Experiment 3's, lines 561-567).
+    """One favors configuration (the defaults are Experiment 3's, line 573).
 
     Attributes:
         agents: how many agents.

@@ -8,7 +8,7 @@ subset Numba compiles (:mod:`hitab.prior._compiled`); the random numbers they us
 beforehand from each run's :class:`numpy.random.Generator`, so a run is the same compiled or not.
 
 Hill-climbing evaluates a candidate on the whole team with the lexicographic test of lines
-386-398: more targets observed; else a smaller H = sum over observers of min over targets of f,
+378-397: more targets observed; else a smaller H = sum over observers of min over targets of f,
 f(o, t) = min(R, d) when d >= R/2 and 0 when d < R/2; else a smaller G = sum over the observers
 that observe nothing of the distance to the nearest unobserved target. A mutation moves one
 observer, so the kernel updates the counts, f and G of that observer's row only (O(M) a
@@ -34,7 +34,7 @@ IntArray = NDArray[np.int64]
 def quality(
     observers: FloatArray, targets: FloatArray, sensor_range: float
 ) -> tuple[int, float, float]:
-    """The hill-climber's three measures of a whole team, computed afresh (lines 386-398).
+    """The hill-climber's three measures of a whole team, computed afresh (lines 378-397).
 
     Args:
         observers: array of shape (n_observers, 2).
@@ -58,7 +58,7 @@ def quality(
 
 
 def better(child: tuple[int, float, float], parent: tuple[int, float, float]) -> bool:
-    """The lexicographic acceptance of lines 386-398: more observed, else smaller H, else
+    """The lexicographic acceptance of lines 378-397: more observed, else smaller H, else
     smaller G; a child equal on all three is rejected."""
     if child[0] != parent[0]:
         return child[0] > parent[0]

@@ -7,7 +7,7 @@ the unit of Figures 3.8 and 3.10. The comparisons are Welch tests on per-run mea
 when their Bonferroni-corrected p-value (over every test the report makes) is below 0.05.
 
 The same claims are measured again under other readings of the arrival model the text leaves
-open (:data:`READINGS`): the floor-wide arrival gap under which line 569's "around time step
+open (:data:`READINGS`): the floor-wide arrival gap under which line 579's "around time step
 12500" is the moment every one of 125 agents has received tasks, and smaller bursts at the
 same load.
 
@@ -68,7 +68,7 @@ class Design:
 
     base: FavorSetup = field(default_factory=FavorSetup)
     exp1_agents: tuple[int, ...] = (2, 64)
-    """Figure 3.6's team sizes (line 557)."""
+    """Figure 3.6's team sizes (line 561)."""
     exp1_queues: tuple[int, ...] = (2, 5, 10)
     exp1_alphas: tuple[float, ...] = (-1.0, 0.0, 1.0, 2.0)
     exp1_steps: int = 50_000
@@ -79,7 +79,7 @@ class Design:
     exp3_noise: tuple[float, ...] = (0.1, 0.25)
     exp3_steps: int = 50_000
     spike: tuple[int, int] = (10_000, 15_000)
-    """Where a spike counts as "around time step 12500" (line 569)."""
+    """Where a spike counts as "around time step 12500" (line 579)."""
     exp4_betas: tuple[float, ...] = (2.0, 8.0, 32.0, 128.0, 512.0)
     exp4_steps: int = 20_000
     exp5_agents: int = 50
@@ -259,7 +259,7 @@ def claims_of(m: Measured, design: Design, sig: Sig, reading: Reading | None = N
         out.append(
             Claim(
                 "1",
-                "557",
+                "555",
                 "shorter queue lengths result in fewer tasks being completed",
                 all(ok),
                 f"mean throughput over the run for Q = {', '.join(map(str, queues))}: "
@@ -284,7 +284,7 @@ def claims_of(m: Measured, design: Design, sig: Sig, reading: Reading | None = N
         out.append(
             Claim(
                 "1",
-                "559",
+                "557",
                 "more altruistic agents (larger alpha) warm up to one another faster; the rate "
                 "of warm up increases as alpha increases",
                 all(ok),
@@ -303,7 +303,7 @@ def claims_of(m: Measured, design: Design, sig: Sig, reading: Reading | None = N
         out.append(
             Claim(
                 "1",
-                "559",
+                "557",
                 "agents with alpha = -1 cannot improve",
                 all(ok),
                 "throughput in the first 1,000 steps -> the last tenth: " + "; ".join(rows),
@@ -329,7 +329,7 @@ def claims_of(m: Measured, design: Design, sig: Sig, reading: Reading | None = N
         out.append(
             Claim(
                 "1",
-                "561",
+                "567",
                 "as the number of agents increases, an agent takes longer to warm up, and fewer "
                 "tasks are completed until the agents have warmed up",
                 all(ok_warm),
@@ -339,7 +339,7 @@ def claims_of(m: Measured, design: Design, sig: Sig, reading: Reading | None = N
         out.append(
             Claim(
                 "1",
-                "561",
+                "567",
                 "ultimately, the steady state converges to the same values regardless of the "
                 "number of agents",
                 all(ok_same),
@@ -356,7 +356,7 @@ def claims_of(m: Measured, design: Design, sig: Sig, reading: Reading | None = N
     out.append(
         Claim(
             "3",
-            "569",
+            "579",
             "when tasks are assigned randomly, it takes longer to establish relationships, "
             "resulting in poorer performance than round robin",
             c == 1,
@@ -383,7 +383,7 @@ def _exp2(m: Measured, d: Design, sig: Sig) -> list[Claim]:
     return [
         Claim(
             "2",
-            "577",
+            "569",
             "as the number of agents increases, the agents are idle longer (shorter queues)",
             all(c == -1 for c in cmp),
             f"mean queue length per agent over the first {d.early} steps for {sizes} agents: "
@@ -391,7 +391,7 @@ def _exp2(m: Measured, d: Design, sig: Sig) -> list[Claim]:
         ),
         Claim(
             "2",
-            "577",
+            "569",
             "in the steady state, all queues are filled",
             all(full),
             f"mean queue length over the last tenth (of {q}): "
@@ -410,7 +410,7 @@ def _spike(rr: FavorRuns, d: Design) -> Claim:
     after = smooth[hi // rr.window :]
     before = smooth[: lo // rr.window]
     if inside.size == 0 or after.size == 0:
-        return Claim("3", "569", "round robin spikes around step 12,500", None, "runs too short")
+        return Claim("3", "579", "round robin spikes around step 12,500", None, "runs too short")
     peak_at = int((lo // rr.window + int(inside.argmax())) * rr.window)
     where = int(smooth.argmax()) * rr.window
     rise = float(inside.max() - max(after.mean(), before.mean() if before.size else -np.inf))
@@ -418,7 +418,7 @@ def _spike(rr: FavorRuns, d: Design) -> Claim:
     spike = rise > 3 * sd and lo <= where < hi
     return Claim(
         "3",
-        "569",
+        "579",
         "with round robin, once every agent has received tasks (around step 12,500), all "
         "grant one another a favor: a spike in the curve",
         spike,
@@ -445,14 +445,14 @@ def _noise(m: Measured, d: Design, sig: Sig) -> list[Claim]:
     return [
         Claim(
             "3",
-            "569",
+            "579",
             "as noise increased, system performance decreased",
             all(c == -1 for c in cmp),
             f"mean throughput over the run at noise {label}: " + ", ".join(_fmt(x) for x in means),
         ),
         Claim(
             "3",
-            "569",
+            "579",
             "the model overcomes the noise, but takes longer to do so",
             all(same)
             and all(times[i + 1] >= times[i] for i in range(len(times) - 1))
@@ -479,7 +479,7 @@ def _exp4(m: Measured, d: Design, sig: Sig) -> list[Claim]:
     return [
         Claim(
             "4",
-            "579",
+            "581",
             "as beta increases, agents grant more initial favors and the warm-up period shrinks",
             all(c >= 0 for c in cmp)
             and cmp.count(1) > 0
@@ -490,7 +490,7 @@ def _exp4(m: Measured, d: Design, sig: Sig) -> list[Claim]:
         ),
         Claim(
             "4",
-            "581",
+            "583",
             "for a highly altruistic society (high beta) the throughput is maximal from the "
             "beginning",
             float(first.mean()) >= 0.95 * float(final(top).mean()),
@@ -499,7 +499,7 @@ def _exp4(m: Measured, d: Design, sig: Sig) -> list[Claim]:
         ),
         Claim(
             "4",
-            "581",
+            "583",
             f"after {d.exp4_steps} steps the curves are statistically the same",
             all(same),
             f"the last tenth at beta {betas}: " + ", ".join(_fmt(x) for x in fin),
