@@ -52,8 +52,8 @@ def _choices(setup: Setup, runs: int, seed: int, few: int) -> list[str]:
         (
             "observers N",
             f"{setup.observers}",
-            "N < M (line 348); 12 divides it, so a subset "
-            "of 12 (line 448) is a proper subset and the sizes 1-24 can all be tried",
+            "N < M (line 352); 12 divides it, so a subset "
+            "of 12 (line 450) is a proper subset and the sizes 1-24 can all be tried",
         ),
         ("targets M", f"{setup.targets}", "two per observer"),
         (
@@ -71,7 +71,7 @@ def _choices(setup: Setup, runs: int, seed: int, few: int) -> list[str]:
             "observer speed",
             f"{setup.observer_speed:g} a step",
             "observers are faster "
-            "(line 348); target speeds 0.1-0.9 are fractions of it, as in MASON's CTO demo "
+            "(line 352); target speeds 0.1-0.9 are fractions of it, as in MASON's CTO demo "
             "(eclab/mason, sim/app/cto: targets 0.5, observers twice that)",
         ),
         (
@@ -89,12 +89,12 @@ def _choices(setup: Setup, runs: int, seed: int, few: int) -> list[str]:
             "mutation box",
             "centred on the moved observer's candidate destination, clipped to "
             "the field, side x 0.99 each iteration",
-            'line 374 says "centered at the observer"; the other reading is a variant below',
+            'line 372 says "centered at the observer"; the other reading is a variant below',
         ),
         (
             "subsets",
             "by index (observers 0-11, 12-23)",
-            "static and independent of location (line 348)",
+            "static and independent of location (line 350)",
         ),
         ("start", "observers and targets uniform in the field", "not stated"),
         ("observed", "distance <= R, counted once per target, after each step's moves", "line 424"),
@@ -203,9 +203,9 @@ def _claims(measured: Measured, ids: Sequence[str], variant: str) -> list[str]:
                 f"{', '.join(f'{x:.1f}' for x in m['update rate'])}"
             )
         out += [
-            f'- Line 440: both planners "perform best at large ranges, small target speeds, '
-            f'and small update rates": {_verdict(ok)} (mean targets observed over the other '
-            f"two factors; {'; '.join(trends)}).",
+            f'- Lines 430 and 434: both planners "perform best at large ranges, small target '
+            f'speeds, and small update rates": {_verdict(ok)} (mean targets observed over the '
+            f"other two factors; {'; '.join(trends)}).",
         ]
     if "3.1" in ids:
         g = grid(measured, TABLES["3.1"], variant)
@@ -213,7 +213,7 @@ def _claims(measured: Measured, ids: Sequence[str], variant: str) -> list[str]:
         fast = [g[c][0] for c in cells() if c[2] in SPEEDS[-2:]]
         ok = slow.count("<") > slow.count(">") and fast.count(">") > fast.count("<")
         out.append(
-            f'- Line 448 (Table 3.1): "hill climbing performs better with slower-moving targets '
+            f'- Line 450 (Table 3.1): "hill climbing performs better with slower-moving targets '
             f'while K-means performs better with faster moving targets": {_verdict(ok)} (at '
             f"speeds 0.1 and 0.25 hill-climbing wins {slow.count('<')} cells and K-means "
             f"{slow.count('>')} of {len(slow)}; at 0.75 and 0.9 K-means wins "
@@ -251,7 +251,7 @@ def _subsets(measured: Measured, runs: int) -> list[str]:
     sizes = sorted({s for _, s in measured.subsets})
     planners = [p for p in Planner if (p, sizes[0]) in measured.subsets]
     out = [
-        "## Decentralisation (lines 440-452)",
+        "## Decentralisation (lines 430-450, 518)",
         "",
         f"Mean targets observed at the defaults of line 432 (range 15, speed 0.5, update rate "
         f"10) by subset size (1: fully decentralised, the whole team: centralised), with 95 % "
@@ -278,14 +278,15 @@ def _subsets(measured: Measured, runs: int) -> list[str]:
         if p is Planner.HILL:
             out.append(
                 f'- Hill-climbing "was sensitive to subset size" and size 12 "yielded the '
-                f'best results" (lines 440, 448): sensitive {_verdict(sig)} (best size '
+                f'best results" (lines 430, 450): sensitive {_verdict(sig)} (best size '
                 f"{best}, worst {worst}, {spread:.2f} targets apart, Welch p = {pval:.1e}); "
                 f"best at 12 {_verdict(best == 12)}."
             )
         else:
             out.append(
                 f'- {NAMES[p]}: "almost identical performance regardless of subset size" '
-                f"(lines 452, 518): {_verdict(not sig)} (best size {best}, worst {worst}, "
+                f"(line {448 if p is Planner.KMEANS else 518}): {_verdict(not sig)} "
+                f"(best size {best}, worst {worst}, "
                 f"{spread:.2f} targets apart, Welch p = {pval:.1e})."
             )
     return [*out, ""]
@@ -410,6 +411,15 @@ def _time(
     return out
 
 
+def _discussion(measured: Measured) -> list[str]:
+    """The paragraph written for the committed run, under a run of its seed and run count."""
+    from hitab.experiments.prior.cto_discussion import DISCUSSION, HEADING, RUN
+
+    if (measured.seed, measured.runs) != RUN:
+        return []
+    return [f"**{HEADING}.** {DISCUSSION}", ""]
+
+
 def report_markdown(
     ids: Sequence[str],
     measured: Measured,
@@ -439,7 +449,7 @@ def report_markdown(
         "measure is the mean over the run of the targets within range of an observer "
         "(line 424). From the text: targets' destinations in a box a quarter of the field "
         "around them, re-drawn on arrival or after 100 steps (line 360); the planners (lines "
-        "366-418); subsets of 12 (line 448); the grid of update rates, ranges and speeds "
+        "366-418); subsets of 12 (line 450); the grid of update rates, ranges and speeds "
         "(Tables 3.1-3.3); Welch's tests at the 99.995 % level (line 424).",
         "",
         "Agreement with the published grids, cell by cell: "
@@ -460,6 +470,7 @@ def report_markdown(
     for i in ids:
         lines += _table_section(measured, TABLES[i], main.name)
     lines += _claims(measured, ids, main.name)
+    lines += _discussion(measured)
     lines += _sensitivity(measured, ids, variants)
     lines += _subsets(measured, measured.runs)
     lines += _time(measured, ids, variants, seconds)

@@ -54,7 +54,7 @@ def _choices(d: Design, runs: int, seed: int) -> list[str]:
             "tasks per arrival",
             f"Poisson, mean {b.batch:g}",
             "not given; load 1 task per agent "
-            "and step, the least at which queues can stay full (line 577); smaller bursts are "
+            "and step, the least at which queues can stay full (line 569); smaller bursts are "
             "measured below",
         ),
         (
@@ -66,36 +66,36 @@ def _choices(d: Design, runs: int, seed: int) -> list[str]:
             "own tasks",
             "into the agent's own queue first; arrivals, then one task performed "
             "per agent and step",
-            "line 549",
+            "line 551",
         ),
-        ("noise", "the agent a favor was done for does not record its value", "line 567"),
+        ("noise", "the agent a favor was done for does not record its value", "lines 571, 579"),
         (
             "brokers",
             "the first agents by index; a broker without room that would grant passes "
             "the task to an agent that would grant the broker",
-            "line 545",
+            "line 547",
         ),
         (
             "Experiment 1",
             f"Q in {', '.join(map(str, d.exp1_queues))}, alpha in "
             f"{', '.join(f'{a:g}' for a in d.exp1_alphas)}, beta {b.beta:g}",
-            '"various" (line 557); beta as in Experiments 3 and 5',
+            '"various" (line 561); beta as in Experiments 3 and 5',
         ),
         (
             "Experiment 2",
             f"{', '.join(map(str, d.exp2_agents))} agents, Q 10, alpha 1, beta {b.beta:g}",
-            "line 577 gives Q only",
+            "line 569 gives Q only",
         ),
         (
             "Experiment 3",
             f"noise {', '.join(f'{x:g}' for x in d.exp3_noise)} with round robin, "
             f"{d.exp3_steps} steps",
-            "line 567; the run length is not given",
+            "line 573; the run length is not given",
         ),
         (
             "Experiment 4",
             f"beta in {', '.join(f'{x:g}' for x in d.exp4_betas)}",
-            'not given (line 581: "different levels")',
+            'not given (line 587: "different levels")',
         ),
         (
             "Experiment 5",
@@ -266,6 +266,16 @@ def _label(s: FavorSetup) -> str:
     return ", ".join(parts)
 
 
+def _discussion(m: Measured) -> list[str]:
+    """The paragraph written for the committed run, under a run of its seed and run count."""
+    # Imported here, when the report is written: the paragraph is text, not code the run needs.
+    from hitab.experiments.prior.favors_discussion import DISCUSSION, HEADING, RUN
+
+    if (m.seed, m.runs) != RUN:
+        return []
+    return [f"**{HEADING}.** {DISCUSSION}", ""]
+
+
 def report_markdown(m: Measured, d: Design, *, command: str, seconds: tuple[float, float]) -> str:
     """The report's text."""
     judged, tests = claims(m, d)
@@ -298,13 +308,14 @@ def report_markdown(m: Measured, d: Design, *, command: str, seconds: tuple[floa
         "",
         *_claims_table(main),
         "",
+        *_discussion(m),
         "## Figures",
         "",
         "- Figure 3.6 (Experiment 1): [the first 10,000 steps](prior-favors/exp1-10k.png), "
         "[all 50,000](prior-favors/exp1-50k.png).",
         "- Figure 3.7 (Experiment 2): [queue length](prior-favors/exp2.png).",
         "- Figure 3.8 (Experiment 3): [assignment and noise](prior-favors/exp3.png) (the "
-        "shaded band is where line 569 puts the spike).",
+        "shaded band is where line 579 puts the spike).",
         "- Figure 3.9 (Experiment 4): [beta](prior-favors/exp4.png).",
         "- Figure 3.10 (Experiment 5): [brokers](prior-favors/exp5.png).",
         "",
