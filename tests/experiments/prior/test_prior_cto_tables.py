@@ -132,3 +132,14 @@ def test_a_second_run_gives_the_same_grids(
     a = json.loads((out / "prior-cto" / "summary.json").read_text())["tables"]["3.1"]["default"]
     b = json.loads((tmp_path / "prior-cto" / "summary.json").read_text())["tables"]["3.1"]
     assert a["grid"] == b["default"]["grid"]
+
+
+def test_the_written_paragraph_is_printed_only_under_the_committed_run() -> None:
+    from hitab.experiments.prior import cto_report
+    from hitab.experiments.prior.cto import Measured
+    from hitab.experiments.prior.cto_discussion import RUN
+
+    seed, runs = RUN
+    assert cto_report._discussion(Measured(runs, seed))[0].startswith("**What explains it")
+    assert cto_report._discussion(Measured(runs, seed + 1)) == []
+    assert cto_report._discussion(Measured(runs + 1, seed)) == []

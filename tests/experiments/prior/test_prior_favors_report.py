@@ -77,3 +77,13 @@ def test_a_second_run_is_the_same(report: Path, tmp_path: Path) -> None:
     a = json.loads((report / "prior-favors" / "summary.json").read_text())["claims"]
     b = json.loads((tmp_path / "prior-favors" / "summary.json").read_text())["claims"]
     assert a == b
+
+
+def test_the_written_paragraph_is_printed_only_under_the_committed_run() -> None:
+    from hitab.experiments.prior import favors_report
+    from hitab.experiments.prior.favors import Measured
+    from hitab.experiments.prior.favors_discussion import RUN
+
+    seed, runs = RUN
+    assert favors_report._discussion(Measured(runs, seed))[0].startswith("**What explains it")
+    assert favors_report._discussion(Measured(runs, seed + 1)) == []
