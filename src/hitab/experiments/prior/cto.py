@@ -2,14 +2,14 @@
 target observation (dissertation section 3.1.1, lines 420-518).
 
 Every cell of the tables (update rate 5, 10, 20 x range 5-25 x target speed 0.1-0.9, subset
-size 12, line 448) is measured for each planner a table compares, over independent runs; two
+size 12, line 450) is measured for each planner a table compares, over independent runs; two
 planners are compared with Welch's two-sample test at the text's 99.995 % level (line 424: the
 Bonferroni-corrected level of its many tests). The published grids are here as data, decoded
 from lines 456-516 (the OCR's « and < are both ≪, >> is ≫, ~ is ≃). The whole grid is measured
 again under other choices of what the text leaves out (:data:`VARIANTS`), and with fewer runs, so
 the report shows how much each choice moves the agreement. The decentralisation claims (lines
-440-452: hill-climbing is sensitive to the subset size and best at 12, K-means is not) are
-measured at the defaults of line 432.
+430-450 and 518: hill-climbing is sensitive to the subset size and best at 12, K-means and the
+combination are not) are measured at the defaults of line 432.
 
 This module runs and analyses; :mod:`hitab.experiments.prior.cto_report` writes the report.
 """
@@ -145,7 +145,7 @@ VARIANTS = (
         "box-on-observer",
         "mutation box on the observer",
         Setup(box_on_candidate=False),
-        "the other reading of line 374: the box is centred on the observer, not its candidate",
+        "the other reading of line 372: the box is centred on the observer, not its candidate",
     ),
 )
 """The choices the grids are measured under; the first is the report's main one."""
