@@ -14,6 +14,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import IntEnum
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -233,6 +234,19 @@ def _plan(columns: tuple[Column, ...]) -> _Plan:
     )
 
 
+def in_arc(x: Any, lo: Any, hi: Any) -> Any:
+    """Whether ``x`` lies on the arc ``[lo, hi)`` of a circle, which wraps around 0 when
+    ``lo > hi`` (the inside of a :attr:`SplitKind.ARC` split, its child 0).
+
+    The one statement of the rule: growing (:func:`_route`), :meth:`C45.leaf_index
+    <hitab.learn.c45.C45.leaf_index>` and the compiled tree walk
+    (:func:`hitab.runtime.builtin_forms.c45_choose`, through :func:`hitab.runtime.jit.shared`)
+    call it, ``x`` an array of shape (n,) or one value. Written with ``&`` and ``|`` for both,
+    in the subset of Python Numba compiles.
+    """
+    return (x >= lo) & (x < hi) if lo <= hi else (x >= lo) | (x < hi)
+
+
 def _route(x: FloatArray, kind: int, lo: float, hi: float) -> IntArray:
     """Which child each row of one node goes to while growing.
 
@@ -243,8 +257,8 @@ def _route(x: FloatArray, kind: int, lo: float, hi: float) -> IntArray:
     if kind == SplitKind.THRESHOLD:
         return (x > lo).astype(np.intp)
     if kind == SplitKind.ARC:
-        inside = (x >= lo) & (x < hi) if lo <= hi else (x >= lo) | (x < hi)
-        return (~inside).astype(np.intp)
+        outside: IntArray = (~in_arc(x, lo, hi)).astype(np.intp)
+        return outside
     return x.astype(np.intp)
 
 

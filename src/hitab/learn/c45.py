@@ -49,6 +49,7 @@ from hitab.learn._tree import (
     entropy,
     gain_ratio,
     grow,
+    in_arc,
     information_gain,
     pessimistic_prune,
     split_info,
@@ -218,7 +219,7 @@ class C45(TransitionClassifier):
             if kind == _THRESHOLD:
                 right = x > lo
             elif kind == _ARC:
-                right = ~((x >= lo) & (x < hi) if lo <= hi else (x >= lo) | (x < hi))
+                right = ~in_arc(x, lo, hi)
             else:
                 off = np.floor(x + 0.5).astype(np.intp)
                 bad = (off < 0) | (off >= n_children)

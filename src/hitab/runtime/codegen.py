@@ -1,16 +1,17 @@
 """Kernel modules: the compiled step specialised to one set of compiled forms, kept on disk.
 
-The step (:mod:`hitab.runtime.step`) calls a world's compiled features, behaviors, targets and
-hand-coded rules by code through four dispatchers. Numba cannot call a function chosen at run
-time from a list without a slow indirect call, and does not cache closures, so the dispatchers
-are written out as Python: for each set of forms, :func:`kernel_module` writes one module, the
-step's source followed by the four dispatchers (an ``if`` per code calling the form directly),
-into ``<cache dir>/kernels/`` and imports it. Numba compiles it on first use and caches the
-machine code beside it; later processes load it.
+The step (:mod:`hitab.runtime.step`) calls a world's compiled features, behaviors and targets
+and the policies' kernels (:mod:`hitab.runtime.forms`) by code through four dispatchers. Numba
+cannot call a function chosen at run time from a list without a slow indirect call, and does
+not cache closures, so the dispatchers are written out as Python: for each set of forms,
+:func:`kernel_module` writes one module, the step's source followed by the four dispatchers (an
+``if`` per code calling the form directly), into ``<cache dir>/kernels/`` and imports it. Numba
+compiles it on first use and caches the machine code beside it; later processes load it.
 
 The module's name is a digest of everything its machine code depends on: the step's source,
-the dispatchers, the source files of the modules holding the forms and of the runtime's kernels,
-and the Numba and Python versions. Numba's own cache checks only a function's file, not its
+the dispatchers, the source files of the modules holding the forms, of the runtime's kernels and
+of the functions compiled code shares with numpy (:func:`hitab.runtime.jit.shared`), and the
+Numba and Python versions. Numba's own cache checks only a function's file, not its
 callees', so an edited world kernel gets a new module rather than stale machine code.
 """
 
@@ -30,15 +31,18 @@ from typing import Any
 
 from hitab.errors import DefinitionError
 from hitab.runtime import kernels, step
-from hitab.runtime.jit import cache_dir, unavailable
+from hitab.runtime.forms import Call
+from hitab.runtime.jit import cache_dir, shared_functions, unavailable
 
 _PARAMS = {
     "features": ("w, idx, args, out", ""),
     "behave": ("w, idx, args, pos", ""),
     "target": ("w, idx, out", ""),
-    "rule": ("state, x", "return "),
+    "choose": ("ints, floats, X, row, u, scratch", "return "),
 }
 """Each dispatcher's parameters after ``code``, and whether it returns its form's value."""
+_CALLS = {Call.CHOOSE: _PARAMS["choose"][0], Call.RULE: "ints[0], X[row, : ints[1]]"}
+"""How the ``choose`` dispatcher passes its parameters on, by the kernel's :class:`Call`."""
 
 
 Shape = tuple[type, tuple[tuple[int, "Shape"], ...]]
@@ -48,13 +52,21 @@ Shape = tuple[type, tuple[tuple[int, "Shape"], ...]]
 @dataclass(frozen=True)
 class Forms:
     """One set of compiled forms, in code order (a form's code is its index in its list), and
-    the shape of the world's compiled state (None: a plain value)."""
+    the shape of the world's compiled state (None: a plain value). ``choose`` holds the
+    policies' kernels, each with how it is called."""
 
     features: tuple[Callable[..., Any], ...] = ()
     behave: tuple[Callable[..., Any], ...] = ()
     target: tuple[Callable[..., Any], ...] = ()
-    rule: tuple[Callable[..., Any], ...] = ()
+    choose: tuple[tuple[Callable[..., Any], Call], ...] = ()
     state: Shape | None = None
+
+    def kernels(self, kind: str) -> tuple[Callable[..., Any], ...]:
+        """The forms of one dispatcher (a key of ``_PARAMS``), in code order."""
+        if kind == "choose":
+            return tuple(fn for fn, _ in self.choose)
+        out: tuple[Callable[..., Any], ...] = getattr(self, kind)
+        return out
 
 
 def shape_of(value: object) -> Shape | None:
@@ -105,14 +117,15 @@ def dispatchers(forms: Forms) -> str:
     """The Python source of the four dispatchers of ``forms``."""
     lines = ["", "", "# -- generated: the dispatchers of one set of compiled forms --", ""]
     for kind in _PARAMS:
-        for i, fn in enumerate(getattr(forms, kind)):
+        for i, fn in enumerate(forms.kernels(kind)):
             module, name = _where(fn)
             lines.append(f"from {module} import {name} as _{kind}_{i}  # noqa: E402")
     for kind, (params, ret) in _PARAMS.items():
         lines += ["", "", "@kernel", f"def {kind}(code, {params}):  # noqa: F811"]
-        for i, _ in enumerate(getattr(forms, kind)):
+        calls = [_CALLS[c] for _, c in forms.choose] if kind == "choose" else None
+        for i, _ in enumerate(forms.kernels(kind)):
             lines.append(f"    {'if' if i == 0 else 'elif'} code == {i}:")
-            lines.append(f"        {ret}_{kind}_{i}({params})")
+            lines.append(f"        {ret}_{kind}_{i}({params if calls is None else calls[i]})")
         lines.append("    return -1" if ret else "    return None")
     imports: list[str] = []
     body = "w" if forms.state is None else _rebuild(forms.state, "w", imports)
@@ -124,7 +137,8 @@ def _digest(source: str, forms: Forms) -> str:
     import numba
 
     h = hashlib.sha256(source.encode())
-    modules = {_where(fn)[0] for kind in _PARAMS for fn in getattr(forms, kind)}
+    modules = {_where(fn)[0] for kind in _PARAMS for fn in forms.kernels(kind)}
+    modules |= {fn.__module__ for fn in shared_functions()}
     todo = [forms.state] if forms.state is not None else []
     while todo:
         cls, inner = todo.pop()

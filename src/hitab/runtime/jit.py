@@ -19,6 +19,13 @@ Code that keeps a kernel in a data structure (a rule in a ``Script``, a form in 
 the plain function; :func:`compiled` gives its compiled form, and the kernel modules of
 :mod:`hitab.runtime.codegen` import forms by module and name, which gives the compiled one.
 
+A plain function that numpy code calls and compiled code must call too (one rule written once,
+such as C4.5's arc test, :func:`hitab.learn._tree.in_arc`) is declared with :func:`shared`
+instead: it is never rebound, so Python keeps calling the plain function (on arrays, say), and
+once Numba is loaded compiled code calling it compiles it into itself
+(``numba.extending.register_jitable``). :func:`kernel` would not do: its rebinding would make
+the numpy code call the compiled function.
+
 Where compiled code is kept: ``$HITAB_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/hitab`` (by
 default ``~/.cache/hitab``): the generated kernel modules (:mod:`hitab.runtime.codegen`) and,
 when ``HITAB_CACHE_DIR`` is set, Numba's own cache too (``NUMBA_CACHE_DIR``, unless that is set
@@ -63,6 +70,8 @@ keeps every function alive)."""
 Replacements = Iterable[tuple[Any, Any]]
 """What a load hook returns: pairs (the value before Numba was loaded, the one from then on)."""
 _hooks: list[Callable[[], Replacements]] = []
+_shared: list[Callable[..., Any]] = []
+"""Functions declared with :func:`shared`, in declaration order."""
 
 
 def _rebind(pairs: Replacements) -> None:
@@ -98,6 +107,8 @@ def _load() -> None:
             pairs.append((fn, _compiled[id(fn)]))
         for hook in _hooks:
             pairs += hook()
+        for fn in _shared:
+            _register_jitable(fn)
         _rebind(pairs)
         _loaded = True
 
@@ -137,6 +148,34 @@ def kernel(fn: F) -> F:
         return fn
 
 
+def _register_jitable(fn: Callable[..., Any]) -> None:
+    from numba.extending import register_jitable
+
+    register_jitable(fn)
+
+
+def shared(fn: F) -> F:
+    """Let compiled code call the plain function ``fn``, which Python keeps calling as it is
+    (see the module docstring); ``fn`` is returned unchanged.
+
+    ``fn`` must be written in the subset Numba compiles for the arguments compiled code gives
+    it. It is compiled into each kernel that calls it, so a generated kernel module's name
+    covers its source file (:func:`shared_functions`, :mod:`hitab.runtime.codegen`).
+    """
+    with _lock:
+        if any(f is fn for f in _shared):
+            return fn
+        _shared.append(fn)
+        if _loaded and _reason is None:
+            _register_jitable(fn)
+    return fn
+
+
+def shared_functions() -> tuple[Callable[..., Any], ...]:
+    """The functions declared with :func:`shared` so far."""
+    return tuple(_shared)
+
+
 def compiled(fn: F) -> F:
     """The compiled form of the kernel ``fn`` (Numba is loaded if it was not); ``fn`` itself
     when Numba cannot run here, or when ``fn`` is compiled already."""
@@ -166,4 +205,13 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-__all__ = ["cache_dir", "compiled", "kernel", "on_load", "ready", "unavailable"]
+__all__ = [
+    "cache_dir",
+    "compiled",
+    "kernel",
+    "on_load",
+    "ready",
+    "shared",
+    "shared_functions",
+    "unavailable",
+]

@@ -1,12 +1,12 @@
 """Compiled building blocks of the compiled step, shared by every world: the program's tables,
-the runtime's arrays, classifiers row by row, the domain rule, and numpy's own arctan2.
+the runtime's arrays, the domain rule, and numpy's own arctan2.
 
-Written by hand for Numba (:func:`hitab.runtime.jit.kernel`): each function redoes, one row at a
-time, exactly the arithmetic of its numpy counterpart, so that both backends give the same
-bits: :func:`c45_choose` is :meth:`hitab.learn.c45.C45.choose`, :func:`knn_choose`
-:meth:`hitab.learn.knn.KNN.choose`, :func:`mix_choose` a hand-coded mix's
-:meth:`~hitab.runtime.policies.HandCoded.choose`, :func:`contains`
-:meth:`~hitab.model.features.Domain.contains` (tests check each pair on the same inputs).
+Written by hand for Numba (:func:`hitab.runtime.jit.kernel`): each function redoes, one value
+at a time, exactly the arithmetic of its numpy counterpart, so that both backends give the same
+bits: :func:`contains` is :meth:`~hitab.model.features.Domain.contains`, :func:`normalise`
+:meth:`~hitab.model.features.Domain.normalise`, :func:`clip` ``np.clip`` (tests check each pair
+on the same inputs). The policies' kernels are their compiled forms
+(:mod:`hitab.runtime.forms`, the built-in ones in :mod:`hitab.runtime.builtin_forms`).
 
 :func:`arctan2` calls numpy's own arctan2 loop instead of libm's: numpy's (vectorised with
 AVX-512 where the processor has it) differs from libm's in the last bit for some inputs, and a
@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from hitab.model.automaton import StateKind
+from hitab.model.features import FeatureKind
 from hitab.runtime.jit import kernel, on_load
 from hitab.runtime.program import KIND_CODES
 
@@ -45,13 +46,16 @@ FLAG, INC, RESET = (
 """State kind codes the step tests for (the program's :data:`KIND_CODES`)."""
 
 CONTINUOUS, TOROIDAL, CATEGORICAL, BOOLEAN = 0, 1, 2, 3
-"""Domain kind codes of feature columns and K-NN columns."""
+"""Domain kind codes of feature columns (and of the built-in K-NN form's columns)."""
+DOMAIN_KINDS = {
+    FeatureKind.CONTINUOUS: CONTINUOUS,
+    FeatureKind.TOROIDAL: TOROIDAL,
+    FeatureKind.CATEGORICAL: CATEGORICAL,
+    FeatureKind.BOOLEAN: BOOLEAN,
+}
+"""The code of each feature kind."""
 WORLD, PYTHON, COUNTER, CHILD_COUNTER, CHILD_FLAG = 0, 1, 2, 3, 4
 """Where a feature column comes from: a compiled world feature, Python (numpy), the built-ins."""
-C45, KNN, RULE, MIX, PYTHON_POLICY = 0, 1, 2, 3, 4
-"""Policy kinds: the two compiled classifiers, compiled and mixed hand-coded rules, Python."""
-THRESHOLD, ARC = 1, 2
-"""C4.5 split kinds (:class:`hitab.learn.c45.SplitKind`); anything else is a discrete split."""
 
 Tables = namedtuple(
     "Tables",
@@ -63,12 +67,9 @@ Tables = namedtuple(
         # per feature column (node_foff[k] + j)
         "col_src", "col_code", "col_aoff", "col_an", "col_kind", "col_nv", "col_period",
         "flag_slot", "args",
-        # per policy: kind and eight integers (see hitab.runtime.tables)
-        "pol_kind", "pol",
-        # C4.5 tree nodes, leaf distributions, classes
-        "tr_feat", "tr_kind", "tr_first", "tr_lo", "tr_hi", "tr_cum", "cum", "classes",
-        # K-NN training rows and column domains
-        "kx", "ky", "kd_kind", "kd_low", "kd_width", "kd_period",
+        # per policy: its kernel's code (-1: Python) and its slices of the two pools; the
+        # largest scratch any policy needs (hitab.runtime.forms)
+        "pol", "pol_ints", "pol_floats", "pol_scratch",
         # per leaf (basic behavior at a place): hook codes, -1 for none
         "leaf_step", "leaf_start", "leaf_stop", "leaf_oneshot", "leaf_aoff", "leaf_an",
         "leaf_target",
@@ -90,9 +91,7 @@ Buffers = namedtuple("Buffers", ["X", "col", "cur", "newst", "trans", "info", "o
 Python policies there), the transitions (``trans``, ``info[0]`` rows), where a bad value was
 (``info[1:4]``: node, row, column), agents grouped by leaf (``order``) and target positions."""
 
-TABLE_FLOATS = frozenset(
-    ["col_period", "cum", "kd_low", "kd_period", "kd_width", "kx", "tr_hi", "tr_lo"]
-)
+TABLE_FLOATS = frozenset(["col_period", "pol_floats"])
 """Fields of :data:`Tables` that hold floats (the others hold int64)."""
 TABLE_MATRICES = frozenset(["flag_slot", "pol"])
 """Fields of :data:`Tables` that are 2-D."""
@@ -174,29 +173,17 @@ def tables(ints: Any, F: Any, H: Any) -> Any:
         _f(F, H, 17),
         _i2(ints, H, 18),
         _i(ints, H, 19),
-        _i(ints, H, 20),
-        _i2(ints, H, 21),
-        _i(ints, H, 22),
+        _i2(ints, H, 20),
+        _i(ints, H, 21),
+        _f(F, H, 22),
         _i(ints, H, 23),
         _i(ints, H, 24),
-        _f(F, H, 25),
-        _f(F, H, 26),
+        _i(ints, H, 25),
+        _i(ints, H, 26),
         _i(ints, H, 27),
-        _f(F, H, 28),
+        _i(ints, H, 28),
         _i(ints, H, 29),
-        _f(F, H, 30),
-        _i(ints, H, 31),
-        _i(ints, H, 32),
-        _f(F, H, 33),
-        _f(F, H, 34),
-        _f(F, H, 35),
-        _i(ints, H, 36),
-        _i(ints, H, 37),
-        _i(ints, H, 38),
-        _i(ints, H, 39),
-        _i(ints, H, 40),
-        _i(ints, H, 41),
-        _i(ints, H, 42),
+        _i(ints, H, 30),
     )
 
 
@@ -248,103 +235,6 @@ def clip(x: float, lo: float, hi: float) -> float:
     """``np.clip(x, lo, hi)`` for one value (its comparisons, so signed zeros come out alike)."""
     m = x if x > lo else lo
     return m if m < hi else hi
-
-
-@kernel
-def c45_choose(
-    feat: Any, kind: Any, first: Any, lo: Any, hi: Any, at: Any, cum: Any, classes: Any,
-    node: int, n_cls: int, cls: int, X: Any, row: int, u: float,
-) -> int:  # fmt: skip
-    """The state a C4.5 tree draws for feature row ``X[row]`` with uniform ``u`` (the matrix
-    and a row index rather than a view of the row, which would be built for every agent).
-
-    The tree is the rows of ``feat`` (split column, -1 at leaves), ``kind``, ``first`` (first
-    child), ``lo``, ``hi`` from ``node`` (its root) on; a leaf's cumulative class distribution
-    is ``cum[at[leaf]:at[leaf] + n_cls]``; the classes are ``classes[cls:cls + n_cls]``.
-    """
-    while feat[node] >= 0:
-        v = X[row, feat[node]]
-        k = kind[node]
-        if k == THRESHOLD:
-            node = first[node] + (1 if v > lo[node] else 0)
-        elif k == ARC:
-            a, b = lo[node], hi[node]
-            inside = (v >= a and v < b) if a <= b else (v >= a or v < b)
-            node = first[node] + (0 if inside else 1)
-        else:
-            node = first[node] + int(np.floor(v + 0.5))
-    return mix_choose(cum, at[node], n_cls, classes, cls, u)
-
-
-@kernel
-def mix_choose(cum: Any, at: int, n: int, classes: Any, cls: int, u: float) -> int:
-    """The first class whose cumulative probability (``cum[at:at + n]``, the last infinite)
-    exceeds ``u``: ``classes[cls + c]``, or ``c`` itself when ``cls < 0`` (a hand-coded mix,
-    whose classes are the states)."""
-    c = 0
-    while c < n - 1 and not cum[at + c] > u:
-        c += 1
-    return c if cls < 0 else int(classes[cls + c])
-
-
-@kernel
-def knn_choose(
-    kx: Any, ky: Any, dom_kind: Any, dom_low: Any, dom_width: Any, dom_period: Any,
-    classes: Any, pol: Any, p: int, X: Any, row: int, nf: int, u: float, dist: Any, votes: Any,
-) -> int:  # fmt: skip
-    """The state a K-NN policy chooses for row ``X[row]`` (``pol[p]``: its row of the policy
-    table, ``pol[p, 7]`` 1 for majority sampling; ``dist`` and ``votes``: scratch at least as
-    long as its examples and classes).
-
-    Proportional: a draw in proportion to the votes (``KNN.choose``), so a tie in votes needs no
-    rule. Majority: ``KNN.predict``'s plurality, a tie in votes to the tied class of the nearest
-    neighbour."""
-    x0, n_train, k, cls = pol[p, 0], pol[p, 1], pol[p, 2], pol[p, 3]
-    n_cls, dom, y0 = pol[p, 4], pol[p, 5], pol[p, 6]
-    for i in range(n_train):
-        acc = 0.0
-        base = x0 + i * nf
-        for j in range(nf):
-            a, b = X[row, j], kx[base + j]
-            kind = dom_kind[dom + j]
-            if kind == CONTINUOUS:
-                low, width = dom_low[dom + j], dom_width[dom + j]
-                diff = (a - low) / width - (b - low) / width
-            elif kind == TOROIDAL:
-                period = dom_period[dom + j]
-                d = abs(a - b)
-                diff = min(d, period - d) / (period / 2.0)
-            else:
-                diff = 1.0 if a != b else 0.0
-            acc += diff * diff
-        dist[i] = np.sqrt(acc)
-    kk = min(k, n_train)
-    for c in range(n_cls):
-        votes[c] = 0.0
-    # The kk nearest, ties to the lower index (a stable sort's first kk): pick minima in turn.
-    for r in range(kk):
-        best = -1
-        for i in range(n_train):
-            if dist[i] >= 0 and (best < 0 or dist[i] < dist[best]):
-                best = i
-        votes[ky[y0 + best]] += 1.0
-        dist[best] = -1.0 - r  # taken, r-th nearest (distances are never negative)
-    if pol[p, 7] == 1:  # majority: the class of the nearest neighbour whose class has most votes
-        most = 0.0
-        for c in range(n_cls):
-            most = max(most, votes[c])
-        pick, rank = 0, float(kk)
-        for i in range(n_train):
-            c = ky[y0 + i]
-            if dist[i] < 0 and -1.0 - dist[i] < rank and votes[c] == most:
-                pick, rank = c, -1.0 - dist[i]
-        return int(classes[cls + pick])
-    total = 0.0
-    for c in range(n_cls - 1):
-        total += votes[c] / float(kk)
-        if total > u:
-            return int(classes[cls + c])
-    return int(classes[cls + n_cls - 1])
 
 
 def _numpy_arctan2_loop() -> int:
@@ -506,17 +396,15 @@ def stacks(ti: Any, tf: Any, th: Any, si: Any, sf: Any, sh: Any, flags: Any, out
 
 
 __all__ = [
+    "DOMAIN_KINDS",
     "Block",
     "Buffers",
     "State",
     "Tables",
     "active_lists",
     "arctan2",
-    "c45_choose",
     "clip",
     "contains",
-    "knn_choose",
-    "mix_choose",
     "normalise",
     "stacks",
     "state_and_buffers",

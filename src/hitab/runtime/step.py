@@ -1,9 +1,9 @@
 """The compiled step: one call decides every node of a runtime and performs the behaviors.
 
 This module is the source of the kernel modules :mod:`hitab.runtime.codegen` writes, one per set
-of compiled forms (a world's features, behaviors and targets, the hand-coded rules): each is this
-file's text followed by four dispatchers, :func:`features`, :func:`behave`, :func:`target` and
-:func:`rule`, which replace the four below and call the world's kernels by code. Numba resolves
+of compiled forms (a world's features, behaviors and targets, the policies' kernels): each is
+this file's text followed by four dispatchers, :func:`features`, :func:`behave`, :func:`target`
+and :func:`choose`, which replace the four below and call the kernels by code. Numba resolves
 those calls when it compiles a generated module, so each world's kernels are called directly (and
 may be inlined), and each generated module is cached on disk like any other. It is written by
 hand in the subset of Python that Numba compiles; it is never run from this module itself.
@@ -30,23 +30,16 @@ import numpy as np
 
 from hitab.runtime.jit import kernel
 from hitab.runtime.kernels import (
-    C45,
     CHILD_COUNTER,
     CHILD_FLAG,
     COUNTER,
     FLAG,
     INC,
-    KNN,
-    MIX,
     RESET,
-    RULE,
     TOROIDAL,
     WORLD,
     borrow,
-    c45_choose,
     contains,
-    knn_choose,
-    mix_choose,
     normalise,
     state_and_buffers,
     tables,
@@ -77,9 +70,10 @@ def target(code: int, w: Any, idx: Any, out: Any) -> None:
 
 
 @kernel
-def rule(code: int, state: int, x: Any) -> int:
-    """The state compiled rule ``code`` chooses in ``state`` for row ``x`` (generated)."""
-    raise RuntimeError("only a generated kernel module runs rules")
+def choose(code: int, ints: Any, floats: Any, X: Any, row: int, u: float, scratch: Any) -> int:
+    """The state policy kernel ``code`` chooses for row ``X[row]``, given the policy's own
+    ``ints`` and ``floats`` (generated per set of forms; :mod:`hitab.runtime.forms`)."""
+    raise RuntimeError("only a generated kernel module runs policies")
 
 
 @kernel
@@ -139,44 +133,28 @@ def _columns(T: Any, S: Any, B: Any, w: Any, k: int, idx: Any, cnt: int) -> bool
 @kernel
 def _decide(
     T: Any, S: Any, B: Any, u: Any, forced: Any, k: int, idx: Any, cnt: int, keep: bool,
-    dist: Any, votes: Any,
+    scratch: Any,
 ) -> None:  # fmt: skip
     """Next states of node ``k``'s agents, the transitions' effects, the children's agents
-    (``dist`` and ``votes``: K-NN's scratch, as long as the longest of its tables)."""
+    (``scratch``: the policies', as long as the longest any needs)."""
     # Arrays are taken out of the named tuples once (see _columns).
     st_policy, st_kind, st_flag, st_child, st_leaf = (
         T.st_policy, T.st_kind, T.st_flag, T.st_child, T.st_leaf
     )  # fmt: skip
-    pol_kind, pol, node_start = T.pol_kind, T.pol, T.node_start
-    tr_feat, tr_kind, tr_first, tr_lo, tr_hi, tr_cum = (
-        T.tr_feat, T.tr_kind, T.tr_first, T.tr_lo, T.tr_hi, T.tr_cum
-    )  # fmt: skip
-    cum, classes, kx, ky = T.cum, T.classes, T.kx, T.ky
-    kd_kind, kd_low, kd_width, kd_period = T.kd_kind, T.kd_low, T.kd_width, T.kd_period
+    pol, pol_ints, pol_floats, node_start = T.pol, T.pol_ints, T.pol_floats, T.node_start
     state, counter, flags, leaf, act, act_n = S.state, S.counter, S.flags, S.leaf, S.act, S.act_n
     X, cur, newst, trans, info = B.X, B.cur, B.newst, B.trans, B.info
-    soff, d, start, nf = T.node_soff[k], T.node_depth[k], node_start[k], T.node_nfeat[k]
+    soff, d, start = T.node_soff[k], T.node_depth[k], node_start[k]
     for r in range(cnt):
         a = idx[r]
         s = cur[r]
         new = s
         p = st_policy[soff + s]
         if p >= 0:
-            kind = pol_kind[p]
-            if kind == C45:
-                new = c45_choose(
-                    tr_feat, tr_kind, tr_first, tr_lo, tr_hi, tr_cum, cum, classes,
-                    pol[p, 0], pol[p, 1], pol[p, 2], X, r, u[a, d],
-                )  # fmt: skip
-            elif kind == KNN:
-                new = knn_choose(
-                    kx, ky, kd_kind, kd_low, kd_width, kd_period, classes, pol, p, X, r, nf,
-                    u[a, d], dist, votes,
-                )  # fmt: skip
-            elif kind == RULE:
-                new = rule(pol[p, 0], pol[p, 1], X[r, :nf])
-            elif kind == MIX:
-                new = mix_choose(cum, pol[p, 0], pol[p, 1], classes, -1, u[a, d])
+            if pol[p, 0] >= 0:
+                ints = pol_ints[pol[p, 1] : pol[p, 2]]
+                floats = pol_floats[pol[p, 3] : pol[p, 4]]
+                new = choose(pol[p, 0], ints, floats, X, r, u[a, d], scratch)
             else:
                 new = newst[r]  # a Python policy: Python chose already
         if k == 0 and forced[a] >= 0:
@@ -338,8 +316,7 @@ def run(
             act[0, a] = a
     else:
         first = entry - 1
-    scratch = np.empty(T.ky.size + T.classes.size + 2)  # K-NN's, for every node
-    dist, votes = scratch[: T.ky.size + 1], scratch[T.ky.size + 1 :]
+    scratch = np.empty(max(T.pol_scratch[0], 1))  # the policies', for every node
     for k in range(first, act_n.size):
         cnt = act_n[k]
         if cnt == 0:
@@ -356,7 +333,7 @@ def run(
                     return BAD_VALUE
                 if node_python[k]:
                     return k
-        _decide(T, S, B, u, forced, k, idx, cnt, keep, dist, votes)
+        _decide(T, S, B, u, forced, k, idx, cnt, keep, scratch)
     if acts:
         for phase in (STOP, START, STEP):
             _act(T, S, B, w, phase)

@@ -7,12 +7,10 @@ what has none is marked for Python: feature columns and policies make their node
 (completed by numpy inside the same step), basic behaviors without a compiled form are performed
 by numpy after the step's compiled hooks.
 
-Policies with compiled forms: :class:`~hitab.learn.c45.C45` (its flat ``tree_`` and the leaves'
-cumulative class distributions, as :meth:`C45.choose` computes them, so its ``sampling`` rule is
-in them), :class:`~hitab.learn.knn.KNN` (``X_``, ``y_``, ``k``, ``sampling`` and the column
-domains), and :class:`~hitab.runtime.policies.HandCoded`
-rules whose script gives a compiled rule or a mix. Exact types are required: a subclass may
-choose differently, so it runs in Python.
+A policy has a compiled form when its exact type has one registered
+(:mod:`hitab.runtime.forms`): its layout's integers and floats are appended to two pools, and
+its row of the policy table holds its kernel's code and its slices of the pools. Nothing here
+knows one kind of policy from another.
 """
 
 from __future__ import annotations
@@ -23,32 +21,37 @@ from typing import Any
 
 import numpy as np
 
-from hitab.learn.c45 import C45
-from hitab.learn.knn import KNN
 from hitab.model.compiled import arguments
-from hitab.model.features import Domain, FeatureKind
+from hitab.model.features import Domain
 from hitab.model.world import World
 from hitab.runtime import kernels as kn
 from hitab.runtime.codegen import Forms, shape_of
-from hitab.runtime.policies import HandCoded
+from hitab.runtime.forms import Call, Layout, layout_of, policy_forms
 from hitab.runtime.program import Leaf, Node, Policy, Program
 
-_KIND = {
-    FeatureKind.CONTINUOUS: kn.CONTINUOUS,
-    FeatureKind.TOROIDAL: kn.TOROIDAL,
-    FeatureKind.CATEGORICAL: kn.CATEGORICAL,
-    FeatureKind.BOOLEAN: kn.BOOLEAN,
-}
+_KIND = kn.DOMAIN_KINDS
 _BUILTIN = {"counter": kn.COUNTER, "child-counter": kn.CHILD_COUNTER, "flag": kn.CHILD_FLAG}
 
 
+def _plain(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """A kernel's plain function (Numba's dispatcher keeps it as ``py_func``)."""
+    out: Callable[..., Any] = getattr(fn, "py_func", fn)
+    return out
+
+
+def _name(fn: Callable[..., Any]) -> tuple[str, str]:
+    plain = _plain(fn)
+    return plain.__module__, plain.__qualname__
+
+
 class _Codes:
-    """Functions numbered in order of first use."""
+    """Functions numbered in order of first use (a kernel and its compiled form are one)."""
 
     def __init__(self) -> None:
         self.items: list[Callable[..., Any]] = []
 
     def __call__(self, fn: Callable[..., Any]) -> int:
+        fn = _plain(fn)
         for i, f in enumerate(self.items):
             if f is fn:
                 return i
@@ -85,10 +88,13 @@ class _Builder:
     floats: dict[str, list[float]] = field(default_factory=dict)
     policy_ids: dict[int, int] = field(default_factory=dict)
     pol: list[list[int]] = field(default_factory=list)
+    layouts: dict[int, Layout | None] = field(default_factory=dict)
+    scratch: int = 0
     features: _Codes = field(default_factory=_Codes)
     behave: _Codes = field(default_factory=_Codes)
     target: _Codes = field(default_factory=_Codes)
-    rule: _Codes = field(default_factory=_Codes)
+    kernels: _Codes = field(default_factory=_Codes)
+    calls: list[Call] = field(default_factory=list)
 
     def i(self, name: str) -> list[int]:
         return self.ints.setdefault(name, [])
@@ -96,58 +102,36 @@ class _Builder:
     def f(self, name: str) -> list[float]:
         return self.floats.setdefault(name, [])
 
+    def layout(self, p: Policy) -> Layout | None:
+        """Policy ``p`` laid out by its compiled form (None: Python decides), once."""
+        key = id(p)
+        if key not in self.layouts:
+            self.layouts[key] = layout_of(p)
+        return self.layouts[key]
+
     def policy(self, p: Policy) -> int:
-        """The id of policy ``p`` (kind PYTHON_POLICY if it has no compiled form)."""
+        """The id of policy ``p`` (its kernel's code -1 if it has no compiled form)."""
         key = id(p)
         if key in self.policy_ids:
             return self.policy_ids[key]
-        row = [0] * 8
-        kind = kn.PYTHON_POLICY
-        if type(p) is C45:
-            kind = kn.C45
-            t = p.tree_
-            base = len(self.i("tr_feat"))
-            self.i("tr_feat").extend(t.feature.tolist())
-            self.i("tr_kind").extend(t.kind.tolist())
-            self.i("tr_first").extend((t.first_child + base).tolist())
-            self.f("tr_lo").extend(t.lo.tolist())
-            self.f("tr_hi").extend(t.hi.tolist())
-            for r in p.leaf_cumulative():  # as C45.choose draws (its sampling rule included)
-                self.i("tr_cum").append(len(self.f("cum")))
-                self.f("cum").extend(r.tolist())
-            row[:3] = [base, p.classes_.size, self._classes(p.classes_)]
-        elif type(p) is KNN:
-            kind = kn.KNN
-            dom = len(self.i("kd_kind"))
-            for c in p.columns_:
-                d = c.domain
-                self.i("kd_kind").append(_KIND[d.kind])
-                low, high = float(d.low or 0.0), float(d.high or 1.0)
-                self.f("kd_low").append(low)
-                self.f("kd_width").append(high - low)
-                self.f("kd_period").append(float(d.period or 1.0))
-            row = [len(self.f("kx")), p.X_.shape[0], int(p.k), self._classes(p.classes_)]
-            row += [p.classes_.size, dom, len(self.i("ky")), int(p.sampling == "majority")]
-            self.f("kx").extend(p.X_.ravel().tolist())
-            self.i("ky").extend(p.y_.tolist())
-        elif type(p) is HandCoded:
-            script = p.script
-            if script.mix is not None:
-                kind = kn.MIX
-                row[:2] = [len(self.f("cum")), script.cumulative.size]
-                self.f("cum").extend(script.cumulative.tolist())
-            elif script.compiled is not None:
-                kind = kn.RULE
-                row[:2] = [self.rule(script.compiled), script.draft.index(p.state)]
-        self.i("pol_kind").append(kind)
-        self.pol.append(row)
+        ints, floats = self.i("pol_ints"), self.f("pol_floats")
+        i0, f0, code = len(ints), len(floats), -1
+        lay = self.layout(p)
+        if lay is not None:
+            code = self.choose(lay.kernel, lay.call)
+            ints.extend(int(v) for v in lay.ints)
+            floats.extend(float(v) for v in lay.floats)
+            self.scratch = max(self.scratch, int(lay.scratch))
+        self.pol.append([code, i0, len(ints), f0, len(floats)])
         self.policy_ids[key] = len(self.pol) - 1
         return len(self.pol) - 1
 
-    def _classes(self, classes: Any) -> int:
-        at = len(self.i("classes"))
-        self.i("classes").extend(np.asarray(classes).tolist())
-        return at
+    def choose(self, kernel: Callable[..., Any], call: Call) -> int:
+        """The code of a policy kernel."""
+        code = self.kernels(kernel)
+        if code == len(self.calls):
+            self.calls.append(call)
+        return code
 
     def args(self, values: list[int]) -> tuple[int, int]:
         at = len(self.i("args"))
@@ -203,8 +187,9 @@ class _Builder:
 
 
 def _canonical(b: _Builder, program: Program) -> None:
-    """Number the world's forms in vocabulary order and the rules by name, whatever the program
-    uses: programs over one world then share one generated kernel module (one compilation)."""
+    """Number the world's forms in vocabulary order and the registered policy kernels by name,
+    whatever the program uses, then the program's other policy kernels (hand-coded rules) by
+    name: programs over one world then share one generated kernel module (one compilation)."""
     vocab = b.world.vocabulary()
     for spec in vocab.features.values():
         if spec.compiled is not None:
@@ -217,14 +202,17 @@ def _canonical(b: _Builder, program: Program) -> None:
     targets = b.world.compiled_targets()
     for name in sorted(targets):
         b.target(targets[name])
-    rules = {
-        id(r): r
+    every = [k for form in policy_forms().values() for k in form.kernels]
+    for k in sorted(every, key=_name):
+        b.choose(k, Call.CHOOSE)
+    own = {
+        id(_plain(lay.kernel)): lay
         for n in program.nodes
         for p in n.classifiers
-        if type(p) is HandCoded and (r := p.script.compiled) is not None
+        if p is not None and (lay := b.layout(p)) is not None
     }
-    for r in sorted(rules.values(), key=lambda r: (r.__module__, r.__qualname__)):
-        b.rule(r)
+    for lay in sorted(own.values(), key=lambda lay: _name(lay.kernel)):
+        b.choose(lay.kernel, lay.call)
 
 
 def pack(program: Program, world: World) -> Packed:
@@ -252,7 +240,7 @@ def pack(program: Program, world: World) -> Packed:
         for s, kind in enumerate(node.kinds.tolist()):
             p = node.classifiers[s]
             pid = -1 if p is None else b.policy(p)
-            if p is not None and b.i("pol_kind")[pid] == kn.PYTHON_POLICY:
+            if p is not None and b.pol[pid][0] < 0:
                 pols.append((s, p))
             b.i("st_kind").append(kind)
             b.i("st_child").append(node.children.get(s, -1))
@@ -265,7 +253,8 @@ def pack(program: Program, world: World) -> Packed:
         compiled += not (cols or pols)
     py_leaves = [i for i, lf in enumerate(program.leaves) if not b.leaf(lf)]
     arrays: dict[str, Any] = {"flag_slot": flag_slot}
-    arrays["pol"] = np.array(b.pol, dtype=np.int64).reshape(-1, 8)
+    arrays["pol"] = np.array(b.pol, dtype=np.int64).reshape(-1, 5)
+    arrays["pol_scratch"] = np.array([b.scratch], dtype=np.int64)
     for name in kn.Tables._fields:
         if name not in arrays:
             floats = name in kn.TABLE_FLOATS
@@ -275,7 +264,7 @@ def pack(program: Program, world: World) -> Packed:
         tuple(b.features.items),
         tuple(b.behave.items),
         tuple(b.target.items),
-        tuple(b.rule.items),
+        tuple(zip(b.kernels.items, b.calls, strict=True)),
         shape_of(world.compiled_state()),
     )
     block = kn.Block([(name, arrays[name]) for name in kn.Tables._fields])
