@@ -68,6 +68,20 @@ def test_the_kernel_domain_rule_is_domain_contains() -> None:
 
 
 @needs_numba
+def test_the_kernel_clip_is_numpys() -> None:
+    """``kernels.clip`` gives ``np.clip``'s bits: signed zeros at a bound, NaN, and bounds in
+    either order (it used to give ``+0.0`` for ``clip(-0.0, 0.0, 1.0)``)."""
+    from hitab.runtime.kernels import clip
+
+    values = np.array([-2.0, -0.0, 0.0, 0.5, 1.0, 3.0, -1e300, 1e300, np.inf, -np.inf, np.nan])
+    for lo, hi in [(0.0, 1.0), (-0.0, 0.0), (0.0, -0.0), (-1.0, 2.5), (1.0, 0.0)]:
+        got = np.array([clip(float(v), lo, hi) for v in values])
+        want = np.clip(values, lo, hi)
+        np.testing.assert_array_equal(got, want)
+        np.testing.assert_array_equal(np.signbit(got), np.signbit(want))
+
+
+@needs_numba
 def test_arctan2_is_numpys() -> None:
     from hitab.runtime.kernels import arctan2
 

@@ -160,7 +160,11 @@ def shared(fn: F) -> F:
 
     ``fn`` must be written in the subset Numba compiles for the arguments compiled code gives
     it. It is compiled into each kernel that calls it, so a generated kernel module's name
-    covers its source file (:func:`shared_functions`, :mod:`hitab.runtime.codegen`).
+    covers its source file (:func:`shared_functions`, :mod:`hitab.runtime.codegen`). Numba's
+    own cache of a kernel is keyed on that kernel's file only, and holds the code of what it
+    calls from other files: after editing ``fn`` (or any kernel called from another file), clear
+    the caches of the kernels that call it (their ``__pycache__`` ``*.nbi``/``*.nbc`` files, or
+    use a new ``HITAB_CACHE_DIR``).
     """
     with _lock:
         if any(f is fn for f in _shared):

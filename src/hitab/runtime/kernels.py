@@ -232,9 +232,12 @@ def normalise(period: float, x: float) -> float:
 
 @kernel
 def clip(x: float, lo: float, hi: float) -> float:
-    """``np.clip(x, lo, hi)`` for one value (its comparisons, so signed zeros come out alike)."""
-    m = x if x > lo else lo
-    return m if m < hi else hi
+    """``np.clip(x, lo, hi)`` for one value, bit for bit: numpy keeps ``x`` when it equals a
+    bound (so ``clip(-0.0, 0.0, 1.0)`` is ``-0.0``) and passes NaN through."""
+    if x != x:
+        return x
+    m = x if x >= lo else lo
+    return m if m <= hi else hi
 
 
 def _numpy_arctan2_loop() -> int:
