@@ -16,13 +16,18 @@ read off a number.
 
 from __future__ import annotations
 
+import importlib.util
+import sys
 import weakref
 from collections import namedtuple
 from collections.abc import Callable, Iterable
+from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
 
+from hitab.domains import all_domains, register, unregister
+from hitab.domains.spec import DomainSpec
 from hitab.model.automaton import Vocabulary
 from hitab.model.behaviors import BasicBehavior, FunctionBehavior
 from hitab.model.compiled import CompiledBehavior, CompiledFeature
@@ -118,6 +123,33 @@ def first_difference(want: Log, got: Log) -> str | None:
                 " (same calls, the agent's rows differ at a call)" if short == other else ""
             )
     return None
+
+
+def plugin_domain() -> DomainSpec:
+    """The plug-in test domain (``tests/domains/plugin``), which an installed package would
+    register through its entry point (``tests/domains/test_registry.py`` checks that)."""
+    path = Path(__file__).parents[1] / "domains" / "plugin" / "tinyworld" / "__init__.py"
+    module = sys.modules.get("tinyworld")
+    if module is None:
+        found = importlib.util.spec_from_file_location("tinyworld", path)
+        if found is None or found.loader is None:
+            raise ImportError(f"cannot import the plug-in test domain from {path}")
+        module = importlib.util.module_from_spec(found)
+        sys.modules["tinyworld"] = module
+        found.loader.exec_module(module)
+    spec: DomainSpec = module.DOMAIN
+    return spec
+
+
+def every_domain() -> dict[str, DomainSpec]:
+    """Every registered domain, the plug-in test domain's too (registered as its entry point
+    would register it, for the time of the lookup)."""
+    plugin = plugin_domain()
+    register(plugin)
+    try:
+        return all_domains()
+    finally:
+        unregister(plugin.name)
 
 
 # -- a world whose hooks write their order into its state ---------------------------------------

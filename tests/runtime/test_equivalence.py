@@ -1,6 +1,7 @@
 """Both backends of the vectorised runtime against the reference interpreter, trajectory for
-trajectory: the numpy backend and the compiled one (when Numba can run here), on the testbed
-(every part compiled) and on a testbed with a feature written in plain Python (mixed nodes).
+trajectory: the numpy backend and the compiled one (when Numba can run here), on random
+libraries of every registered domain (the testbed, where every part is compiled, at length), and
+on a testbed with a feature written in plain Python (mixed nodes).
 
 Each case also runs a seeded share of the basic behaviors in plain Python, logging their hooks
 (:mod:`hooklog`): every runtime must call the same hooks in the same order, per step and agent,
@@ -8,11 +9,12 @@ including in libraries that mix compiled and plain-Python behaviors."""
 
 from __future__ import annotations
 
-from typing import ClassVar
+from collections.abc import Callable
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 import pytest
-from hooklog import attach, first_difference, logged_vocabulary, per_agent_fields
+from hooklog import attach, every_domain, first_difference, logged_vocabulary, per_agent_fields
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -27,6 +29,28 @@ from hitab.testing import random_library
 
 STEPS = 300
 BACKENDS = available_backends()
+DOMAINS = every_domain()
+
+
+class Budget(NamedTuple):
+    """How much of the property test a domain gets: hypothesis examples, steps per example,
+    and whether examples also draw a demonstrator forcing root states and restarts (the
+    testbed has tests of their own for those)."""
+
+    examples: int
+    steps: int
+    drive: bool = True
+
+
+BUDGETS = {
+    "testbed": Budget(200, STEPS, drive=False),
+    "servo": Budget(12, 100),
+    "foraging": Budget(12, 100),
+    "keepaway": Budget(8, 80),
+    "tiny": Budget(12, 100),
+}
+"""Every registered domain (the plug-in test domain ``tiny`` too) and its share of the test,
+sized so that the domains other than the testbed add well under a minute."""
 
 
 def _drift(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
@@ -54,6 +78,14 @@ Mixed.VOCABULARY = Vocabulary.build(
 )
 
 
+def _public_arrays(world: World) -> dict[str, Any]:
+    """The world's public arrays (private ones are caches that depend on how a runtime
+    batches its agents, see :func:`hooklog.per_agent_fields`)."""
+    return {
+        k: v for k, v in vars(world).items() if not k.startswith("_") and isinstance(v, np.ndarray)
+    }
+
+
 def assert_same_run(
     seed: int,
     n_agents: int,
@@ -61,7 +93,7 @@ def assert_same_run(
     steps: int = STEPS,
     force: float = 0.0,
     restart: float = 0.0,
-    world: type[Testbed] = Testbed,
+    world: Callable[[int, int], World] = Testbed,
     svm: bool = False,
 ) -> None:
     """Run one random case through the reference interpreter and every backend, and compare
@@ -71,12 +103,15 @@ def assert_same_run(
     at each step, to a random state. With ``restart > 0``, each agent is restarted
     (:meth:`Runtime.restart_agents`, a new episode) with that probability after each step.
     ``svm`` adds SVM classifiers, which only Python runs. None, half or all of the behaviors
-    (by the seed) run logged in plain Python, the others compiled.
+    (by the seed) run logged in plain Python, the others compiled. Compared at every step:
+    stacks, transitions, the built-in features, every public array of the world and its
+    generator's state.
     """
+    vocabulary = world(1, 0).vocabulary()
     share = (0.0, 0.5, 1.0)[seed % 3]
-    python = np.random.default_rng(seed).random(len(world.VOCABULARY.behaviors)) < share
-    picked = {b for b, p in zip(world.VOCABULARY.behaviors, python, strict=True) if p}
-    vocab = logged_vocabulary(world.VOCABULARY, picked.__contains__)
+    python = np.random.default_rng(seed).random(len(vocabulary.behaviors)) < share
+    picked = {b for b, p in zip(vocabulary.behaviors, python, strict=True) if p}
+    vocab = logged_vocabulary(vocabulary, picked.__contains__)
     case = random_library(vocab, seed, depth=depth, allow_svm=svm)
     fields = per_agent_fields(world)
     w_ref = world(n_agents, seed)
@@ -89,6 +124,7 @@ def assert_same_run(
         for w, b in zip(others, BACKENDS, strict=True)
     ]
     n_states = len(case.root.states)
+    n_agents = ref.n_agents  # a world may round the team up
     demonstrator = np.random.default_rng(seed)
     for t in range(steps):
         forced = None
@@ -104,12 +140,13 @@ def assert_same_run(
             np.testing.assert_array_equal(
                 a.transitions, b.transitions, err_msg=f"transitions differ at {where}"
             )
-            for attr in ("pos", "heading", "energy", "starts", "stops", "jumps"):
+            want, got = _public_arrays(w_ref), _public_arrays(w_vec)
+            assert sorted(want) == sorted(got), where
+            for attr, values in want.items():
                 np.testing.assert_array_equal(
-                    getattr(w_ref, attr),
-                    getattr(w_vec, attr),
-                    err_msg=f"{attr} differs at {where}",
+                    values, got[attr], err_msg=f"{attr} differs at {where}"
                 )
+            assert w_ref.rng.bit_generator.state == w_vec.rng.bit_generator.state, where
             for ref_name in ("counter", "child-counter", "done", "failed"):
                 np.testing.assert_array_equal(
                     ref.builtin_feature(ref_name),
@@ -131,19 +168,42 @@ def assert_same_run(
     assert ref.program.depth == depth
 
 
-@settings(
-    max_examples=200,
-    deadline=None,
-    suppress_health_check=[HealthCheck.too_slow],
-    derandomize=True,
-)
-@given(
-    seed=st.integers(0, 2**31 - 1),
-    n_agents=st.integers(1, 6),
-    depth=st.sampled_from([1, 2, 3, 3, 3]),
-)
-def test_vectorised_matches_reference(seed: int, n_agents: int, depth: int) -> None:
-    assert_same_run(seed, n_agents, depth)
+@pytest.mark.parametrize("domain", sorted(DOMAINS))
+def test_vectorised_matches_reference(domain: str) -> None:
+    """Random libraries of each registered domain through the reference interpreter and every
+    backend (:func:`assert_same_run`), as many as the domain's :data:`BUDGETS` entry says."""
+    budget = BUDGETS.get(domain)
+    assert budget is not None, (
+        f"domain {domain!r} is registered but has no entry in BUDGETS: give it its share of "
+        "the property test"
+    )
+    world = DOMAINS[domain].world
+    drive = st.sampled_from([0.0, 0.2] if budget.drive else [0.0])
+    restart = st.sampled_from([0.0, 0.05] if budget.drive else [0.0])
+
+    @settings(
+        max_examples=budget.examples,
+        deadline=None,
+        suppress_health_check=[HealthCheck.too_slow],
+        derandomize=True,
+    )
+    @given(
+        seed=st.integers(0, 2**31 - 1),
+        n_agents=st.integers(1, 6),
+        depth=st.sampled_from([1, 2, 3, 3, 3]),
+        force=drive,
+        again=restart,
+    )
+    def run(seed: int, n_agents: int, depth: int, force: float, again: float) -> None:
+        assert_same_run(seed, n_agents, depth, budget.steps, force, again, world)
+
+    run()
+
+
+def test_every_registered_domain_has_a_budget() -> None:
+    """The property test runs every registered domain: a new one must be given its share, and
+    a budget of a domain that is gone is stale."""
+    assert sorted(BUDGETS) == sorted(DOMAINS)
 
 
 @settings(max_examples=40, deadline=None, derandomize=True)

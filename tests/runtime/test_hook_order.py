@@ -9,25 +9,21 @@ plain Python and whichever has the lower number in the program.
 
 from __future__ import annotations
 
-import importlib.util
 import itertools
-import sys
 from collections.abc import Callable
-from pathlib import Path
 
 import numpy as np
 import pytest
 from hooklog import (
     Line,
     attach,
+    every_domain,
     first_difference,
     line_vocabulary,
     logged_vocabulary,
     per_agent_fields,
 )
 
-from hitab.domains import all_domains, register, unregister
-from hitab.domains.spec import DomainSpec
 from hitab.model.automaton import Automaton, Catalog, State, StateKind, Vocabulary
 from hitab.model.behaviors import FunctionBehavior
 from hitab.model.features import IntArray
@@ -111,24 +107,7 @@ def test_hooks_run_stop_start_step_in_every_mix(
         assert rt.world.x.tolist() == [want] * 3, (state, x)  # type: ignore[attr-defined]
 
 
-def _plugin() -> DomainSpec:
-    """The plug-in test domain (``tests/domains/plugin``), which an installed package would
-    register through its entry point (``tests/domains/test_registry.py`` checks that)."""
-    path = Path(__file__).parents[1] / "domains" / "plugin" / "tinyworld" / "__init__.py"
-    module = sys.modules.get("tinyworld")
-    if module is None:
-        found = importlib.util.spec_from_file_location("tinyworld", path)
-        assert found is not None
-        assert found.loader is not None
-        module = importlib.util.module_from_spec(found)
-        sys.modules["tinyworld"] = module
-        found.loader.exec_module(module)
-    spec: DomainSpec = module.DOMAIN
-    return spec
-
-
-PLUGIN = _plugin()
-DOMAINS = sorted({*all_domains(), PLUGIN.name})
+DOMAINS = every_domain()
 
 
 def _python(vocab: Vocabulary, mix: str, seed: int) -> set[str]:
@@ -142,16 +121,12 @@ def _python(vocab: Vocabulary, mix: str, seed: int) -> set[str]:
 
 
 @pytest.mark.parametrize("mix", ["mixed", "python"])
-@pytest.mark.parametrize("domain", DOMAINS)
+@pytest.mark.parametrize("domain", sorted(DOMAINS))
 def test_hook_order_matches_the_reference_on_every_domain(domain: str, mix: str) -> None:
     """Random libraries over each domain's vocabulary, the demonstrator forcing root states now
     and then and agents restarted between steps: every runtime calls the same hooks, in the
     same order, per step and agent, with the agent's rows of the world equal at each call."""
-    register(PLUGIN)  # as its entry point would: every registered domain, the plug-in's too
-    try:
-        spec = all_domains()[domain]
-    finally:
-        unregister(PLUGIN.name)
+    spec = DOMAINS[domain]  # every registered domain, the plug-in's too
     fields = per_agent_fields(spec.world)
     calls = 0
     for seed in range(3):
