@@ -201,9 +201,13 @@ def test_vectorised_matches_reference(domain: str) -> None:
 
 
 def test_every_registered_domain_has_a_budget() -> None:
-    """The property test runs every registered domain: a new one must be given its share, and
-    a budget of a domain that is gone is stale."""
-    assert sorted(BUDGETS) == sorted(DOMAINS)
+    """The property test runs every domain registered now (the plug-in's too): a new one must
+    be given its share, and a budget of a domain that is gone is stale."""
+    registered = sorted(every_domain())
+    assert sorted(BUDGETS) == registered
+    marks = getattr(test_vectorised_matches_reference, "pytestmark", [])
+    params = [list(m.args[1]) for m in marks if m.name == "parametrize"]
+    assert params == [registered]
 
 
 @settings(max_examples=40, deadline=None, derandomize=True)

@@ -22,6 +22,7 @@ from hooklog import (
     line_vocabulary,
     logged_vocabulary,
     per_agent_fields,
+    plugin_domain,
 )
 
 from hitab.model.automaton import Automaton, Catalog, State, StateKind, Vocabulary
@@ -161,14 +162,10 @@ def test_every_registered_domain_has_its_hook_order_compared() -> None:
     """The domain comparison above is parametrised over every domain registered now (the
     plug-in's registered as its entry point would), with and without compiled behaviors: a
     domain registered after the list was drawn up, or left out of it, fails here."""
-    register(PLUGIN)
-    try:
-        registered = set(all_domains())
-    finally:
-        unregister(PLUGIN.name)
+    registered = set(every_domain())
     marks = getattr(test_hook_order_matches_the_reference_on_every_domain, "pytestmark", [])
     params = {m.args[0]: list(m.args[1]) for m in marks if m.name == "parametrize"}
     assert params["mix"] == ["mixed", "python"]
     missing = registered - set(params["domain"])
     assert not missing, f"registered domains whose hook order is not compared: {sorted(missing)}"
-    assert PLUGIN.name in params["domain"]
+    assert plugin_domain().name in params["domain"]
