@@ -16,6 +16,7 @@ from hitab.domains.testbed.world import Testbed
 from hitab.errors import HitabError
 from hitab.learn import C45, KNN, SVM, TransitionClassifier, register_classifier
 from hitab.learn._tree import SplitKind, in_arc
+from hitab.learn.fitting import unregister_classifier
 from hitab.model.automaton import ClassifierSpec, StateKind
 from hitab.model.features import Column, Domain, FloatArray, IntArray
 from hitab.runtime import ReferenceInterpreter, VectorisedRuntime
@@ -194,9 +195,6 @@ class Centroid(TransitionClassifier):
         self.means_ = np.asarray(state["means"], dtype=np.float64)
 
 
-register_classifier(Centroid)
-
-
 def centroid_layout(p: Centroid) -> Layout:
     """Ints: the number of classes and of columns, then the classes; floats: the means."""
     n_cls, nf = p.means_.shape
@@ -221,11 +219,14 @@ def centroid_choose(ints: Any, floats: Any, X: Any, row: int, u: float, scratch:
 
 @pytest.fixture
 def centroid_form() -> Iterator[None]:
+    """``Centroid`` registered, as a classifier and with its compiled form, for one test."""
+    register_classifier(Centroid)
     register_policy_form(Centroid, centroid_layout, [centroid_choose])
     try:
         yield
     finally:
         unregister_policy_form(Centroid)
+        unregister_classifier(Centroid.kind)
 
 
 @pytest.mark.usefixtures("centroid_form")

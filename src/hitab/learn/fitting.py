@@ -27,6 +27,11 @@ def register_classifier(cls: type[TransitionClassifier]) -> type[TransitionClass
     return cls
 
 
+def unregister_classifier(kind: str) -> None:
+    """Forget the classifier registered under ``kind`` (tests use this)."""
+    _REGISTRY.pop(kind, None)
+
+
 def classifier_types() -> dict[str, type[TransitionClassifier]]:
     """Registry: file name of each classifier type -> class."""
     return dict(_REGISTRY)
