@@ -25,9 +25,14 @@ def do(world: Foraging, name: str, idx: np.ndarray) -> None:
     BEHAVIORS[name].step(world, idx, ())
 
 
-def test_conforms_with_visible_boxes() -> None:
-    """The conformance check, in a field small enough for agents to see and grab boxes."""
-    check_world(lambda n, s: Foraging(n, s, size=(50.0, 50.0), boxes=(1, 2, 5)), steps=40)
+@pytest.mark.parametrize("rules", ["", "radius=linear,leave=3,pull=walkers"])
+def test_conforms_with_visible_boxes(rules: str) -> None:
+    """The conformance check, in a field small enough for agents to see and grab boxes (under
+    the default world rules and the others)."""
+    from hitab.domains.foraging.rules import Rules
+
+    r = Rules.parse(rules)
+    check_world(lambda n, s: Foraging(n, s, size=(50.0, 50.0), boxes=(1, 2, 5), rules=r), steps=40)
 
 
 def test_bad_configuration_is_a_clear_error() -> None:
@@ -221,8 +226,8 @@ def test_hand_coded_controllers_collect_heavy_boxes() -> None:
     assert w.collected >= 2
 
 
-def _two_groups_of_holders() -> Foraging:
-    w = Foraging(5, 0, size=(80.0, 80.0), boxes=(5, 5))
+def _two_groups_of_holders(rules: Any = None) -> Foraging:
+    w = Foraging(5, 0, size=(80.0, 80.0), boxes=(5, 5), rules=rules)
     w.place("box", 0, 15.0, 15.0)
     w.place("box", 1, 65.0, 65.0)
     w.place("agent", 0, 15.0, 17.0)
@@ -373,3 +378,270 @@ def test_behaviors_keep_their_design() -> None:
     old = hand.to_dict()
     del old["design"]
     assert ForagingBehaviors.from_dict(old).design == LEGACY
+
+
+# -- the open world rules (hitab.domains.foraging.rules) and the gathering's end -------------
+
+
+def test_rules_parse_label_and_refuse() -> None:
+    from hitab.domains.foraging.rules import Rules
+
+    assert Rules.parse("") == Rules() == Rules("0.6sqrt", 0, "mean")
+    assert Rules.parse("leave=100, radius=2sqrt") == Rules("2sqrt", 100, "mean")
+    assert Rules().label == "radius=0.6sqrt,leave=never,pull=mean"
+    assert Rules().changes == ""
+    assert Rules().to_dict() == {}
+    assert Rules(pull="walkers", leave=5).changes == "leave=5,pull=walkers"
+    assert Rules.from_dict(Rules("linear", 7, "walkers").to_dict()) == Rules("linear", 7, "walkers")
+    for bad, msg in (
+        ("radius=huge", "radius must be one of 0.6sqrt, 2sqrt, linear"),
+        ("leave=0", "leave must be 'never' or a number"),
+        ("leave=soon", "leave must be 'never' or a number"),
+        ("pull", "option=value"),
+        ("colour=red", "unknown option"),
+    ):
+        with pytest.raises(HitabError, match=msg):
+            Rules.parse(bad)
+    assert Design.parse("until=enough").until == "enough"
+    assert Design(until="300").timeout == 300
+    assert Design().label == "gather=goto,help=any"  # as before the option existed
+    assert Design(until="300").label == "gather=goto,help=any,until=300"
+    with pytest.raises(HitabError, match="until must be one of everyone, enough or a number"):
+        Design.parse("until=later")
+
+
+@pytest.mark.parametrize(
+    ("radius", "expected"),
+    [("0.6sqrt", 0.6 * np.sqrt([5, 25, 125])), ("2sqrt", 2 * np.sqrt([5, 25, 125])),
+     ("linear", np.array([5, 25, 125]) / (2 * np.pi))],
+)  # fmt: skip
+def test_box_radius_rule_sets_the_boxes_and_what_is_seen(radius: str, expected: Any) -> None:
+    """Each radius reading gives its radii; vision is to the edge, so a bigger box is seen
+    from farther away."""
+    from hitab.domains.foraging.rules import Rules
+
+    w = Foraging(1, 0, size=(255.0, 225.0), boxes=(5, 25, 125), rules=Rules(radius=radius))
+    np.testing.assert_allclose(w.box_r, expected)
+    w.place("box", 1, 100.0, 100.0)
+    w.place("box", 2, 220.0, 60.0)
+    w.place("box", 0, 30.0, 190.0)
+    w.place("agent", 0, 100.0 + 14.0, 100.0)  # 14 from the centre of the box for 25
+    seen = w.feature("i-can-see-a-box")[0] == 1.0
+    assert seen == (radius == "2sqrt")  # only the 2 sqrt(k) box is that big
+    assert seen == (14.0 - expected[1] <= VISION)
+
+
+def _holders(rules: Any, need: int = 3, n: int = 3) -> Foraging:
+    """``n`` agents facing east next to a box needing ``need``; all but the last grab it."""
+    w = Foraging(n, 0, size=(80.0, 80.0), boxes=(need,), rules=rules)
+    w.place("box", 0, 20.0, 20.0)  # away from the deposit at the centre
+    for i in range(n):
+        w.place("agent", i, 20.0 - 1.0 + 0.5 * i, 22.0)
+    w.heading[:] = 0.0
+    do(w, "grab-box", np.arange(n - 1))
+    return w
+
+
+def test_a_waiting_holder_that_tries_to_walk_lets_go_after_leave_steps() -> None:
+    """``leave=N``: a holder of a box that lacks holders, trying to step forward, lets go at
+    its N-th try and walks; one that only turns keeps holding; under ``never`` it waits."""
+    from hitab.domains.foraging.rules import Rules
+
+    w = _holders(Rules(leave=4))
+    held = w.pos.copy()
+    for k in range(1, 4):
+        do(w, "forward", np.array([0]))  # agent 0 tries to walk away
+        do(w, "rotate-left", np.array([1]))  # agent 1 only turns
+        w.advance()
+        assert w.attached[:2].tolist() == [0, 0]
+        assert w.strained[:2].tolist() == [k, 0]
+        assert w.waited[:2].tolist() == [k, k]
+        np.testing.assert_array_equal(w.pos[:2], held[:2])  # both wait at the immobile box
+    do(w, "forward", np.array([0]))
+    w.advance()
+    assert w.attached[:2].tolist() == [-1, 0]  # the fourth try: agent 0 let go
+    assert w.pos[0, 0] == pytest.approx(held[0, 0] + SPEED)  # and walked off
+    assert w.waited[:2].tolist() == [0, 4]
+    np.testing.assert_array_equal(w.box_pos[0], [20.0, 20.0])  # the box stays where it was
+    never = _holders(Rules())
+    for _ in range(50):
+        do(never, "forward", np.array([0]))
+        never.advance()
+    assert never.attached[0] == 0
+    assert never.strained[0] == 50
+
+
+def test_leave_does_not_touch_the_holders_of_a_box_that_moves() -> None:
+    from hitab.domains.foraging.rules import Rules
+
+    w = _holders(Rules(leave=1), need=2)
+    do(w, "grab-box", np.array([1]))  # two holders for a box needing two: it moves
+    for _ in range(5):
+        do(w, "forward", np.array([0, 1]))
+        w.advance()
+    assert w.attached[:2].tolist() == [0, 0]
+    assert w.waited[:2].tolist() == [0, 0]
+    assert w.box_pos[0, 0] == pytest.approx(20.0 + 5 * SPEED)
+
+
+def test_pull_rule_sets_the_speed_of_a_box_with_its_holders() -> None:
+    """``pull=mean``: a box moves by the mean of every holder's step (a turning holder slows
+    it); ``pull=walkers``: by the mean of the stepping holders' steps."""
+    from hitab.domains.foraging.rules import Rules
+
+    for pull, speed in (("mean", SPEED / 4), ("walkers", SPEED)):
+        w = _holders(Rules(pull=pull), need=3, n=4)
+        do(w, "grab-box", np.array([3]))
+        do(w, "forward", np.array([0]))  # one of the four holders steps, the others turn
+        do(w, "rotate-left", np.array([1, 2]))
+        w.advance()
+        assert w.box_pos[0, 0] == pytest.approx(20.0 + speed)
+
+
+def test_a_holder_commanded_away_walks_and_releases_the_box() -> None:
+    """The group of two holders at two heavy boxes (the deadlock of ``gather=goto`` above):
+    with ``leave=100`` the holder commanded to the other box lets go of its own, walks there,
+    and the group delivers."""
+    from hitab.domains.foraging.rules import Rules
+
+    w = _two_groups_of_holders(Rules(leave=100))
+    h = build_hierarchy(w, hand_coded_behaviors(Design(gather="goto")), (5,))
+    released = None
+    for t in range(4000):
+        h.step()
+        if released is None and (w.attached[:2] == -1).any():
+            released = t
+        if w.collected:
+            break
+    assert released is not None
+    assert released >= 100  # it tried for 100 steps first
+    assert w.collected >= 1
+
+
+def _physics(rules: Any, numpy_move: bool) -> list[np.ndarray]:
+    """A busy random scene stepped by the numpy movement or the compiled one."""
+    w = Foraging(40, 5, size=(60.0, 60.0), boxes=(1, 2, 3, 5, 8), rules=rules)
+    rng = np.random.default_rng(1)
+    trace = []
+    for _ in range(300):
+        pick = rng.integers(0, 6, size=w.n_agents)
+        for k, name in enumerate(["forward", "rotate-left", "grab-box", "release-box"]):
+            idx = np.flatnonzero((pick == k) | ((k == 0) & (pick >= 4)))
+            if idx.size:
+                do(w, name, idx)
+        if numpy_move:
+            w._move()
+            w._deliver()
+            w.t += 1
+        else:
+            w.advance()
+        trace += [w.pos.copy(), w.heading.copy(), w.attached.copy(), w.box_pos.copy()]
+        trace += [w.waited.copy(), w.strained.copy()]
+    return trace
+
+
+@pytest.mark.parametrize(
+    "rules", ["", "leave=3", "pull=walkers", "radius=linear,leave=1,pull=walkers"]
+)
+def test_compiled_physics_equals_numpy_under_every_rule(rules: str) -> None:
+    from hitab.domains.foraging.rules import Rules
+    from hitab.runtime.jit import UNAVAILABLE
+
+    if UNAVAILABLE is not None:
+        pytest.skip(UNAVAILABLE)
+    the_rules = Rules.parse(rules)
+    a, b = _physics(the_rules, True), _physics(the_rules, False)
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)
+    assert sum(int((s > 0).sum()) for s in a[4::6]) > 0  # agents did wait
+
+
+def test_enough_at_the_box_counts_every_group_holding_it() -> None:
+    """``until=enough``: a controller's gathering may end once the box it gathers at has as
+    many agents at it as it needs, of any group; ``until=T``: once one of its agents has held
+    a box lacking holders for T steps."""
+    from hitab.domains.foraging.rules import Rules
+
+    w = Foraging(10, 0, size=(80.0, 80.0), boxes=(5, 5), rules=Rules())
+    w.place("box", 0, 20.0, 20.0)
+    w.place("box", 1, 60.0, 60.0)
+    h = build_hierarchy(w, hand_coded_behaviors(Design(until="enough")), (5,))
+    layer = h.layers[0]  # two level-1 controllers: agents 0-4 and 5-9
+    w.place("agent", 0, 20.0, 22.0)
+    do(w, "grab-box", np.array([0]))
+    assert layer.feature("enough-at-the-box").tolist() == [0.0, 0.0]
+    for i in (5, 6, 7):
+        w.place("agent", i, 20.0, 22.0)
+    do(w, "grab-box", np.array([5, 6, 7]))
+    assert layer.feature("enough-at-the-box").tolist() == [0.0, 0.0]  # four hold it
+    w.place("agent", 8, 20.0, 22.0)
+    do(w, "grab-box", np.array([8]))
+    assert layer.feature("enough-at-the-box").tolist() == [1.0, 1.0]  # five, of two groups
+    timed = Foraging(5, 0, size=(80.0, 80.0), boxes=(5,))
+    t = build_hierarchy(timed, hand_coded_behaviors(Design(until="3")), (5,))
+    timed.place("box", 0, 20.0, 20.0)
+    timed.place("agent", 0, 20.0, 22.0)
+    do(timed, "grab-box", np.array([0]))
+    for _ in range(3):
+        assert t.layers[0].feature("someone-waited").tolist() == [0.0]
+        timed.advance()
+    assert t.layers[0].feature("someone-waited").tolist() == [1.0]
+
+
+@pytest.mark.parametrize(
+    ("design", "rules"),
+    [
+        (Design(until="enough"), "leave=20"),
+        (Design(until="150"), "pull=walkers"),
+        (Design("join", "lacking", "enough"), "radius=2sqrt,leave=5"),
+    ],
+    ids=lambda x: x.label if isinstance(x, Design) else x,
+)
+def test_every_backend_follows_the_reference_under_the_options(
+    design: Design, rules: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Hand-coded foraging under two levels with the new options: the numpy and the compiled
+    backends follow the reference interpreter step for step (the options reach the compiled
+    step: physics, statistics and rules)."""
+    from functools import partial
+
+    from hitab.domains.foraging.rules import Rules
+    from hitab.runtime.backend import available_backends
+
+    monkeypatch.setenv("HITAB_COMPILE", "wait")  # the compiled step from the first step
+
+    def make(runtime: Any) -> tuple[Foraging, Hierarchy]:
+        w = Foraging(50, 7, size=(90.0, 90.0), boxes=(5, 5, 5, 25), rules=Rules.parse(rules))
+        return w, build_hierarchy(w, hand_coded_behaviors(design), (5, 5), runtime=runtime)
+
+    backends = available_backends()
+    runs = [make(ReferenceInterpreter)]
+    runs += [make(partial(VectorisedRuntime, backend=b)) for b in backends]
+    (wr, hr), others = runs[0], runs[1:]
+    held = 0
+    for t in range(400):
+        for _, h in runs:
+            h.step()
+        for w, h in others:
+            for a, b in zip(hr.stacks(), h.stacks(), strict=True):
+                np.testing.assert_array_equal(a, b, err_msg=f"step {t}")
+            np.testing.assert_array_equal(wr.pos, w.pos)
+            np.testing.assert_array_equal(wr.attached, w.attached)
+        held += int((wr.attached >= 0).sum())
+    assert held > 0
+    if "numba" in backends:
+        compiled = others[backends.index("numba")][1]
+        assert all(rt.compiled for rt in compiled.runtimes)
+
+
+@pytest.mark.parametrize("design", [Design(until="enough"), Design(until="30")], ids=str)
+def test_compiled_controller_rules_follow_their_rules_under_until(design: Design) -> None:
+    """The compiled controller rules read the design's ``until`` feature as the rules do."""
+    from hitab.domains.checks import check_scripts
+    from hitab.domains.foraging.teachers import controller_scripts, controller_spec
+    from hitab.runtime.jit import UNAVAILABLE
+
+    if UNAVAILABLE is not None:
+        pytest.skip(UNAVAILABLE)
+    features = [*Foraging.VOCABULARY.features.values(), *controller_spec(design).features]
+    check_scripts(list(controller_scripts(3, design)), features)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from hitab.domains.foraging.rules import Rules
 from hitab.domains.foraging.world import Foraging
 
 
@@ -26,10 +27,11 @@ class Field:
     size: tuple[float, float]
     boxes: tuple[int, ...]
 
-    def world(self, seed: int, n_agents: int | None = None) -> Foraging:
-        """A world of this field (``n_agents`` agents, default :attr:`agents`)."""
+    def world(self, seed: int, n_agents: int | None = None, rules: Rules | None = None) -> Foraging:
+        """A world of this field (``n_agents`` agents, default :attr:`agents`) under ``rules``
+        (default: the default rules)."""
         n = self.agents if n_agents is None else n_agents
-        return Foraging(n, seed, size=self.size, boxes=self.boxes)
+        return Foraging(n, seed, size=self.size, boxes=self.boxes, rules=rules)
 
 
 FIELDS: dict[str, Field] = {

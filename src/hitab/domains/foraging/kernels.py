@@ -25,10 +25,14 @@ ForagingState = namedtuple(
     "ForagingState",
     [
         "pos", "heading", "attached", "moving", "box_pos", "box_r", "box_need", "size",
-        "deposit", "superior", "recheck", "vis_box", "vis_dist", "t",
+        "deposit", "superior", "recheck", "vis_box", "vis_dist", "t", "waited", "strained",
+        "leave", "pull",
     ],
 )  # fmt: skip
-"""The field's arrays (:meth:`Foraging.compiled_state`): the vision cache included."""
+"""The field's arrays (:meth:`Foraging.compiled_state`): the vision cache and the waits
+included, and two of the open rules (:class:`~hitab.domains.foraging.rules.Rules`): ``leave``
+(steps, 0 for never) and ``pull`` (the index of the reading in
+:data:`~hitab.domains.foraging.rules.PULL`: 1 is ``walkers``)."""
 
 BOX, DEPOSIT = 0, 1
 """Target codes (positions in the vocabulary); the third, ``from-controller``, is 2."""
@@ -259,40 +263,89 @@ def needs_help_lacking(w: Any, idx: Any, args: Any, out: Any) -> None:
 
 
 @kernel
-def _pick(w: Any, idx: Any, out: Any, biggest: bool) -> None:
-    """The teachers' ``_pick``: the attached agent closest to the centroid of the controller's
-    agents (among those on the largest box when ``biggest``), else the centroid."""
+def _choose(w: Any, i: int, biggest: bool) -> tuple[int, float, float]:
+    """The teachers' ``picked`` for controller ``i``: the attached agent closest to the
+    centroid of its agents (among those on the largest box when ``biggest``; -1 if none), and
+    the centroid."""
     pos, held, need, leaves = w.base.pos, w.base.attached, w.base.box_need, w.leaves
     m = leaves.shape[1]
-    for r in range(idx.size):
-        i = idx[r]
-        a0 = leaves[i, 0]
-        cx, cy = pos[a0, 0], pos[a0, 1]
-        for j in range(1, m):  # numpy sums this axis in order
-            a = leaves[i, j]
-            cx += pos[a, 0]
-            cy += pos[a, 1]
-        cx, cy = cx / m, cy / m
-        top = 0
-        if biggest:
-            for j in range(m):
-                b = held[leaves[i, j]]
-                if b >= 0:
-                    top = max(top, need[b])
-        best, score = -1, np.inf
+    a0 = leaves[i, 0]
+    cx, cy = pos[a0, 0], pos[a0, 1]
+    for j in range(1, m):  # numpy sums this axis in order
+        a = leaves[i, j]
+        cx += pos[a, 0]
+        cy += pos[a, 1]
+    cx, cy = cx / m, cy / m
+    top = 0
+    if biggest:
         for j in range(m):
-            a = leaves[i, j]
-            b = held[a]
-            if b < 0 or (biggest and need[b] != top):
-                continue
-            dx, dy = pos[a, 0] - cx, pos[a, 1] - cy
-            gap = dx * dx + dy * dy
-            if gap < score:
-                best, score = a, gap
-        if best >= 0 and np.isfinite(score):
+            b = held[leaves[i, j]]
+            if b >= 0:
+                top = max(top, need[b])
+    best, score = -1, np.inf
+    for j in range(m):
+        a = leaves[i, j]
+        b = held[a]
+        if b < 0 or (biggest and need[b] != top):
+            continue
+        dx, dy = pos[a, 0] - cx, pos[a, 1] - cy
+        gap = dx * dx + dy * dy
+        if gap < score:
+            best, score = a, gap
+    if not np.isfinite(score):
+        best = -1
+    return best, cx, cy
+
+
+@kernel
+def _pick(w: Any, idx: Any, out: Any, biggest: bool) -> None:
+    """The teachers' ``_pick``: the position of :func:`_choose`'s agent, else the centroid."""
+    pos = w.base.pos
+    for r in range(idx.size):
+        best, cx, cy = _choose(w, idx[r], biggest)
+        if best >= 0:
             out[r, 0], out[r, 1] = pos[best, 0], pos[best, 1]
         else:
             out[r, 0], out[r, 1] = cx, cy
+
+
+@kernel
+def enough_at_the_box(w: Any, idx: Any, args: Any, out: Any) -> None:
+    """``enough-at-the-box`` (the teachers' ``_enough``): ``args`` is the row of the ``done``
+    flag and the controllers' level."""
+    held, need, leaves = w.base.attached, w.base.box_need, w.leaves
+    done = w.leaf_flags[args[0]]
+    holders = np.zeros(need.size, np.int64)
+    for a in range(held.size):
+        if held[a] >= 0:
+            holders[held[a]] += 1
+    for r in range(idx.size):
+        i = idx[r]
+        best = _choose(w, i, args[1] >= 2)[0]
+        box = held[best] if best >= 0 else -1
+        out[r] = 0.0
+        if box < 0:
+            continue
+        count = holders[box]
+        for j in range(leaves.shape[1]):
+            a = leaves[i, j]
+            if done[a] and held[a] != box:
+                count += 1
+        out[r] = 1.0 if count >= need[box] else 0.0
+
+
+@kernel
+def someone_waited(w: Any, idx: Any, args: Any, out: Any) -> None:
+    """``someone-waited``: an agent under the controller has held a box that lacks holders for
+    ``args[0]`` steps."""
+    waited, leaves = w.base.waited, w.leaves
+    for r in range(idx.size):
+        i = idx[r]
+        out[r] = 0.0
+        for j in range(leaves.shape[1]):
+            if waited[leaves[i, j]] >= args[0]:
+                out[r] = 1.0
+                break
 
 
 @kernel
@@ -311,11 +364,11 @@ def biggest_attached(w: Any, idx: Any, out: Any) -> None:
 
 
 @kernel
-def advance(w: Any, step: Any, holders: Any, push: Any) -> bool:
+def advance(w: Any, step: Any, holders: Any, push: Any, pulling: Any) -> bool:
     """The movement of :meth:`Foraging.advance` (before deliveries), in place.
 
-    ``step`` (n, 2), ``holders`` (boxes,) and ``push`` (boxes, 2) are scratch. Sums run in
-    agent order, as ``np.bincount`` adds its weights.
+    ``step`` (n, 2), ``holders`` (boxes,), ``push`` (boxes, 2) and ``pulling`` (boxes,) are
+    scratch. Sums run in agent order, as ``np.bincount`` adds its weights.
 
     Returns:
         whether a box may be delivered: one whose edge is within the delivery range of the
@@ -325,6 +378,7 @@ def advance(w: Any, step: Any, holders: Any, push: Any) -> bool:
     pos, heading, attached, moving, box_pos, box_r, box_need, size = (
         w.pos, w.heading, w.attached, w.moving, w.box_pos, w.box_r, w.box_need, w.size
     )  # fmt: skip
+    waited, strained, leave, walkers = w.waited, w.strained, w.leave, w.pull == 1
     n, held = pos.shape[0], False
     for a in range(n):
         if moving[a]:
@@ -338,12 +392,30 @@ def advance(w: Any, step: Any, holders: Any, push: Any) -> bool:
         if b >= 0:
             held = True
             holders[b] += 1
+    for a in range(n):  # the waits, and who lets go (Rules.leave)
+        b = attached[a]
+        if b < 0 or holders[b] >= box_need[b]:
+            waited[a], strained[a] = 0, 0
+            continue
+        waited[a] += 1
+        if moving[a]:
+            strained[a] += 1
+        if leave > 0 and strained[a] >= leave:
+            attached[a] = -1  # its box lacked holders, so it stays put without this one
+            waited[a], strained[a] = 0, 0
+            w.recheck[a] = 0
+    pulling[:] = 0  # the holders a box's step is the mean over
+    for a in range(n):
+        b = attached[a]
+        if b >= 0:
             push[b, 0] += step[a, 0]
             push[b, 1] += step[a, 1]
+            if moving[a] or not walkers:
+                pulling[b] += 1
     if held:
         for b in range(box_r.size):  # push becomes each box's shift
             for c in range(2):
-                shift = push[b, c] / max(holders[b], 1) if holders[b] >= box_need[b] else 0.0
+                shift = push[b, c] / max(pulling[b], 1) if holders[b] >= box_need[b] else 0.0
                 moved = box_pos[b, c] + shift
                 lo, hi = box_r[b], size[c] - box_r[b]
                 moved = moved if moved >= lo else lo  # np.maximum, then np.minimum
@@ -378,7 +450,7 @@ def advance(w: Any, step: Any, holders: Any, push: Any) -> bool:
 
 
 @kernel
-def advance_flat(state: Any, step: Any, holders: Any, push: Any) -> bool:
+def advance_flat(state: Any, step: Any, holders: Any, push: Any, pulling: Any) -> bool:
     """:func:`advance` of the state given as a plain tuple (``tuple(compiled_state())``), which
     Numba's dispatcher types faster than the named tuple."""
-    return advance(ForagingState(*state), step, holders, push)
+    return advance(ForagingState(*state), step, holders, push, pulling)

@@ -24,7 +24,8 @@ each controller; :func:`controller_spec`):
 
 - ``control-forage-1`` (level 1): ``forage`` until someone is attached to a box, then
   ``gather``: ``goto(closest-attached-agent)`` (or ``join``, by the :class:`Design`) until
-  everyone is done, then ``return-with-box`` until someone is finished, then ``release-box``
+  everyone is done (or, by the design's ``until``, enough agents are at the box, or a holder has
+  waited long enough), then ``return-with-box`` until someone is finished, then ``release-box``
   and ``forage`` again;
 - ``control-forage-N`` (levels N >= 2, one script, renamed per level by :func:`for_level`): run
   the level below's ``control-forage`` until someone needs help (holds a box that needs more
@@ -70,6 +71,10 @@ WANDER_MIX = {"forward": 0.94, "left": 0.03, "right": 0.03}
 """The random walk the teacher demonstrates and the hand-coded ``wander`` runs."""
 CLOSEST = "closest-attached-agent"
 BIGGEST = "biggest-attached-agent"
+ENOUGH = "enough-at-the-box"
+"""The controllers' feature of ``until=enough``."""
+WAITED = "someone-waited"
+"""The controllers' feature of ``until=T`` (a timeout)."""
 
 
 def _signed(angle: FloatArray) -> FloatArray:
@@ -79,6 +84,23 @@ def _signed(angle: FloatArray) -> FloatArray:
 
 def _on(f: Features, name: str) -> np.ndarray:
     return np.asarray(f[name] > 0.5)
+
+
+def _over(f: Features) -> np.ndarray:
+    """The gathering is over: everyone is done, or the design's ``until`` feature holds."""
+    over = _on(f, "everyone-is-done")
+    for extra in (ENOUGH, WAITED):
+        if extra in f:
+            over = over | _on(f, extra)
+    return over
+
+
+def _until(design: Design | None) -> tuple[Ref, ...]:
+    """The feature the design's ``until`` adds to the controllers' drafts (none by default)."""
+    d = design or Design()
+    if d.until == "enough":
+        return (Ref(ENOUGH),)
+    return (Ref(WAITED),) if d.timeout is not None else ()
 
 
 def _ix(draft: Automaton, *names: str) -> tuple[int, ...]:
@@ -307,6 +329,7 @@ def control_forage_1_draft(design: Design | None = None) -> Automaton:
             Ref("everyone-is-done"),
             Ref("someone-is-finished"),
             Ref("someone-failed"),
+            *_until(design),
         ),
     )
 
@@ -314,7 +337,7 @@ def control_forage_1_draft(design: Design | None = None) -> Automaton:
 def control_forage_1_rule(state: str, f: Features) -> Decision:
     """Forage; gather at the box found; pull it home; release and forage again."""
     held = _on(f, "someone-is-attached-to-a-box")
-    done = _on(f, "everyone-is-done")
+    done = _over(f)
     finished = _on(f, "someone-is-finished")
     failed = _on(f, "someone-failed")
     if state == "gather":
@@ -335,8 +358,10 @@ _C_FORAGE, _C_GATHER, _C_RETURN, _C_RELEASE = _ix(
 
 @kernel
 def control_forage_1_compiled(state: int, x: FloatArray) -> int:
-    """:func:`control_forage_1_rule` for one row (attached, done, finished, failed)."""
-    held, done, finished, failed = x[0] > 0.5, x[1] > 0.5, x[2] > 0.5, x[3] > 0.5
+    """:func:`control_forage_1_rule` for one row (attached, done, finished, failed, and the
+    design's ``until`` feature if it has one)."""
+    held, finished, failed = x[0] > 0.5, x[2] > 0.5, x[3] > 0.5
+    done = x[1] > 0.5 or (x.size > 4 and x[4] > 0.5)
     if state == _C_GATHER:
         return _C_FORAGE if not held else (_C_RETURN if done else _C_GATHER)
     if state == _C_RETURN:
@@ -368,6 +393,7 @@ def control_forage_upper_draft(level: int = 2, design: Design | None = None) -> 
             Ref("everyone-is-done"),
             Ref("someone-is-finished"),
             Ref("someone-failed"),
+            *_until(design),
         ),
     )
 
@@ -375,7 +401,7 @@ def control_forage_upper_draft(level: int = 2, design: Design | None = None) -> 
 def control_forage_upper_rule(state: str, f: Features) -> Decision:
     """Let the level below forage; when a box needs more than one subordinate, bring everyone."""
     help_ = _on(f, "someone-needs-help")
-    done = _on(f, "everyone-is-done")
+    done = _over(f)
     over = _on(f, "someone-is-finished") | _on(f, "someone-failed")
     if state == "gather":
         return Decision(((~help_, "control"), (done, "return")), "gather")
@@ -391,8 +417,10 @@ _U_CONTROL, _U_GATHER, _U_RETURN = _ix(control_forage_upper_draft(), "control", 
 
 @kernel
 def control_forage_upper_compiled(state: int, x: FloatArray) -> int:
-    """:func:`control_forage_upper_rule` for one row (help, done, finished, failed)."""
-    help_, done, over = x[0] > 0.5, x[1] > 0.5, x[2] > 0.5 or x[3] > 0.5
+    """:func:`control_forage_upper_rule` for one row (help, done, finished, failed, and the
+    design's ``until`` feature if it has one)."""
+    help_, over = x[0] > 0.5, x[2] > 0.5 or x[3] > 0.5
+    done = x[1] > 0.5 or (x.size > 4 and x[4] > 0.5)
     if state == _U_GATHER:
         return _U_CONTROL if not help_ else (_U_RETURN if done else _U_GATHER)
     if state == _U_RETURN:
@@ -464,11 +492,15 @@ def _held_need(base: Foraging, lacking: bool) -> IntArray:
     return np.where(held, base.box_need[np.maximum(base.attached, 0)], 0)
 
 
-def _pick(world: World, idx: IntArray, biggest: bool) -> FloatArray:
-    """Position of an attached agent under each controller: shape (len(idx), 2).
+def picked(world: World, idx: IntArray, biggest: bool) -> tuple[IntArray, FloatArray]:
+    """The attached agent each controller of ``idx`` gathers at, and its agents' centroid.
 
-    The one closest to the centroid of the controller's agents (among those holding the
-    largest box, when ``biggest``); the centroid itself when no agent is attached.
+    The attached agent closest to the centroid of the controller's agents (among those holding
+    the largest box, when ``biggest``).
+
+    Returns:
+        agent indices of shape (len(idx),), -1 where no agent under the controller holds a box,
+        and the centroids, shape (len(idx), 2).
     """
     layer = statistics.controller_layer(world)
     base = _foraging(layer.base)
@@ -483,13 +515,82 @@ def _pick(world: World, idx: IntArray, biggest: bool) -> FloatArray:
         score = np.where(need == need.max(axis=1, keepdims=True), score, np.inf)
     best = score.argmin(axis=1)
     rows = np.arange(len(idx))
-    out: FloatArray = np.where(np.isfinite(score[rows, best])[:, None], pos[rows, best], centre)
+    agents = layer.leaf_values(np.arange(base.n_agents), idx)[rows, best]
+    found = np.isfinite(score[rows, best])
+    return np.where(found, agents, -1), centre
+
+
+def _pick(world: World, idx: IntArray, biggest: bool) -> FloatArray:
+    """Position of an attached agent under each controller (:func:`picked`): shape
+    (len(idx), 2); the centroid of the controller's agents when no agent is attached."""
+    agents, centre = picked(world, idx, biggest)
+    base = _foraging(statistics.controller_layer(world).base)
+    out: FloatArray = np.where(
+        (agents >= 0)[:, None], base.pos.take(np.maximum(agents, 0), axis=0), centre
+    )
     return out
+
+
+def _enough(world: World, idx: IntArray) -> FloatArray:
+    """``enough-at-the-box``: the agents at the box each controller gathers at (its agents
+    that are done, and every agent that holds that box, of any group) are at least its need.
+
+    The box is the one :func:`picked` points to: of the closest attached agent at level 1, of
+    the biggest at levels >= 2, as the controllers' ``gather`` states point.
+    """
+    layer = statistics.controller_layer(world)
+    base = _foraging(layer.base)
+    agents = picked(world, idx, layer.level >= 2)[0]
+    box = np.where(agents >= 0, base.attached[np.maximum(agents, 0)], -1)
+    held = base.attached >= 0
+    holders = np.bincount(base.attached[held], minlength=base.box_need.size)
+    done = layer.leaf_values(statistics.agent_runtime(layer).child_flag("done"), idx)
+    elsewhere = layer.leaf_values(base.attached, idx) != box[:, None]
+    count = holders[np.maximum(box, 0)] + (done & elsewhere).sum(axis=1)
+    enough = (box >= 0) & (count >= base.box_need[np.maximum(box, 0)])
+    return np.asarray(enough, dtype=np.float64)
+
+
+def _until_features(design: Design) -> tuple[FeatureSpec, ...]:
+    """The controllers' feature of the design's ``until`` (none for ``everyone``)."""
+    if design.until == "enough":
+
+        def rows(world: World, args: tuple[str, ...]) -> list[int]:
+            layer = statistics.controller_layer(world)
+            return [layer.flag_row("done"), layer.level]
+
+        return (
+            FeatureSpec(
+                ENOUGH,
+                BOOLEAN,
+                lambda layer, idx, args: _enough(layer, idx),
+                (),
+                "the agents at the box I gather at (mine that are done, and its holders) are "
+                "as many as it needs",
+                CompiledFeature(kernels.enough_at_the_box, rows),
+            ),
+        )
+    steps = design.timeout
+    if steps is None:
+        return ()
+
+    def long_wait(world: World) -> np.ndarray:
+        return np.asarray(_foraging(world).waited >= steps)
+
+    return (
+        statistics.any_leaf(
+            WAITED,
+            long_wait,
+            f"an agent under me has held a box that lacks holders for {steps} steps",
+            CompiledFeature(kernels.someone_waited, lambda world, args: [steps]),
+        ),
+    )
 
 
 def controller_spec(design: Design | None = None) -> ControllerSpec:
     """Features and targets of the foraging controllers (the same at every level)."""
-    lacking = (design or Design()).help == "lacking"
+    d = design or Design()
+    lacking = d.help == "lacking"
     return ControllerSpec(
         features=(
             statistics.any_leaf(
@@ -520,6 +621,7 @@ def controller_spec(design: Design | None = None) -> ControllerSpec:
             statistics.count_leaf_flag(
                 "agents-done", "done", 5.0, "how many agents under me finished their goto or join"
             ),
+            *_until_features(d),
         ),
         targets=(
             (
@@ -541,11 +643,16 @@ def controller_spec(design: Design | None = None) -> ControllerSpec:
 __all__ = [
     "AGENT_SCRIPTS",
     "ARRIVE",
+    "BIGGEST",
+    "CLOSEST",
+    "ENOUGH",
     "SUPERIOR_TARGET",
+    "WAITED",
     "control_forage_1_draft",
     "control_forage_name",
     "control_forage_upper_draft",
     "controller_scripts",
     "controller_spec",
     "for_level",
+    "picked",
 ]

@@ -17,6 +17,12 @@ Semantics (the dissertation leaves these open; they are the choices of this impl
   (they wait for help), though they can turn. Free agents move by their intended step. Nothing
   collides; agents and boxes stay inside the field, and an agent that walks into the field's
   edge bounces off it (its heading is mirrored).
+- **The open rules** (:class:`~hitab.domains.foraging.rules.Rules`, the world's ``rules``): the
+  boxes' radii (``0.6 sqrt(k)`` by default), whether a holder of a box that lacks holders lets
+  go after trying to walk for a while (never, by default), and whether a box with its holders
+  moves by the mean of every holder's step or of the stepping holders' only (every holder's, by
+  default). The world counts, per agent, the steps of the current wait (:attr:`Foraging.waited`)
+  and those of them on which it tried to walk (:attr:`Foraging.strained`).
 - **Delivering.** A box whose edge comes within :data:`DELIVERY_RANGE` of the deposit is
   collected: it disappears, its holders let go, and a new box with the same need appears at a
   uniformly random place (at least :data:`SPAWN_CLEARANCE` from the deposit) drawn from the
@@ -43,6 +49,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from hitab.domains.foraging.rules import ROOT_FACTORS, Rules
 from hitab.errors import HitabError
 from hitab.model.automaton import Vocabulary
 from hitab.model.behaviors import FunctionBehavior, TargetSpec
@@ -63,8 +70,9 @@ DELIVERY_RANGE = 3.0
 """A box whose edge comes this close to the deposit is collected."""
 SPAWN_CLEARANCE = 20.0
 """New boxes appear with their edge at least this far from the deposit."""
-BOX_RADIUS_PER_ROOT_NEED = 0.6
-"""A box needing ``k`` agents has radius ``0.6 * sqrt(k)`` (1.3, 3.0 and 6.7 for 5, 25, 125)."""
+BOX_RADIUS_PER_ROOT_NEED = ROOT_FACTORS["0.6sqrt"]
+"""By default a box needing ``k`` agents has radius ``0.6 * sqrt(k)`` (1.3, 3.0 and 6.7 for 5,
+25, 125; the other radii are options of :class:`~hitab.domains.foraging.rules.Rules`)."""
 NO_BOX = 350.0
 """``distance-to(box)`` when no box is visible (beyond any distance in the field)."""
 TWO_PI = 2.0 * math.pi
@@ -73,9 +81,10 @@ BOX = "box"
 DEPOSIT = "deposit"
 
 
-def box_radius(need: NDArray[np.int64] | int) -> FloatArray:
-    """Radius of boxes needing ``need`` agents: array of the same shape."""
-    return np.asarray(BOX_RADIUS_PER_ROOT_NEED * np.sqrt(need), dtype=np.float64)
+def box_radius(need: NDArray[np.int64] | int, rules: Rules | None = None) -> FloatArray:
+    """Radius of boxes needing ``need`` agents under ``rules`` (default: the default rules):
+    array of the same shape."""
+    return (rules or Rules()).box_radius(need)
 
 
 class Foraging(World):
@@ -86,6 +95,7 @@ class Foraging(World):
         seed: seed of the world's generator (agents' and boxes' placement, new boxes).
         size: width and height of the field.
         boxes: the need of each box (how many agents must hold it before it moves).
+        rules: the world rules the text leaves open (default: :class:`Rules`'s defaults).
 
     Attributes:
         pos: array of shape (n_agents, 2), positions.
@@ -98,6 +108,10 @@ class Foraging(World):
         deposit: array of shape (2,), the deposit location (the centre of the field).
         collected: boxes delivered so far.
         collected_by_need: boxes delivered so far, by need.
+        rules: the open world rules.
+        waited: array of shape (n_agents,), the steps each agent has held a box that lacks
+            holders, since it grabbed it or the box last had its holders (0 when not waiting).
+        strained: array of shape (n_agents,), the steps of that wait on which it tried to walk.
     """
 
     name: ClassVar[str] = "foraging"
@@ -111,13 +125,15 @@ class Foraging(World):
         *,
         size: tuple[float, float] = (200.0, 200.0),
         boxes: Sequence[int] = (5,) * 10,
+        rules: Rules | None = None,
     ) -> None:
         super().__init__(n_agents, seed)
+        self.rules = rules or Rules()
         width, height = (float(s) for s in size)
         need = np.asarray(list(boxes), dtype=np.int64)
         if need.ndim != 1 or need.size == 0 or need.min() < 1:
             raise HitabError(f"boxes must be a non-empty list of needs >= 1, got {list(boxes)}")
-        r_max = float(box_radius(int(need.max())))
+        r_max = float(self.rules.box_radius(int(need.max())))
         clearance = SPAWN_CLEARANCE + r_max
         if min(width, height) < 2 * (clearance + r_max) + 1:
             raise HitabError(
@@ -131,12 +147,14 @@ class Foraging(World):
         self.attached: IntArray = np.full(self.n_agents, -1, dtype=np.intp)
         self.moving: NDArray[np.bool_] = np.zeros(self.n_agents, dtype=bool)
         self.box_need: NDArray[np.int64] = need
-        self.box_r: FloatArray = box_radius(need)
+        self.box_r: FloatArray = self.rules.box_radius(need)
         self.box_pos: FloatArray = np.zeros((need.size, 2))
         for b in range(need.size):
             self.box_pos[b] = self._spawn_point(float(self.box_r[b]))
         self.collected = 0
         self.collected_by_need: dict[int, int] = {int(k): 0 for k in np.unique(need)}
+        self.waited = np.zeros(self.n_agents, dtype=np.int64)
+        self.strained = np.zeros(self.n_agents, dtype=np.int64)
         self._recheck = np.zeros(self.n_agents, dtype=np.int64)  # step to recompute each agent
         self._vis_box = np.full(self.n_agents, -1, dtype=np.intp)
         self._vis_dist = np.full(self.n_agents, NO_BOX)
@@ -144,6 +162,7 @@ class Foraging(World):
             np.zeros((self.n_agents, 2)),
             np.zeros(need.size, np.int64),
             np.zeros((need.size, 2)),
+            np.zeros(need.size, np.int64),
         )
 
     # -- geometry ----------------------------------------------------------------------------
@@ -219,7 +238,8 @@ class Foraging(World):
         return kernels.ForagingState(
             self.pos, self.heading, self.attached, self.moving, self.box_pos, self.box_r,
             self.box_need, self.size, self.deposit, self.superior_target, self._recheck,
-            self._vis_box, self._vis_dist, self.t,
+            self._vis_box, self._vis_dist, self.t, self.waited, self.strained, self.rules.leave,
+            self.rules.pull_code,
         )  # fmt: skip
 
     def resolve(self, target: str, idx: IntArray) -> FloatArray:
@@ -271,7 +291,7 @@ class Foraging(World):
         self.t += 1
 
     def _move(self) -> None:
-        """The movement of a step (pulling, edges), with numpy."""
+        """The movement of a step (waiting, letting go, pulling, edges), with numpy."""
         step = np.zeros((self.n_agents, 2))
         mv = self.moving.nonzero()[0]  # trigonometry only for the agents stepping forward
         if mv.size:
@@ -280,9 +300,31 @@ class Foraging(World):
             step[mv, 1] = SPEED * np.sin(h)
         held = (self.attached >= 0).nonzero()[0]  # indices: cheaper than a mask on 2-d rows
         n_boxes = len(self.box_need)
+        # Every wait ends unless it goes on below (the holders of boxes that lack holders).
+        waited, strained = self.waited.take(held), self.strained.take(held)
+        self.waited[:] = 0
+        self.strained[:] = 0
         if held.size:
             boxes = self.attached[held]
             holders = np.bincount(boxes, minlength=n_boxes)
+            movable = holders >= self.box_need
+            lacking = ~movable.take(boxes)
+            wait = held[lacking]
+            self.waited[wait] = waited[lacking] + 1
+            self.strained[wait] = strained[lacking] + self.moving.take(wait)
+            leave = self.rules.leave
+            if leave:  # a waiting holder that tried to walk long enough lets go, and walks
+                gone = wait[self.strained.take(wait) >= leave]
+                if gone.size:
+                    self.attached[gone] = -1
+                    self.waited[gone] = 0
+                    self.strained[gone] = 0
+                    self._invalidate(gone)
+                    keep = self.attached.take(held) >= 0
+                    held, boxes = held[keep], boxes[keep]
+            pulling = holders
+            if self.rules.pull == "walkers":
+                pulling = np.bincount(boxes, self.moving.take(held), minlength=n_boxes)
             push = np.stack(
                 [
                     np.bincount(boxes, step[held, 0], minlength=n_boxes),
@@ -290,8 +332,7 @@ class Foraging(World):
                 ],
                 axis=1,
             )
-            movable = holders >= self.box_need
-            shift = np.where(movable[:, None], push / np.maximum(holders, 1)[:, None], 0.0)
+            shift = np.where(movable[:, None], push / np.maximum(pulling, 1)[:, None], 0.0)
             r = self.box_r[:, None]
             # np.minimum(np.maximum(...)) is np.clip without its dispatch overhead.
             new_pos = np.minimum(np.maximum(self.box_pos + shift, r), self.size - r)
