@@ -129,3 +129,59 @@ def test_cli_command_writes_the_report(trained: ForagingBehaviors, tmp_path: Pat
     assert (tmp_path / "foraging-diagnostics.md").exists()
     data = json.loads((tmp_path / "foraging" / "diagnostics.json").read_text())
     assert {r["swap"] for r in data["swaps"]} >= {"trained"}
+
+
+def test_stranded_holders_are_seen_while_their_team_waits() -> None:
+    """Two holders of a group at two heavy boxes under ``gather=goto``: the one away from the
+    gathering is stranded and the gathering waits for it; the counts of the occupancy rows."""
+    from hitab.domains.foraging.design import Design
+    from hitab.experiments.foraging.occupancy import _gathering, _stranded
+
+    w = Foraging(5, 0, size=(80.0, 80.0), boxes=(5, 5))
+    w.place("box", 0, 15.0, 15.0)
+    w.place("box", 1, 65.0, 65.0)
+    w.place("agent", 0, 15.0, 17.0)
+    w.place("agent", 1, 65.0, 67.0)
+    Foraging.VOCABULARY.behaviors["grab-box"].step(w, np.array([0, 1]), ())
+    h = build_hierarchy(w, hand_coded_behaviors(Design(gather="goto")), (5,))
+    h.run(20)
+    ((level, gathering),) = _gathering(h)
+    assert (level, gathering.tolist()) == (1, [0])
+    started: dict[tuple[int, int], int] = {}
+    lasted: list[int] = []
+    assert _stranded(h, w, w.waiting(), started, lasted, 20) == (1, True)
+    assert started == {(1, 0): 20}
+    w.place("box", 0, 40.0, 60.0)  # the boxes are taken away: nobody holds, the team forages
+    w.place("box", 1, 60.0, 40.0)
+    h.run(2)
+    assert _stranded(h, w, w.waiting(), started, lasted, 30) == (0, False)
+    assert lasted == [10]
+
+
+def test_occupancy_under_two_readings_and_kept_swaps(
+    trained: ForagingBehaviors, tmp_path: Path
+) -> None:
+    file = tmp_path / "behaviors.json"
+    file.write_text(json.dumps(trained.to_dict()))
+    kwargs = {"behaviors": file, "out_dir": tmp_path, "workers": 1, "seeds": 1}
+    run_diagnostics(**kwargs, occupancy_steps=40, swap_steps=40)  # type: ignore[arg-type]
+    report = run_diagnostics(
+        **kwargs,  # type: ignore[arg-type]
+        occupancy_steps=300,
+        occupancy_setups="exp2",
+        occupancy_seeds=2,
+        rules="leave=3",
+        swaps=False,
+    )
+    text = report.read_text()
+    assert "## Occupancy in exp2" in text
+    assert "| 5x5 | trained | default | 2 |" in text
+    assert "| 5 | trained | leave=3 | 2 |" in text
+    assert "| trained, hand-coded wander |" in text  # the swaps of the first call, kept
+    assert "the swaps were kept from the previous report" in text
+    data = json.loads((tmp_path / "foraging" / "diagnostics.json").read_text())
+    assert len(data["occupancy"]) == 2 * 2 * 2
+    o = data["occupancy"][0]
+    assert set(o["holding_by_need"]) == {"5", "25"}
+    assert len(o["stalled"]) == len(o["stranded"]) == len(o["times"]) == 300
+    assert sum(o["by_need"].values()) == o["collected"][-1]

@@ -260,3 +260,76 @@ def test_cli_design_option_errors_name_the_choice(tmp_path: Path) -> None:
     assert r.stderr.startswith("error: foraging design: gather must be one of goto, join")
     assert "Traceback" not in r.stderr
     assert not (tmp_path / "foraging").exists()
+
+
+def test_two_readings_side_by_side(trained: ForagingBehaviors, tmp_path: Path) -> None:
+    """A setup run under the default reading and under other world rules: each has its own
+    files, named by the reading, and the report's claims table has a column pair for each."""
+    from hitab.domains.foraging.rules import Rules
+    from hitab.experiments.foraging.report import stem
+
+    setup = SETUPS["exp2"]
+    leave = Rules(leave=3)
+    assert stem(setup, trained.design, Rules()) == "exp2"
+    assert stem(setup, trained.design, leave) == "exp2.leave-3"
+    for rules in (Rules(), leave):
+        tasks = make_tasks(setup, runs=2, steps=40, sample_every=20, behaviors=trained, rules=rules)
+        assert {r.rules for r in execute(tasks)} == {rules.changes}
+        write_setup(
+            setup,
+            execute(tasks),
+            tmp_path,
+            behaviors=trained,
+            workers="t",
+            seconds=1.0,
+            rules=rules,
+        )
+    assert (tmp_path / "foraging" / "exp2.leave-3-runs.csv").exists()
+    assert json.loads((tmp_path / "foraging" / "exp2.leave-3.json").read_text())["rules"] == {
+        "leave": "3"
+    }
+    report = write_report(tmp_path).read_text()
+    assert "| here, default | verdict | here, leave=3 | verdict |" in report
+    (claim,) = [line for line in report.splitlines() if line.startswith("| exp2 | ")]
+    assert claim.count("(2 x 40)") == 2
+    assert "## exp2 under `leave=3`:" in report
+    assert "world rules `radius=0.6sqrt,leave=3,pull=mean`" in report
+    assert "![exp2.leave-3](foraging/exp2.leave-3.png)" in report
+    assert "need-weighted (Σ need × boxes)" in report
+
+
+def test_the_folder_s_trained_behaviors_are_reused(
+    trained: ForagingBehaviors, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """`run_setup` trains once per design and training seed and keeps the behaviors in the
+    folder; the next call (a resumed run, another setup) reuses them."""
+    import io
+
+    from rich.console import Console
+
+    from hitab.domains.foraging import training
+    from hitab.experiments.foraging import run_setup
+    from hitab.experiments.foraging.trained import read_behaviors
+
+    calls: list[int] = []
+
+    def train(seed: int, design: object = None) -> ForagingBehaviors:
+        calls.append(seed)
+        return trained
+
+    monkeypatch.setattr(training, "train_behaviors", train)
+    log = io.StringIO()
+    con = Console(file=log, width=200)
+    kwargs = {"runs": 1, "steps": 20, "workers": 1, "out_dir": tmp_path, "console": con}
+    run_setup("exp2", **kwargs)  # type: ignore[arg-type]
+    assert calls == [0]
+    saved = tmp_path / "foraging" / "behaviors.json"
+    assert read_behaviors(saved)[1] == 0  # the training seed is kept beside the behaviors
+    run_setup("exp1", **kwargs)  # type: ignore[arg-type]
+    assert calls == [0]
+    assert "reusing the trained behaviors" in log.getvalue()
+    run_setup("exp1", **kwargs, train_seed=2)  # type: ignore[arg-type]
+    assert calls == [0, 2]
+    assert "train seed 0: training again" in log.getvalue()
+    run_setup("exp1", **kwargs, train_seed=2, retrain=True)  # type: ignore[arg-type]
+    assert calls == [0, 2, 2]

@@ -30,8 +30,15 @@ def experiment_foraging(
     seed: Annotated[int, typer.Option(help="world seed of the first run", min=0)] = 0,
     train_seed: Annotated[int, typer.Option(help="seed of the scripted teachers", min=0)] = 0,
     behaviors: Annotated[
-        Path | None, typer.Option(help="trained behaviors saved by an earlier run (no training)")
+        Path | None,
+        typer.Option(
+            help="trained behaviors saved by an earlier run (default: the ones OUT/foraging "
+            "holds for the design and train seed, else trained and kept there)"
+        ),
     ] = None,
+    retrain: Annotated[
+        bool, typer.Option(help="train the behaviors even if OUT/foraging holds them")
+    ] = False,
     store: Annotated[
         Path | None,
         typer.Option(help="run store, kept as runs finish (default OUT/foraging/SETUP-runs.jsonl)"),
@@ -48,13 +55,21 @@ def experiment_foraging(
     field: Annotated[
         str | None, typer.Option(help="a variant field of the setup: exp1-mixed, exp3-square")
     ] = None,
+    rules: Annotated[
+        str,
+        typer.Option(
+            help="the world's open rules, e.g. radius=2sqrt,leave=100,pull=walkers "
+            "(docs/foraging.md)"
+        ),
+    ] = "default",
 ) -> None:
     """Box foraging with agent hierarchies (Figures 7.7-7.9): run a setup, write the report."""
     from hitab.domains.foraging.design import Design
+    from hitab.domains.foraging.rules import Rules
     from hitab.experiments.foraging import run_setup
 
     # The options are run_setup's parameters, by name: one list, in the signature above.
-    params = {**ctx.params, "design": Design.parse(design)}
+    params = {**ctx.params, "design": Design.parse(design), "rules": Rules.parse(rules)}
     out.print(f"wrote {run_setup(**params, console=err)}", markup=False)
 
 
@@ -71,12 +86,17 @@ def experiment_foraging_ablation(
         str | None,
         typer.Option(help="report the stored runs of the code with this digest; run nothing"),
     ] = None,
+    variants: Annotated[
+        str,
+        typer.Option(help="comma-separated variants to run (default: all; docs/foraging.md)"),
+    ] = "",
 ) -> None:
-    """Which reading of the foraging design decides which verdict (every variant, every setup)."""
+    """Which reading of the foraging design and world rules decides which verdict."""
     from hitab.experiments.foraging import default_workers
-    from hitab.experiments.foraging.ablation import run_ablation
+    from hitab.experiments.foraging.ablation import run_ablation, variants_named
 
     names = [s.strip() for s in setups.split(",") if s.strip()]
+    chosen = variants_named([v.strip() for v in variants.split(",") if v.strip()])
     path = run_ablation(
         names,
         runs=runs,
@@ -87,6 +107,7 @@ def experiment_foraging_ablation(
         train_seed=train_seed,
         log=lambda line: err.print(line, markup=False),
         code=from_code,
+        variants=chosen,
     )
     out.print(f"wrote {path}", markup=False)
 
@@ -100,14 +121,27 @@ def experiment_foraging_diagnostics(
     occupancy_steps: Annotated[
         int, typer.Option(help="steps of each occupancy run", min=1)
     ] = 20_000,
+    occupancy_setups: Annotated[
+        str, typer.Option(help="comma-separated setups whose occupancy is sampled")
+    ] = "exp3",
+    occupancy_seeds: Annotated[
+        int, typer.Option(help="world seeds (from 0) per occupancy row", min=1)
+    ] = 1,
+    rules: Annotated[
+        str,
+        typer.Option(help="world rules to sample besides the default ones, e.g. leave=100"),
+    ] = "",
     swap_setup: Annotated[str, typer.Option(help="setup of the swaps")] = "exp1",
     swap_structure: Annotated[str, typer.Option(help="structure of the swaps")] = "flat",
     swap_steps: Annotated[int, typer.Option(help="steps of each swap run", min=1)] = 20_000,
     seeds: Annotated[int, typer.Option(help="world seeds per swap", min=1)] = 5,
+    swaps: Annotated[
+        bool, typer.Option(help="run the swaps (--no-swaps: keep the folder's previous ones)")
+    ] = True,
     workers: WorkersOption = 0,
     out_dir: OutOption = Path("hitab-results/foraging"),
 ) -> None:
-    """Why the foraging results come out as they do: occupancy of the third setup, swaps."""
+    """Why the foraging results come out as they do: occupancy and deadlocks, swaps."""
     from hitab.experiments.foraging import SETUPS
     from hitab.experiments.foraging.diagnostics import run_diagnostics
 

@@ -11,9 +11,10 @@ Three setups, each a set of treatments run for the same seeds:
 - ``exp3``: 625 independent agents against a four-level hierarchy (``5x5x5x5``: 625 agents, 156
   controllers) in a 255 x 225 field with 25 size-5, five size-25 and one size-125 box.
 
-The controllers' design (:mod:`hitab.domains.foraging.design`) and a variant field of a setup
-are options of :func:`run_setup`; :mod:`~hitab.experiments.foraging.reading` lists every point
-where the code reads the text, for the report.
+The controllers' design (:mod:`hitab.domains.foraging.design`), the world's open rules
+(:mod:`hitab.domains.foraging.rules`) and a variant field of a setup are options of
+:func:`run_setup`; :mod:`~hitab.experiments.foraging.reading` lists every point where the code
+reads the text, for the report.
 
 Run ``r`` of every treatment uses world seed ``seed + r``, so treatments start from the same
 placements. A run is a pure function of its task (:func:`run_task`), so the same seeds give the
@@ -25,19 +26,20 @@ Welch t-tests at the final step beside the dissertation's conclusions.
 The package, by job: :mod:`~hitab.experiments.foraging.setups` (the set-ups, as data),
 :mod:`~hitab.experiments.foraging.runs` (tasks, executor, run store),
 :mod:`~hitab.experiments.foraging.analysis` (statistics), :mod:`~hitab.experiments.foraging.report`
-(reports) and :mod:`~hitab.experiments.foraging.diagnostics` (what explains the results);
-:func:`run_setup` is the command.
+(reports), :mod:`~hitab.experiments.foraging.trained` (trained behaviors, kept and reused),
+:mod:`~hitab.experiments.foraging.ablation` (every reading, every claim) and
+:mod:`~hitab.experiments.foraging.diagnostics` (what explains the results); :func:`run_setup`
+is the command.
 """
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 from typing import Any
 
 from hitab.domains.foraging.design import Design
-from hitab.domains.foraging.teams import ForagingBehaviors
+from hitab.domains.foraging.rules import Rules
 from hitab.errors import HitabError
 from hitab.experiments.foraging.analysis import Arm, Test, summarise
 from hitab.experiments.foraging.report import write_report, write_setup
@@ -53,6 +55,7 @@ from hitab.experiments.foraging.runs import (
     task_key,
 )
 from hitab.experiments.foraging.setups import DEFAULT_RUNS, DEFAULT_STEPS, SETUPS, Setup, Treatment
+from hitab.experiments.foraging.trained import read_behaviors, trained_behaviors
 from hitab.experiments.runstore import RunStore
 
 
@@ -73,12 +76,16 @@ def run_setup(
     console: Any = None,
     design: Design | None = None,
     field: str | None = None,
+    rules: Rules | None = None,
+    retrain: bool = False,
 ) -> Path:
     """Train (or load) the behaviors, run one setup with a progress bar, write the reports.
 
     Every finished run is appended to a run store (:mod:`hitab.experiments.runstore`) as it
     comes back; run again with the same settings and code, the setup loads the runs already
-    there and runs only the rest, so an interrupted experiment resumes where it stopped.
+    there and runs only the rest, so an interrupted experiment resumes where it stopped. The
+    trained behaviors are kept in the results folder too and reused by the next call with the
+    same design and training seed (:func:`~hitab.experiments.foraging.trained.trained_behaviors`).
 
     Args:
         setup: ``exp1``, ``exp2`` or ``exp3``.
@@ -89,7 +96,8 @@ def run_setup(
         out_dir: report folder (``foraging.md`` and ``foraging/``).
         seed: the first world seed.
         train_seed: seed of the scripted teachers' training.
-        behaviors: trained behaviors saved by an earlier run (skips training).
+        behaviors: trained behaviors saved by an earlier run (skips training; without it, the
+            folder's behaviors of the design and training seed, if it holds them).
         sample_every: sampling period of the curves.
         store: the run store (default ``out/foraging/<name>-runs.jsonl``).
         resume: reuse the runs already in the store (False: run everything again, still
@@ -98,6 +106,8 @@ def run_setup(
         design: the controllers' design (default: the text's reading; see
             :mod:`hitab.domains.foraging.design`).
         field: a variant field of the setup (``exp1-mixed``, ``exp3-square``; default its own).
+        rules: the world's open rules (default: :class:`Rules`'s defaults).
+        retrain: train the behaviors even if the folder holds them.
 
     Returns:
         the markdown report's path.
@@ -105,13 +115,12 @@ def run_setup(
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
-    from hitab.domains.foraging.training import train_behaviors
-
     if setup not in SETUPS:
         raise HitabError(f"unknown setup {setup!r}, expected one of: {', '.join(SETUPS)}")
     con = console if console is not None else Console(stderr=True)
     name, out = setup, out_dir
     the_design = design or Design()
+    the_rules = rules or Rules()
     the_setup = SETUPS[name].on_field(field)
     folder = out / "foraging"
     folder.mkdir(parents=True, exist_ok=True)
@@ -123,8 +132,9 @@ def run_setup(
             f"run store {run_store.path}: ignored {run_store.skipped} unreadable line(s)",
             markup=False,
         )
+    trained_path = None
     if behaviors is not None:
-        trained = ForagingBehaviors.from_dict(json.loads(behaviors.read_text()))
+        trained = read_behaviors(behaviors)[0]
         if trained.design != the_design:
             raise HitabError(
                 f"{behaviors} holds behaviors made for design {trained.design.label}, not "
@@ -132,14 +142,14 @@ def run_setup(
                 "--behaviors to train for this design"
             )
     else:
-        t0 = time.perf_counter()
-        con.print(
-            f"training the behaviors (seed {train_seed}, design {the_design.label}) ...",
-            markup=False,
+        trained, path, fresh = trained_behaviors(
+            folder,
+            the_design,
+            train_seed,
+            retrain=retrain,
+            log=lambda line: con.print(line, markup=False),
         )
-        trained = train_behaviors(train_seed, design=the_design)
-        con.print(f"trained in {time.perf_counter() - t0:.0f} s", markup=False)
-        (folder / "behaviors.json").write_text(json.dumps(trained.to_dict()) + "\n")
+        trained_path = path if fresh else None
     tasks = make_tasks(
         the_setup,
         runs=runs,
@@ -148,6 +158,7 @@ def run_setup(
         sample_every=sample_every,
         behaviors=trained,
         design=the_design,
+        rules=the_rules,
     )
     n_workers = workers or default_workers()
     where = f"Dask cluster {dask}" if dask else f"{n_workers} worker process(es)"
@@ -195,13 +206,10 @@ def run_setup(
         seconds=seconds,
         loaded=loaded,
         design=the_design,
+        rules=the_rules,
     )
     report = write_report(out)
-    for path in [
-        *written,
-        run_store.path,
-        *([folder / "behaviors.json"] if behaviors is None else []),
-    ]:
+    for path in [*written, run_store.path, *([trained_path] if trained_path else [])]:
         con.print(f"wrote {path}", markup=False)
     return report
 

@@ -3,15 +3,16 @@ the final step with Bonferroni's correction over a set-up's comparisons."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from hitab.errors import HitabError
 from hitab.experiments import stats
 from hitab.experiments.foraging.runs import RunResult
-from hitab.experiments.foraging.setups import Setup
+from hitab.experiments.foraging.setups import SETUPS, Setup
 
 
 @dataclass(frozen=True)
@@ -68,6 +69,12 @@ class Test:
     significant: bool
 
 
+def need_weighted(by_need: Mapping[str, float]) -> float:
+    """Boxes weighted by their need, from boxes by need (``{"5": 90.5, "25": 7.1}``): a box
+    for 25 counts 25, one for five 5, so the sum is the agent-loads delivered."""
+    return float(sum(int(k) * v for k, v in by_need.items()))
+
+
 def summarise(setup: Setup, results: Sequence[RunResult]) -> tuple[list[Arm], list[Test]]:
     """Curves with confidence bands per treatment, and the setup's tests at the final step."""
     arms: list[Arm] = []
@@ -100,4 +107,31 @@ def summarise(setup: Setup, results: Sequence[RunResult]) -> tuple[list[Arm], li
     return arms, tests
 
 
-__all__ = ["Arm", "Test", "summarise"]
+def table_tests(rows: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str, int], dict[str, Any]]:
+    """Every test of the rows that have raw p-values, Bonferroni-corrected across all of them.
+
+    Returns:
+        by (variant, setup, comparison index): ``diff``, ``p``, ``p_table`` (``p`` times the
+        number of such tests, at most 1) and the ``verdict`` at that corrected p.
+    """
+    cells = [
+        (r, i, t)
+        for r in rows
+        for i, t in enumerate(r["tests"])
+        if isinstance(t, Mapping) and isinstance(t.get("p"), int | float)
+    ]
+    out: dict[tuple[str, str, int], dict[str, Any]] = {}
+    for r, i, t in cells:
+        claim = SETUPS[r["setup"]].claims[i]
+        p_table = stats.bonferroni(float(t["p"]), len(cells))
+        significant = p_table < 1 - stats.CONFIDENCE
+        out[(str(r["variant"]), r["setup"], i)] = {
+            "diff": float(t["diff"]),
+            "p": float(t["p"]),
+            "p_table": p_table,
+            "verdict": claim.verdict(float(t["diff"]), significant),
+        }
+    return out
+
+
+__all__ = ["Arm", "Test", "need_weighted", "summarise", "table_tests"]

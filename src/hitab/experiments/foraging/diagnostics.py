@@ -3,17 +3,19 @@
 ``hitab experiment foraging-diagnostics`` runs both and writes
 ``docs/results/foraging-diagnostics.md`` (and ``foraging/diagnostics.json``):
 
-- **Occupancy** (:func:`occupancy`): one run of a setup and structure, sampled every ``every``
-  steps: the share of level-1 controllers that a controller above commands (their root runs a
-  wrapper of the level above, not their own ``control-forage-1``), the share of agents holding a
-  box, and the share holding a box that has fewer holders than it needs (waiting for help). For
-  the third setup it tells whether the hierarchy's agents are busy with big boxes while no one
-  forages for small ones, and how often the swarm's agents wait.
+- **Occupancy** (:func:`~hitab.experiments.foraging.occupancy.occupancy`): runs of the second
+  and third setups' structures (by default), sampled: what share of the agents gathers, holds a
+  box of each need, waits for helpers, is stalled, or is stranded away from its team's
+  gathering; how long the longest stretch without a delivery is; the boxes by need and
+  need-weighted. Under the default world rules and, with ``rules``, under other rules too, so
+  that a reader sees whether a loss is a deadlock or the cost of trading small boxes for
+  large ones.
 - **Swaps** (:func:`swap_task`): the trained team with one automaton at a time replaced by its
   hand-coded version (its teacher's rule, :func:`~hitab.runtime.policies.install_hand_coded`),
   several seeds each, beside the fully trained and fully hand-coded teams. A swap that recovers
   most of the gap names the learned behavior that costs the boxes. Welch t-tests against the
-  fully trained team, Bonferroni-corrected over the swaps.
+  fully trained team, Bonferroni-corrected over the swaps. Without ``swaps`` the swaps of the
+  previous report in the folder are kept.
 
 Every task is a pure function of its arguments (the world seed decides everything), so the
 numbers are reproducible whichever worker runs them.
@@ -31,143 +33,36 @@ from typing import Any
 
 import numpy as np
 
+from hitab.domains.foraging.rules import Rules
 from hitab.domains.foraging.teachers import control_forage_name
-from hitab.domains.foraging.teams import (
-    AGENT_ORDER,
-    ForagingBehaviors,
-    build_hierarchy,
-    hand_coded_behaviors,
-)
+from hitab.domains.foraging.teams import AGENT_ORDER, build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import Foraging
 from hitab.errors import HitabError
 from hitab.experiments import stats
+from hitab.experiments.foraging.occupancy import (
+    HAND_CODED,
+    TRAINED,
+    Occupancy,
+    behaviors_of,
+    occupancy,
+    table,
+)
 from hitab.experiments.foraging.runs import default_workers, map_runs
 from hitab.experiments.foraging.setups import SETUPS
 from hitab.runtime.policies import install_hand_coded
 from hitab.teams.hierarchy import Hierarchy, parse_structure
 
-TRAINED = "trained"
-HAND_CODED = "hand-coded"
+STRUCTURES = {
+    "exp1": (("flat", TRAINED), ("5", TRAINED)),
+    "exp2": (("5", TRAINED), ("5x5", TRAINED)),
+    "exp3": (("5x5x5x5", TRAINED), ("5x5x5x5", HAND_CODED), ("flat", TRAINED)),
+}
+"""The structures (and behaviors) whose occupancy each setup measures."""
 
 
-@dataclass(frozen=True)
-class Occupancy:
-    """What one run's agents and level-1 controllers were doing, sampled over time.
-
-    Attributes:
-        setup, structure, behaviors, seed, steps: the run.
-        times: sample times.
-        commanded: share of level-1 controllers commanded from above (0 without levels >= 2).
-        gathering: share of agents whose commanded behavior is the design's gather behavior
-            (``goto`` or ``join`` of an agent that holds a box: walking to a gathering point).
-        holding: share of agents holding a box.
-        waiting: share of agents holding a box that has fewer holders than it needs.
-        collected: boxes collected by each sample time.
-    """
-
-    setup: str
-    structure: str
-    behaviors: str
-    seed: int
-    steps: int
-    times: list[int]
-    commanded: list[float]
-    gathering: list[float]
-    holding: list[float]
-    waiting: list[float]
-    collected: list[int]
-
-    def mean(self, name: str) -> float:
-        """Time average of one sampled share."""
-        values: list[float] = getattr(self, name)
-        return float(np.mean(values)) if values else 0.0
-
-
-def _exp3_scene() -> str:
-    f = SETUPS["exp3"].field
+def _scene(setup: str) -> str:
+    f = SETUPS[setup].field
     return f"{f.agents} agents, {f.size[0]:.0f} x {f.size[1]:.0f}, {len(f.boxes)} boxes"
-
-
-def _behaviors(label: str, trained: dict[str, Any] | None) -> ForagingBehaviors:
-    """The trained behaviors, or the hand-coded ones of the same controllers' design."""
-    if label == HAND_CODED:
-        if trained is None:
-            return hand_coded_behaviors()
-        return hand_coded_behaviors(ForagingBehaviors.from_dict(trained).design)
-    if trained is None:
-        raise HitabError("the trained behaviors are needed (--behaviors FILE)")
-    return ForagingBehaviors.from_dict(trained)
-
-
-def occupancy(
-    setup: str,
-    structure: str,
-    label: str,
-    trained: dict[str, Any] | None,
-    *,
-    steps: int,
-    seed: int,
-    every: int,
-) -> Occupancy:
-    """Run one setup and structure with ``label`` behaviors, sampling every ``every`` steps."""
-    s = SETUPS[setup]
-    branching = parse_structure(structure)
-    world = Foraging(s.agents, seed, size=s.size, boxes=s.boxes)
-    behaviors = _behaviors(label, trained)
-    h = build_hierarchy(world, behaviors, branching)
-    own = None
-    if len(branching) >= 2:
-        # The level-1 controllers' root is commanded; "own" is the state running their automaton.
-        root = h.runtimes[1].program.nodes[0].automaton
-        own = next(
-            i
-            for i, st in enumerate(root.states)
-            if st.run is not None and st.run.name == control_forage_name(1)
-        )
-    gathers = np.zeros(0, dtype=np.intp)
-    if branching:
-        # Under a controller the agents' root has a state per command; those running the
-        # design's gather behavior (goto or join, of a held box) are the gathering.
-        gather = behaviors.design.gather
-        agent_root = h.runtimes[0].program.nodes[0].automaton
-        gathers = np.array(
-            [i for i, st in enumerate(agent_root.states) if st.run and st.run.name == gather],
-            dtype=np.intp,
-        )
-    times: list[int] = []
-    commanded: list[float] = []
-    gathering: list[float] = []
-    holding: list[float] = []
-    waiting: list[float] = []
-    collected: list[int] = []
-    for t in range(1, steps + 1):
-        h.step()
-        if t % every:
-            continue
-        held = world.attached >= 0
-        times.append(t)
-        if own is not None:
-            roots = h.runtimes[1].stacks()[:, 0]
-            commanded.append(float(np.mean(roots != own)))
-        else:
-            commanded.append(0.0)
-        gathering.append(float(np.isin(h.runtimes[0].stacks()[:, 0], gathers).mean()))
-        holding.append(float(held.mean()))
-        waiting.append(float(world.waiting().mean()))
-        collected.append(world.collected)
-    return Occupancy(
-        setup,
-        structure,
-        label,
-        seed,
-        steps,
-        times,
-        commanded,
-        gathering,
-        holding,
-        waiting,
-        collected,
-    )
 
 
 def swap_names(structure: str) -> list[str]:
@@ -201,7 +96,7 @@ def swap_task(
         ``(swap, seed, boxes)``.
     """
     s = SETUPS[setup]
-    world = Foraging(s.agents, seed, size=s.size, boxes=s.boxes)
+    world = s.field.world(seed)
     swapped(world, structure, swap, trained).run(steps)
     return swap, seed, world.collected
 
@@ -215,8 +110,8 @@ def swapped(world: Foraging, structure: str, swap: str, trained: dict[str, Any])
     branching = parse_structure(structure)
     levels = len(branching)
     if swap == HAND_CODED:
-        return build_hierarchy(world, _behaviors(HAND_CODED, trained), branching)
-    behaviors = _behaviors(TRAINED, trained)
+        return build_hierarchy(world, behaviors_of(HAND_CODED, trained), branching)
+    behaviors = behaviors_of(TRAINED, trained)
     if swap == TRAINED:
         return build_hierarchy(world, behaviors, branching)
     if swap not in swap_names(structure):
@@ -283,25 +178,56 @@ def run_diagnostics(
     behaviors: Path,
     out_dir: Path = Path("hitab-results/foraging"),
     occupancy_steps: int = 20_000,
+    occupancy_setups: str = "exp3",
+    occupancy_seeds: int = 1,
+    rules: str = "",
     swap_setup: str = "exp1",
     swap_structure: str = "flat",
     swap_steps: int = 20_000,
     seeds: int = 5,
+    swaps: bool = True,
     workers: int = 0,
     console: Any = None,
 ) -> Path:
-    """Run both measurements and write the report; returns its path."""
+    """Run both measurements and write the report; returns its path.
+
+    Args:
+        occupancy_setups: comma-separated setups whose structures (:data:`STRUCTURES`) are
+            sampled.
+        occupancy_seeds: world seeds (from 0) per occupancy row.
+        rules: world rules (:meth:`Rules.parse`) to sample besides the default ones ("": none).
+        swaps: run the swaps (False: keep those of the folder's previous report, if any).
+        seeds: world seeds per swap.
+    """
     from rich.console import Console
     from rich.progress import Progress
 
     con = console if console is not None else Console(stderr=True)
-    if seeds < 1 or occupancy_steps < 1 or swap_steps < 1:
+    if seeds < 1 or occupancy_steps < 1 or swap_steps < 1 or occupancy_seeds < 1:
         raise HitabError("seeds and steps must be positive")
+    setups = [x.strip() for x in occupancy_setups.split(",") if x.strip()]
+    for name in [*setups, swap_setup]:
+        if name not in STRUCTURES:
+            raise HitabError(f"unknown setup {name!r}, expected one of: {', '.join(STRUCTURES)}")
+    readings = [Rules()] + ([Rules.parse(rules)] if rules.strip() else [])
     trained = json.loads(behaviors.read_text())
     every = max(1, occupancy_steps // 200)
     occ_jobs = [
-        partial(occupancy, "exp3", st, lb, trained, steps=occupancy_steps, seed=0, every=every)
-        for st, lb in (("5x5x5x5", TRAINED), ("5x5x5x5", HAND_CODED), ("flat", TRAINED))
+        partial(
+            occupancy,
+            setup,
+            st,
+            lb,
+            trained,
+            steps=occupancy_steps,
+            seed=seed,
+            every=every,
+            rules=r.to_dict(),
+        )
+        for setup in setups
+        for r in readings
+        for st, lb in STRUCTURES[setup]
+        for seed in range(occupancy_seeds)
     ]
     order = [TRAINED, *swap_names(swap_structure), HAND_CODED]
     swap_jobs = [
@@ -309,6 +235,8 @@ def run_diagnostics(
         for sw in order
         for s in range(seeds)
     ]
+    if not swaps:
+        swap_jobs = []
     n_workers = workers or default_workers()
     t0 = time.perf_counter()
     with Progress(console=con) as bar:
@@ -320,36 +248,49 @@ def run_diagnostics(
         done = map_runs(_call, jobs, workers=n_workers, on_result=lambda _: bar.advance(task))
     seconds = time.perf_counter() - t0
     occ: list[Occupancy] = done[: len(occ_jobs)]
-    swaps = summarise_swaps(done[len(occ_jobs) :], order)
     folder = out_dir / "foraging"
     folder.mkdir(parents=True, exist_ok=True)
+    if swaps:
+        swap_meta = {
+            "swaps": [asdict(r) for r in summarise_swaps(done[len(occ_jobs) :], order)],
+            "swap_setup": swap_setup,
+            "swap_structure": swap_structure,
+            "swap_steps": swap_steps,
+        }
+    else:
+        swap_meta = _kept_swaps(folder / "diagnostics.json")
     (folder / "diagnostics.json").write_text(
         json.dumps(
             {
                 "occupancy": [asdict(o) for o in occ],
-                "swaps": [asdict(r) for r in swaps],
-                "swap_setup": swap_setup,
-                "swap_structure": swap_structure,
-                "swap_steps": swap_steps,
+                **swap_meta,
                 "seconds": seconds,
+                "swaps_run": swaps,
             }
         )
         + "\n"
     )
     report = out_dir / "foraging-diagnostics.md"
-    text = _report(occ, swaps, swap_setup, swap_structure, swap_steps, seconds, behaviors)
-    report.write_text(text)
+    report.write_text(_report(occ, swap_meta, seconds, behaviors, swaps))
     return report
+
+
+def _kept_swaps(path: Path) -> dict[str, Any]:
+    """The swaps of the report in ``path`` (none if there is no readable one)."""
+    try:
+        old = json.loads(path.read_text())
+        keys = ("swaps", "swap_setup", "swap_structure", "swap_steps")
+        return {k: old[k] for k in keys}
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
 
 
 def _report(
     occ: Sequence[Occupancy],
-    swaps: Sequence[SwapRow],
-    setup: str,
-    structure: str,
-    steps: int,
+    swap_meta: dict[str, Any],
     seconds: float,
     behaviors: Path,
+    swaps_run: bool,
 ) -> str:
     lines = [
         "# Box foraging: diagnostics",
@@ -357,45 +298,52 @@ def _report(
         "Generated by `hitab experiment foraging-diagnostics` "
         "(`src/hitab/experiments/foraging/diagnostics.py`) with the trained behaviors of "
         f"`{behaviors}`; see [foraging.md](foraging.md) for the "
-        f"experiments these explain. Wall time {seconds:.0f} s.",
+        f"experiments these explain. Wall time {seconds:.0f} s"
+        + ("" if swaps_run else " (the swaps were kept from the previous report)")
+        + ".",
         "",
-        f"## Occupancy in the third setup ({_exp3_scene()})",
-        "",
-        f"One run (world seed {occ[0].seed}) of {occ[0].steps:,} steps per row, sampled every "
-        f"{occ[0].times[0] if occ[0].times else 0} steps; time averages of the shares.",
-        "",
-        "| structure | behaviors | level-1 groups commanded from above | agents gathering "
-        "| agents holding a box | agents waiting at a box that lacks holders | boxes |",
-        "| --- | --- | ---: | ---: | ---: | ---: | ---: |",
     ]
-    for o in occ:
-        lines.append(
-            f"| {o.structure} | {o.behaviors} | {100 * o.mean('commanded'):.0f} % | "
-            f"{100 * o.mean('gathering'):.0f} % | {100 * o.mean('holding'):.0f} % | "
-            f"{100 * o.mean('waiting'):.0f} % | "
-            f"{o.collected[-1] if o.collected else 0} |"
-        )
-    lines += [
-        "",
-        f"## Swaps: {setup}, structure {structure}, {steps:,} steps, {len(swaps[0].boxes)} seeds",
-        "",
-        "The trained team with one automaton replaced by its teacher's own rule. Welch t-tests "
-        "against the fully trained team, Bonferroni-corrected over the rows tested.",
-        "",
-        "| team | boxes (mean ± 95 % CI) | per seed | t | p (Bonferroni) |",
-        "| --- | ---: | --- | ---: | ---: |",
-    ]
-    for r in swaps:
-        label = r.swap if r.swap in (TRAINED, HAND_CODED) else f"trained, hand-coded {r.swap}"
-        test = "" if r.swap == TRAINED else f"{r.t:.2f} | {r.p_adjusted:.3g}"
-        lines.append(
-            f"| {label} | {r.mean:.1f} ± {r.half_width:.1f} | "
-            f"{', '.join(map(str, r.boxes))} | {test or ' | '} |"
-        )
+    for setup in dict.fromkeys(o.setup for o in occ):
+        mine = [o for o in occ if o.setup == setup]
+        seeds = sorted({o.seed for o in mine})
+        lines += [
+            f"## Occupancy in {setup} ({_scene(setup)})",
+            "",
+            f"{len(seeds)} run(s) (world seeds {seeds[0]} to {seeds[-1]}) of {mine[0].steps:,} "
+            f"steps per row, sampled every {mine[0].times[0] if mine[0].times else 0} steps; "
+            "shares are time averages, averaged over the runs. *Stalled*: moved less than 1 "
+            "unit in the last 1,000 steps. *Stranded*: holds a box that lacks holders, other "
+            "than the one its controller is gathering at, while it gathers. The longest "
+            "stretch without a delivery and the boxes are means over the runs.",
+            "",
+            *table(mine),
+            "",
+        ]
+    rows = [SwapRow(**r) for r in swap_meta.get("swaps", [])]
+    if rows:
+        setup, structure = swap_meta["swap_setup"], swap_meta["swap_structure"]
+        lines += [
+            f"## Swaps: {setup}, structure {structure}, {swap_meta['swap_steps']:,} steps, "
+            f"{len(rows[0].boxes)} seeds",
+            "",
+            "The trained team with one automaton replaced by its teacher's own rule. Welch "
+            "t-tests against the fully trained team, Bonferroni-corrected over the rows tested.",
+            "",
+            "| team | boxes (mean ± 95 % CI) | per seed | t | p (Bonferroni) |",
+            "| --- | ---: | --- | ---: | ---: |",
+        ]
+        for r in rows:
+            label = r.swap if r.swap in (TRAINED, HAND_CODED) else f"trained, hand-coded {r.swap}"
+            test = "" if r.swap == TRAINED else f"{r.t:.2f} | {r.p_adjusted:.3g}"
+            lines.append(
+                f"| {label} | {r.mean:.1f} ± {r.half_width:.1f} | "
+                f"{', '.join(map(str, r.boxes))} | {test or ' | '} |"
+            )
     return "\n".join(lines) + "\n"
 
 
 __all__ = [
+    "STRUCTURES",
     "Occupancy",
     "SwapRow",
     "occupancy",

@@ -1,10 +1,11 @@
-"""How this reproduction reads the dissertation's foraging design, point by point (issue 13).
+"""How this reproduction reads the dissertation's foraging design, point by point.
 
 Each :class:`Point` sets the text's words (with their line in the dissertation text) beside what
 the code does, and names the option of the set-up that holds the other reading where there is
-one (:class:`~hitab.domains.foraging.design.Design` for the controllers, field variants for the
-scenes). The report prints them as a table, so a reader can tell a failed claim from a
-different reading of it.
+one (:class:`~hitab.domains.foraging.design.Design` for the controllers,
+:class:`~hitab.domains.foraging.rules.Rules` for the world, field variants for the scenes). The
+report prints them as a table, so a reader can tell a failed claim from a different reading of
+it.
 """
 
 from __future__ import annotations
@@ -33,12 +34,31 @@ class Point:
 
 POINTS: tuple[Point, ...] = (
     Point(
-        "An independent agent holding a box too big for it",
+        "An agent holding a box too big for it",
         '"agents could become stranded at boxes waiting for other agents to help pull. These '
-        'waiting agents simply relied on random discovery of the box by other agents" (1611)',
-        "it holds on and waits (its `return-with-box` stays in `pull`), until enough agents hold "
-        "the box or it is delivered",
-        "as the text",
+        'waiting agents simply relied on random discovery of the box by other agents" (1611); '
+        "nothing on whether such an agent can walk away",
+        "it can turn but not walk, and holds on until enough agents hold the box or it is "
+        "delivered, whatever its controller commands (its `return-with-box` stays in `pull`)",
+        "text silent",
+        "rules `leave=N`: a holder that has tried to walk on N steps of its wait lets go and "
+        "walks (a puller waiting for helpers grabs again at once: it is still at the box)",
+    ),
+    Point(
+        "How big a box is",
+        '"The large grey circles are the boxes" (Figure 7.6, 1583); no size',
+        "radius 0.6 sqrt(k) for a box needing k agents (1.3, 3.0, 6.7); vision (10) and grab "
+        "range (5, line 1570) are measured to its edge",
+        "text silent",
+        "rules `radius=2sqrt` (4.5, 10.0, 22.4), `radius=linear`: k / 2 pi (0.8, 4.0, 19.9: a "
+        "unit of rim per holder)",
+    ),
+    Point(
+        "How a box with its holders moves",
+        '"require different numbers of agents (5, 25, 125) to pull them" (1556); nothing on how',
+        "by the mean of all its holders' intended steps (a turning holder slows it)",
+        "text silent",
+        "rules `pull=walkers`: by the mean of the stepping holders' steps",
     ),
     Point(
         "What a level-1 controller commands once one of its agents holds a box",
@@ -57,6 +77,9 @@ POINTS: tuple[Point, ...] = (
         "`someone-failed` (the box was lost); with the two features of the text a controller "
         "in Goto has nothing that tells it the agents have arrived",
         "added",
+        "design `until=enough`: the gathering also ends once the agents at the box (mine "
+        "arrived, and its holders of any group) are as many as it needs; `until=T`: once an "
+        "agent has held a box lacking holders for T steps (a timeout)",
     ),
     Point(
         "When a level N >= 2 controller needs help",
@@ -104,7 +127,7 @@ POINTS: tuple[Point, ...] = (
         "field `exp3-square`: 225 x 225, used before",
     ),
 )
-"""Every point of the design where the code chooses (issue 13, step 1)."""
+"""Every point of the design and of the world where the code chooses."""
 
 
 def design_section() -> list[str]:

@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any, TypeVar
 
 from hitab.domains.foraging.design import Design
+from hitab.domains.foraging.rules import Rules
 from hitab.domains.foraging.teams import ForagingBehaviors, build_hierarchy, hand_coded_behaviors
 from hitab.errors import HitabError
 from hitab.experiments.foraging.setups import SETUPS, Setup, Treatment
@@ -45,6 +46,7 @@ class RunTask:
         field_name: the field's name in :data:`~hitab.domains.foraging.fields.FIELDS` (empty: the
             setup's own).
         design: the controllers' design as :meth:`Design.to_dict` (empty: the default).
+        rules: the world's open rules as :meth:`Rules.to_dict` (empty: the default).
     """
 
     setup: str
@@ -56,6 +58,7 @@ class RunTask:
     behaviors: dict[str, Any] | None = field(default=None, hash=False, compare=False)
     field_name: str = ""
     design: dict[str, str] = field(default_factory=dict, hash=False)
+    rules: dict[str, str] = field(default_factory=dict, hash=False)
 
 
 @dataclass(frozen=True)
@@ -74,6 +77,7 @@ class RunResult:
         seconds: wall time of the run.
         field_name: the field it ran on (:attr:`RunTask.field_name`).
         design: the controllers' design, as :attr:`Design.label`.
+        rules: the world rules that differ from the default, as :attr:`Rules.changes`.
     """
 
     setup: str
@@ -87,6 +91,7 @@ class RunResult:
     seconds: float
     field_name: str = ""
     design: str = ""
+    rules: str = ""
 
     @property
     def final(self) -> int:
@@ -122,7 +127,8 @@ def run_task(task: RunTask) -> RunResult:
             f"task {task.treatment!r} run {task.run}: its behaviors were made for design "
             f"{behaviors.design.label}, the task asks for {Design.from_dict(task.design).label}"
         )
-    world = setup.on_field(task.field_name or None).field.world(task.seed)
+    rules = Rules.from_dict(task.rules)
+    world = setup.on_field(task.field_name or None).field.world(task.seed, rules=rules)
     h = build_hierarchy(world, behaviors, parse_structure(treatment.structure))
     times, collected = [0], [0]
     t0 = time.perf_counter()
@@ -143,6 +149,7 @@ def run_task(task: RunTask) -> RunResult:
         time.perf_counter() - t0,
         task.field_name,
         Design.from_dict(task.design).label,
+        rules.changes,
     )
 
 
@@ -155,6 +162,7 @@ def make_tasks(
     sample_every: int | None = None,
     behaviors: ForagingBehaviors | None = None,
     design: Design | None = None,
+    rules: Rules | None = None,
 ) -> list[RunTask]:
     """The runs of every treatment of ``setup``: run ``r`` uses world seed ``seed + r``.
 
@@ -167,6 +175,7 @@ def make_tasks(
         behaviors: the trained behaviors (needed when a treatment uses them; made for
             ``design``).
         design: the controllers' design (default: the text's reading, :class:`Design`).
+        rules: the world's open rules (default: :class:`Rules`'s defaults).
 
     ``setup`` may be on a variant field (:meth:`Setup.on_field`).
     """
@@ -193,6 +202,7 @@ def make_tasks(
             payload if t.behaviors == "trained" else None,
             setup.field_name,
             d.to_dict(),
+            (rules or Rules()).to_dict(),
         )
         for r in range(runs)
         for t in setup.treatments
@@ -266,6 +276,7 @@ def task_key(task: RunTask, code: str | None = None) -> str:
     (this process's, or the digest ``code`` of another version)."""
     setup = SETUPS[task.setup].on_field(task.field_name or None)
     treatment = setup.treatment(task.treatment)
+    rules = Rules.from_dict(task.rules).changes
     return run_key(
         {
             "experiment": "foraging",
@@ -284,6 +295,9 @@ def task_key(task: RunTask, code: str | None = None) -> str:
             # Runs stored before the design options existed have no design in their key and
             # were made with another design: they are never reused.
             "design": Design.from_dict(task.design).label,
+            # The world's open rules, when they are not the default (so that the keys of runs
+            # stored before the rules were options still name them).
+            **({"rules": rules} if rules else {}),
         },
         code,
     )
@@ -297,7 +311,9 @@ def stored_run(stored: Mapping[str, Any], task: RunTask) -> RunResult:
     fields = ("setup", "treatment", "run", "seed", "steps", "field_name")
     expect = {f: getattr(task, f) for f in fields}
     expect["design"] = Design.from_dict(task.design).label
-    r = typed(RunResult, stored, {**expect, "times": times})
+    expect["rules"] = Rules.from_dict(task.rules).changes
+    # A result stored before the rules were options has none: it ran under the default rules.
+    r = typed(RunResult, {"rules": "", **stored}, {**expect, "times": times})
     c = r.collected
     if len(c) != len(times) or c[0] != 0 or any(b < a for a, b in itertools.pairwise(c)):
         raise HitabError(f"collected is not a count by each sample time: {str(c)[:60]}")
@@ -345,20 +361,30 @@ def execute_stored(
         raise HitabError(
             f"{len(todo)} of {len(tasks)} runs are not in {store.path} for code {code[:12]}, "
             f"e.g. {first.setup}, {first.treatment!r}, run {first.run}, "
-            f"design {Design.from_dict(first.design).label}: a report of stored runs needs all"
+            f"design {Design.from_dict(first.design).label}, rules "
+            f"{Rules.from_dict(first.rules).label}: a report of stored runs needs all"
         )
 
     # A result names its task by these (results come back in any order).
     key_of = {
-        (t.setup, t.treatment, t.run, t.field_name, Design.from_dict(t.design).label): keys[i]
+        (
+            t.setup,
+            t.treatment,
+            t.run,
+            t.field_name,
+            Design.from_dict(t.design).label,
+            Rules.from_dict(t.rules).changes,
+        ): keys[i]
         for i in todo
         for t in (tasks[i],)
     }
     if len(key_of) != len(todo):
-        raise HitabError("two tasks are the same run (setup, treatment, run, field and design)")
+        raise HitabError(
+            "two tasks are the same run (setup, treatment, run, field, design and rules)"
+        )
 
     def done(r: RunResult) -> None:
-        store.put(key_of[(r.setup, r.treatment, r.run, r.field_name, r.design)], asdict(r))
+        store.put(key_of[(r.setup, r.treatment, r.run, r.field_name, r.design, r.rules)], asdict(r))
         if on_result is not None:
             on_result(r)
 
