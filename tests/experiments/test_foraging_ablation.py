@@ -52,6 +52,7 @@ def test_variants_cover_every_option() -> None:
     assert options["leave"]
     assert NO_DEADLOCK.rules.leave > 0
     assert NO_DEADLOCK in VARIANTS
+    assert NO_DEADLOCK.design.gather == "join"  # the combination of what removes a deadlock
     chosen = variants_named(["leave=1000", "default"])
     assert [v.name for v in chosen] == ["default", "leave=1000"]
     with pytest.raises(HitabError, match="unknown variant"):

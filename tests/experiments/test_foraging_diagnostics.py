@@ -185,3 +185,20 @@ def test_occupancy_under_two_readings_and_kept_swaps(
     assert set(o["holding_by_need"]) == {"5", "25"}
     assert len(o["stalled"]) == len(o["stranded"]) == len(o["times"]) == 300
     assert sum(o["by_need"].values()) == o["collected"][-1]
+    # A second reading of another design, from its own behaviors file.
+    from hitab.domains.foraging.design import Design
+
+    join = ForagingBehaviors(
+        trained.agents, trained.level1, trained.upper, trained.counts, False, Design("join")
+    )
+    other = tmp_path / "join.json"
+    other.write_text(json.dumps(join.to_dict()))
+    text = run_diagnostics(
+        **kwargs,  # type: ignore[arg-type]
+        occupancy_steps=50,
+        occupancy_setups="exp2",
+        rules="leave=3",
+        reading_behaviors=other,
+        swaps=False,
+    ).read_text()
+    assert "| 5x5 | trained | gather=join,leave=3 | 1 |" in text

@@ -129,8 +129,12 @@ def experiment_foraging_diagnostics(
     ] = 1,
     rules: Annotated[
         str,
-        typer.Option(help="world rules to sample besides the default ones, e.g. leave=100"),
+        typer.Option(help="world rules of a second reading to sample, e.g. leave=1000"),
     ] = "",
+    reading_behaviors: Annotated[
+        Path | None,
+        typer.Option(help="trained behaviors of the second reading (another design)"),
+    ] = None,
     swap_setup: Annotated[str, typer.Option(help="setup of the swaps")] = "exp1",
     swap_structure: Annotated[str, typer.Option(help="structure of the swaps")] = "flat",
     swap_steps: Annotated[int, typer.Option(help="steps of each swap run", min=1)] = 20_000,

@@ -5,7 +5,8 @@ and the world rules this reproduction chose first), one option changed at a time
 controllers' ``gather``, ``help`` and ``until``, :mod:`hitab.domains.foraging.design`; the
 world's ``radius``, ``leave`` and ``pull``, :mod:`hitab.domains.foraging.rules`; a variant
 field), the legacy design (``gather=join,help=lacking``, what this reproduction ran before the
-options existed); one of them, :data:`NO_DEADLOCK`, is the reading that leaves no deadlock. Each
+options existed), and the combination of the options that each remove a deadlock
+(:data:`NO_DEADLOCK`). Each
 variant's behaviors are trained for its design (the scripted teachers are the same; the
 controllers' drafts and features follow the design) in the trainer's scenes under the default
 rules, and reused from the folder when it holds them
@@ -73,26 +74,27 @@ class Variant:
 
 LEAVE = 1000
 """Steps of trying to walk after which a holder of a box that lacks holders lets go, in the
-variant that leaves no deadlock (:data:`NO_DEADLOCK`). Counted over the whole wait: a trained
+variant ``leave=1000`` and in :data:`NO_DEADLOCK`. Counted over the whole wait: a trained
 ``goto`` wiggles at its target (it tries to step on about a third of the steps there), so with
-100 a holder waiting at its team's gathering point would give up after some 300 steps, before a
-team of 25 has walked to it; with 1,000, after some 3,000."""
+100 a holder waiting at its team's gathering point gives up after some 300 steps, before a team
+of 25 has walked to it; with 1,000, after some 3,000."""
 SHORT_LEAVE = 100
 """The shorter wait of the variant ``leave=100`` (how long a holder waits matters)."""
 TIMEOUT = "2000"
 """The gathering timeout (steps) of the variant ``until=2000``."""
-NO_DEADLOCK = Variant(f"leave={LEAVE}", Design(), rules=Rules(leave=LEAVE))
-"""The reading under which no deadlock is left: the text's controllers, in a world where a
-holder of a box that lacks holders lets go after trying to walk on :data:`LEAVE` steps. One rule
-is enough: it frees a holder stuck at another box while its team gathers (which ``gather=join``
-also does) and a team whose pullers wait for helpers that never come (which no other option
-does); ``until`` changes only when a gathering ends."""
+NO_DEADLOCK = Variant("no-deadlock", Design(gather="join"), rules=Rules(leave=LEAVE))
+"""The combination of the options that each remove a deadlock, so that none is left:
+``gather=join`` (a holder of another box lets go as soon as its controller calls it, so a team
+never waits for it) and ``leave=1000`` (a team whose pullers wait for helpers that never come
+gives up: the pullers let go, and the controller gathers again). ``leave`` alone frees the
+stuck holder too, but only after it has tried to walk for 1,000 steps; ``until`` changes when
+a gathering ends, which removes no deadlock."""
 
 VARIANTS: tuple[Variant, ...] = (
     Variant("default", Design()),
     Variant("radius=2sqrt", Design(), rules=Rules(radius="2sqrt")),
     Variant("radius=linear", Design(), rules=Rules(radius="linear")),
-    NO_DEADLOCK,
+    Variant(f"leave={LEAVE}", Design(), rules=Rules(leave=LEAVE)),
     Variant(f"leave={SHORT_LEAVE}", Design(), rules=Rules(leave=SHORT_LEAVE)),
     Variant("pull=walkers", Design(), rules=Rules(pull="walkers")),
     Variant("until=enough", Design(until="enough")),
@@ -100,6 +102,7 @@ VARIANTS: tuple[Variant, ...] = (
     Variant("gather=join", Design(gather="join")),
     Variant("help=lacking", Design(help="lacking")),
     Variant("legacy", LEGACY),
+    NO_DEADLOCK,
     Variant("field=exp1-mixed", Design(), (("exp1", "exp1-mixed"),)),
     Variant("field=exp3-square", Design(), (("exp3", "exp3-square"),)),
 )

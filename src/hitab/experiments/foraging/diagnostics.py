@@ -181,6 +181,7 @@ def run_diagnostics(
     occupancy_setups: str = "exp3",
     occupancy_seeds: int = 1,
     rules: str = "",
+    reading_behaviors: Path | None = None,
     swap_setup: str = "exp1",
     swap_structure: str = "flat",
     swap_steps: int = 20_000,
@@ -195,7 +196,11 @@ def run_diagnostics(
         occupancy_setups: comma-separated setups whose structures (:data:`STRUCTURES`) are
             sampled.
         occupancy_seeds: world seeds (from 0) per occupancy row.
-        rules: world rules (:meth:`Rules.parse`) to sample besides the default ones ("": none).
+        rules: world rules (:meth:`Rules.parse`) of a second reading to sample besides the
+            default one ("": the default rules).
+        reading_behaviors: the trained behaviors of that second reading (another design;
+            default: ``behaviors``). Without it and without ``rules``, only the default reading
+            is sampled.
         swaps: run the swaps (False: keep those of the folder's previous report, if any).
         seeds: world seeds per swap.
     """
@@ -209,8 +214,11 @@ def run_diagnostics(
     for name in [*setups, swap_setup]:
         if name not in STRUCTURES:
             raise HitabError(f"unknown setup {name!r}, expected one of: {', '.join(STRUCTURES)}")
-    readings = [Rules()] + ([Rules.parse(rules)] if rules.strip() else [])
     trained = json.loads(behaviors.read_text())
+    readings = [(trained, Rules())]
+    if rules.strip() or reading_behaviors is not None:
+        other = json.loads(reading_behaviors.read_text()) if reading_behaviors else trained
+        readings.append((other, Rules.parse(rules)))
     every = max(1, occupancy_steps // 200)
     occ_jobs = [
         partial(
@@ -218,14 +226,14 @@ def run_diagnostics(
             setup,
             st,
             lb,
-            trained,
+            behaviors_dict,
             steps=occupancy_steps,
             seed=seed,
             every=every,
             rules=r.to_dict(),
         )
         for setup in setups
-        for r in readings
+        for behaviors_dict, r in readings
         for st, lb in STRUCTURES[setup]
         for seed in range(occupancy_seeds)
     ]

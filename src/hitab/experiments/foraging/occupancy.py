@@ -76,6 +76,7 @@ class Occupancy:
         by_need: boxes delivered by the end, by need.
         drought: the longest stretch of steps without a delivery (sampled, with the end).
         gatherings: how many steps each gathering that ended lasted (sampled).
+        design: the controllers' design where it is not the default (:attr:`Design.changes`).
     """
 
     setup: str
@@ -97,6 +98,12 @@ class Occupancy:
     by_need: dict[str, int] = field(default_factory=dict)
     drought: int = 0
     gatherings: list[int] = field(default_factory=list)
+    design: str = ""
+
+    @property
+    def reading(self) -> str:
+        """The design and rules that are not the default ("default" if none)."""
+        return ",".join(x for x in (self.design, self.rules) if x) or "default"
 
     def mean(self, name: str) -> float:
         """Time average of one sampled share."""
@@ -240,6 +247,7 @@ def occupancy(
         {str(k): v for k, v in sorted(world.collected_by_need.items())},
         drought,
         lasted,
+        behaviors.design.changes,
     )
 
 
@@ -287,17 +295,17 @@ def table(rows: Sequence[Occupancy]) -> list[str]:
     shares averaged over time and over the rows' seeds."""
     groups: dict[tuple[str, str, str], list[Occupancy]] = {}
     for o in rows:
-        groups.setdefault((o.structure, o.behaviors, o.rules), []).append(o)
+        groups.setdefault((o.structure, o.behaviors, o.reading), []).append(o)
     needs = sorted({k for o in rows for k in o.holding_by_need}, key=int)
     lines = [
-        "| structure | behaviors | world rules | seeds | level-1 groups commanded from above "
+        "| structure | behaviors | reading | seeds | level-1 groups commanded from above "
         "| agents gathering | agents holding a box (of which, by need) | agents waiting at a "
         "box that lacks holders | agents stalled | agents stranded away from their gathering "
         "| samples at which a gathering waits for a stranded agent | longest stretch without "
         "a delivery (steps) | boxes by the end (by need; need-weighted) |",
         "| --- | --- | --- | ---: |" + " ---: |" * 9,
     ]
-    for (structure, behaviors, rules), mine in groups.items():
+    for (structure, behaviors, reading), mine in groups.items():
 
         def pct(name: str, group: list[Occupancy] = mine) -> str:
             return f"{100 * float(np.mean([o.mean(name) for o in group])):.0f} %"
@@ -312,7 +320,7 @@ def table(rows: Sequence[Occupancy]) -> list[str]:
         }
         need_text = ", ".join(f"{k}: {v:.1f}" for k, v in by_need.items())
         lines.append(
-            f"| {structure} | {behaviors} | {rules or 'default'} | {len(mine)} | "
+            f"| {structure} | {behaviors} | {reading} | {len(mine)} | "
             f"{pct('commanded')} | {pct('gathering')} | {pct('holding')} ({held}) | "
             f"{pct('waiting')} | {pct('stalled')} | {pct('stranded')} | {waits:.0f} % | "
             f"{drought:,.0f} | {boxes:.1f} ({need_text}; {need_weighted(by_need):.0f}) |"
