@@ -102,9 +102,9 @@ def test_ablation_smoke(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None
         log=lines.append,
     )
     text = path.read_text()
-    assert "| default | 2 |" in text
-    assert "| join | 2 |" in text
-    assert "| leave=3 | 2 |" in text
+    assert "| default | 2 (short) |" in text
+    assert "| join | 2 (short) |" in text
+    assert "| leave=3 | 2 (short) |" in text
     assert "two levels significantly better" in text
     assert "3 tests, Bonferroni across this table" in text
     assert "| leave=3 | `gather=goto,help=any` | `radius=0.6sqrt,leave=3,pull=mean` |" in text
@@ -230,3 +230,35 @@ def test_a_damaged_ablation_file_is_refused(tmp_path: Path) -> None:
         _merge(bad, {"sample_counts": {}}, [])
     with pytest.raises(HitabError, match="no ablation to render"):
         render(tmp_path)
+
+
+def test_rows_short_of_the_ablations_runs_are_marked(tmp_path: Path) -> None:
+    """A row of fewer than ABLATION_RUNS runs says *short* in both tables of the ablation and
+    in the main report's ablation column; a row of ABLATION_RUNS does not."""
+    from hitab.experiments.foraging.ablation import to_markdown
+    from hitab.experiments.foraging.report import _ablation_verdicts
+    from hitab.experiments.foraging.setups import ABLATION_RUNS
+
+    def row(variant: str, runs: int) -> dict[str, object]:
+        test = {"a": "two", "b": "one", "diff": -5.0, "p": 0.001, "p_bonferroni": 0.001,
+                "verdict": "opposite"}  # fmt: skip
+        return {"variant": variant, "design": "gather=goto,help=any", "setup": "exp2",
+                "field": "exp2", "runs": runs, "steps": 100, "seed": 0, "code": "abc",
+                "means": {"one": 10.0, "two": 5.0}, "half_widths": {"one": 1.0, "two": 1.0},
+                "tests": [test]}  # fmt: skip
+
+    rows = [row("default", ABLATION_RUNS), row("leave=1000", ABLATION_RUNS - 21)]
+    meta = {"train_seed": 0, "seconds": 1.0, "loaded_runs": 0, "sample_counts": {}}
+    text = "\n".join(to_markdown(meta, rows))
+    assert f"| leave=1000 | {ABLATION_RUNS - 21} (short) |" in text
+    assert f"| default | {ABLATION_RUNS} |" in text
+    assert f"({ABLATION_RUNS - 21} (short) runs)" in text
+    assert f"({ABLATION_RUNS} runs)" in text
+    path = tmp_path / "ablation.json"
+    path.write_text(json.dumps({**meta, "rows": rows}))
+    verdicts, damage = _ablation_verdicts(path)
+    assert damage == ""
+    assert verdicts[("exp2", 0)] == [
+        ("default", "opposite"),
+        (f"leave=1000 ({ABLATION_RUNS - 21} runs, short)", "opposite"),
+    ]

@@ -39,7 +39,7 @@ from hitab.errors import HitabError
 from hitab.experiments.foraging.analysis import Test, need_weighted, summarise, table_tests
 from hitab.experiments.foraging.report import experiment_rows
 from hitab.experiments.foraging.runs import RunResult, RunTask, execute_stored, make_tasks
-from hitab.experiments.foraging.setups import SETUPS, Claim, Setup
+from hitab.experiments.foraging.setups import ABLATION_RUNS, SETUPS, Claim, Setup
 from hitab.experiments.foraging.trained import trained_behaviors
 from hitab.experiments.runstore import RunStore, code_digest
 
@@ -354,6 +354,11 @@ def render(out_dir: Path) -> Path:
     return out
 
 
+def _runs(n: Any) -> str:
+    """A row's runs per treatment, ``9 (short)`` below :data:`ABLATION_RUNS`."""
+    return f"{n} (short)" if isinstance(n, int) and n < ABLATION_RUNS else str(n)
+
+
 def _summary_table(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     """A row per variant, a column per claim, p Bonferroni-corrected across the table."""
     table = table_tests(rows)
@@ -384,7 +389,7 @@ def _summary_table(rows: Sequence[Mapping[str, Any]]) -> list[str]:
             cells.append(
                 "—"
                 if c is None
-                else f"{c['diff']:+.1f} ({runs.get((v, s))} runs), p = {c['p_table']:.2g}: "
+                else f"{c['diff']:+.1f} ({_runs(runs.get((v, s)))} runs), p = {c['p_table']:.2g}: "
                 f"{c['verdict']}"
             )
         lines.append(f"| {v} | " + " | ".join(cells) + " |")
@@ -430,6 +435,9 @@ def to_markdown(meta: dict[str, Any], rows: Sequence[dict[str, Any]]) -> list[st
         "(significant, its direction), *opposite* (significant, the other direction), *not "
         "significant*. In brackets after a mean: the mean boxes delivered by need (the agents a "
         "box needs) and the need-weighted sum (a box for 25 counts 25).",
+        f"- A row of fewer than {ABLATION_RUNS} runs per treatment is marked *short*: a cell "
+        "run in part so far, or in an earlier sitting at fewer runs. Its verdict is "
+        "provisional; a rerun of its variant and setup at more runs replaces the row.",
         "",
     ]
     lines += _summary_table(rows)
@@ -475,7 +483,7 @@ def to_markdown(meta: dict[str, Any], rows: Sequence[dict[str, Any]]) -> list[st
                 f"{t['diff']:+.1f}, p = {t['p_bonferroni']:.2g}: {t['verdict']}" for t in r["tests"]
             ]
             n = r.get("runs", meta.get("runs"))
-            lines.append(f"| {r['variant']} | {n} | {means} | " + " | ".join(cells) + " |")
+            lines.append(f"| {r['variant']} | {_runs(n)} | {means} | " + " | ".join(cells) + " |")
         lines.append("")
     return lines
 

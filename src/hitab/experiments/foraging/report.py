@@ -27,7 +27,13 @@ from hitab.errors import HitabError
 from hitab.experiments.foraging.analysis import need_weighted, summarise, table_tests
 from hitab.experiments.foraging.reading import design_section
 from hitab.experiments.foraging.runs import RunResult
-from hitab.experiments.foraging.setups import DEFAULT_RUNS, DEFAULT_STEPS, SETUPS, Setup
+from hitab.experiments.foraging.setups import (
+    ABLATION_RUNS,
+    DEFAULT_RUNS,
+    DEFAULT_STEPS,
+    SETUPS,
+    Setup,
+)
 from hitab.experiments.foraging.trained import slug
 from hitab.experiments.runstore import code_digest
 
@@ -180,7 +186,9 @@ def _ablation_verdicts(path: Path) -> tuple[dict[tuple[str, int], list[tuple[str
     """(variant, verdict) of every ablation row, by (setup, comparison index), and why none
     could be read from an existing file ("" when it was read or does not exist). A row with raw
     p-values has the verdict of the ablation's summary table (Bonferroni across that table,
-    :func:`~hitab.experiments.foraging.analysis.table_tests`); an older row its own."""
+    :func:`~hitab.experiments.foraging.analysis.table_tests`); an older row its own. A row of
+    fewer than :data:`~hitab.experiments.foraging.setups.ABLATION_RUNS` runs is named with its
+    runs and *short*."""
     out: dict[tuple[str, int], list[tuple[str, str]]] = {}
     if not path.exists():
         return out, ""
@@ -191,7 +199,10 @@ def _ablation_verdicts(path: Path) -> tuple[dict[tuple[str, int], list[tuple[str
             for i, t in enumerate(r["tests"]):
                 cell = table.get((r["variant"], r["setup"], i))
                 verdict = cell["verdict"] if cell is not None else t["verdict"]
-                out.setdefault((r["setup"], i), []).append((r["variant"], verdict))
+                n = r.get("runs")
+                short = isinstance(n, int) and n < ABLATION_RUNS
+                name = f"{r['variant']} ({n} runs, short)" if short else str(r["variant"])
+                out.setdefault((r["setup"], i), []).append((name, verdict))
     except (OSError, ValueError, KeyError, TypeError, AttributeError) as e:
         return {}, f"{type(e).__name__}: {e}"
     return out, ""

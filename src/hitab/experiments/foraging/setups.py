@@ -19,6 +19,9 @@ DEFAULT_RUNS = 100
 """Runs per treatment in the dissertation."""
 DEFAULT_STEPS = 100_000
 """Timesteps per run in the dissertation."""
+ABLATION_RUNS = 30
+"""Runs per treatment at which the ablation reads its verdicts (``foraging-ablation --runs``'s
+default); a report row with fewer is marked *short*: its verdict is provisional."""
 
 
 @dataclass(frozen=True)
@@ -159,4 +162,12 @@ def _load() -> dict[str, Setup]:
 SETUPS: dict[str, Setup] = _load()
 """The three experiments by name."""
 
-__all__ = ["DEFAULT_RUNS", "DEFAULT_STEPS", "SETUPS", "Claim", "Setup", "Treatment"]
+__all__ = [
+    "ABLATION_RUNS",
+    "DEFAULT_RUNS",
+    "DEFAULT_STEPS",
+    "SETUPS",
+    "Claim",
+    "Setup",
+    "Treatment",
+]
