@@ -78,12 +78,7 @@ def main() -> None:
         with ProcessPoolExecutor(w, mp_context=get_context("fork")) as pool:
             shares = list(pool.map(work, *jobs))
     wall = time.perf_counter() - t0
-    episodes = Episodes(
-        *(
-            np.concatenate([getattr(s.episodes, a) for s in shares])
-            for a in Episodes.__annotations__
-        )
-    )
+    episodes = Episodes.concatenate([s.episodes for s in shares], [0] * len(shares))
     summary = summarise(episodes)
     agent_steps = sum(s.steps * s.agents for s in shares)
     cpu = [s.cpu for s in shares]

@@ -142,3 +142,55 @@ def test_kick_power_rate_matches_the_server() -> None:
     assert kick_power_rate(me, QUIET)[0] == pytest.approx(
         0.027 * (1 - 0.25 * 90 / 180 - 0.25 * gap / 0.7)
     )
+
+
+def test_one_noisy_kicks_spread_is_the_servers_formula() -> None:
+    """A full-power kick of a ball at rest 0.5 m straight ahead: gap 0.115, dir_diff 0, so
+    pos_rate = 0.5 + 0.25 * 0.115 / 0.7 = 0.54107 and speed_rate = 0.5, and the noise's length
+    is U(0, kick_rand * (pos_rate + speed_rate)) = U(0, 0.104107) in a uniform direction
+    (``Player::kick``). Measured over 20 seeds x 200 fields with every other noise off."""
+    from scipy import stats
+
+    params = ServerParams(**{**QUIET.__dict__, "kick_rand": 0.1})
+    gap = 0.5 - 0.3 - 0.085
+    nominal = 100 * 0.027 * (1 - 0.25 * gap / 0.7)
+    max_rand = 0.1 * (0.5 + 0.25 * gap / 0.7 + 0.5)
+    assert max_rand == pytest.approx(0.104107, abs=1e-6)
+    noise = []
+    for seed in range(20):
+        w = Keepaway(3 * 200, seed, params=params)
+        for f in range(w.n_fields):
+            w.set_scene(f, players={0: (0.0, 0.0)}, bodies={0: 0.0}, ball=(0.5, 0.0))
+        w.cmd[:, 0], w.cmd_a[:, 0] = ph.KICK, 100.0
+        w.advance()
+        noise.append(w.ball_pos - np.array([0.5 + nominal, 0.0]))
+    e = np.concatenate(noise)
+    size = np.hypot(e[:, 0], e[:, 1])
+    assert size.max() <= max_rand + 1e-12
+    assert size.max() > 0.99 * max_rand
+    assert stats.kstest(size / max_rand, "uniform").pvalue > 0.001
+    angle = (np.arctan2(e[:, 1], e[:, 0]) + math.pi) / (2 * math.pi)
+    assert stats.kstest(angle, "uniform").pvalue > 0.001
+
+
+def test_the_ball_collides_with_a_player_when_asked() -> None:
+    """A ball at rest 0.2 m from a player at rest, ball collisions on: both move apart from
+    their midpoint (0.1, 0) to (0.3 + 0.085) / 2 + EPS on either side, the ball to 0.2925 and
+    the player to -0.0925 (``Stadium::collisions``); off, the ball stays where it is."""
+    for on, ball_x in ((True, 0.1 + 0.1925), (False, 0.2)):
+        w = Keepaway(3, 0, params=QUIET, ball_collisions=on)
+        w.set_scene(
+            0,
+            players={0: (0.0, 0.0), 1: (5.0, -5.0), 2: (5.0, 5.0), 3: (-9.5, 9.5), 4: (-9, 9.5)},
+            ball=(0.2, 0.0),
+        )
+        w.advance()
+        assert w.ball_pos[0] == pytest.approx([ball_x, 0.0])
+        assert w.pos[0, 0] == pytest.approx([0.1 - 0.1925 if on else 0.0, 0.0])
+
+
+def test_world_options_are_checked() -> None:
+    with pytest.raises(ValueError, match="pass_end_speed must be in"):
+        Keepaway(3, 0, pass_end_speed=-1.0)
+    with pytest.raises(ValueError, match="ball_collisions must be a bool"):
+        Keepaway(3, 0, ball_collisions=1)  # type: ignore[arg-type]

@@ -129,3 +129,39 @@ def test_kicks_without_the_ball_do_nothing() -> None:
     for name in ("hold-ball", "freeze", "pass", "pass-and-yell"):
         Keepaway.VOCABULARY.behaviors[name].step(w, np.array([2]), ())
         assert w.cmd[0, 2] == ph.NONE
+
+
+def test_a_zero_end_speed_pass_stops_at_its_target() -> None:
+    """``kickTo`` with end speed 0 (decomposition A's pass): the kick speed is d (1 - 0.94) =
+    0.06 d, so the ball covers 0.06 d / 0.06 = d in all. A ball at rest 0.5 m ahead of a kicker
+    facing it, passed 10 m along the body: one kick (the speed, 0.6, is within one full-power
+    kick) and 200 cycles later the ball lies within 1 cm of the target (0.94^200 d is 4e-5 m),
+    noise off. The framework's other branch (end speed 1.2) leaves it rolling far past."""
+    from hitab.domains.keepaway import physics as ph
+    from hitab.domains.keepaway.skills import Body, kick_speed_to_travel, kick_to
+
+    p = ServerParams().quiet()
+    assert kick_speed_to_travel(np.array([10.0]), 0.0, p) == pytest.approx([0.6])
+    for end_speed, stops in ((0.0, True), (1.2, False)):
+        ball, ball_vel = np.array([[0.5, 0.0]]), np.zeros((1, 2))
+        me = Body(
+            np.zeros((1, 2)), np.zeros((1, 2)), np.zeros(1), np.full(1, 0.006), ball, ball_vel,
+            np.zeros(1),
+        )  # fmt: skip
+        target = np.array([[10.5, 0.0]])
+        cmd = kick_to(me, target, end_speed, np.full(1, 20.0), p)
+        assert cmd.kind[0] == ph.KICK
+        accel, ok = ph.kick_accel(
+            me.pos, me.body, ball, ball_vel, cmd.a, cmd.b, np.zeros(1), np.zeros(1), p
+        )
+        assert ok[0]
+        for k in range(200):
+            ball, ball_vel = ph.move(
+                ball, ball_vel, accel if k == 0 else np.zeros((1, 2)),
+                decay=p.ball_decay, rand=0.0, speed_max=p.ball_speed_max,
+                accel_max=p.ball_accel_max, u_r=np.zeros(1), u_th=np.zeros(1),
+            )  # fmt: skip
+        if stops:
+            assert np.hypot(*(ball[0] - target[0])) < 0.01
+        else:
+            assert ball[0, 0] > target[0, 0] + 10.0

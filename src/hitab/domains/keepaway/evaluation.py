@@ -20,9 +20,10 @@ from typing import Any
 import numpy as np
 
 from hitab.domains.keepaway.baselines import BASELINES
+from hitab.domains.keepaway.physics import ServerParams
 from hitab.domains.keepaway.skills import PASS_END_SPEED
 from hitab.domains.keepaway.teachers import Thresholds, scripts
-from hitab.domains.keepaway.world import KEEPERS, BoolArray, Episodes, Keepaway
+from hitab.domains.keepaway.world import KEEPERS, ZERO_END_SPEED, Episodes, Keepaway
 from hitab.errors import HitabError
 from hitab.learn.fitting import check_spec
 from hitab.model.automaton import Catalog
@@ -33,7 +34,9 @@ from hitab.runtime.policies import install_hand_coded
 from hitab.runtime.vectorised import VectorisedRuntime
 
 
-def run_episodes(world: Keepaway, runtime: Runtime, n: int) -> Episodes:
+def run_episodes(
+    world: Keepaway, runtime: Runtime, n: int, max_seconds: float | None = None
+) -> Episodes:
     """Step ``runtime`` until the first ``n`` episodes to start have all ended; return them.
 
     Episodes are ordered by when they started (then by field); whether an episode is among the
@@ -46,12 +49,18 @@ def run_episodes(world: Keepaway, runtime: Runtime, n: int) -> Episodes:
         world: the world the runtime runs, fresh (no episode ended yet).
         runtime: the keepers' runtime over ``world``.
         n: the number of episodes.
+        max_seconds: cut an episode that has lasted this long (marked ``cut``; its length
+            is then a lower bound); None: never (an episode the takers never end would run
+            for ever).
 
     Returns:
         the ``n`` episodes, in the order they ended.
     """
     if n < 1:
         raise HitabError(f"n must be at least 1, got {n}")
+    if max_seconds is not None and not max_seconds > 0:
+        raise HitabError(f"max_seconds must be positive, got {max_seconds}")
+    cap = None if max_seconds is None else round(max_seconds / world.params.cycle_seconds)
     if len(world.episodes()):
         raise HitabError(
             f"run_episodes needs a fresh world, got one with {len(world.episodes())} episodes"
@@ -59,6 +68,9 @@ def run_episodes(world: Keepaway, runtime: Runtime, n: int) -> Episodes:
     fields = np.arange(world.n_fields)
     while True:
         runtime.step()
+        if cap is not None and (world.cycles >= cap).any():
+            world.cut_episodes(np.flatnonzero(world.cycles >= cap))
+            runtime.restart_episodes()
         if not world.restarted.any():
             continue
         done = world.episodes()
@@ -68,7 +80,7 @@ def run_episodes(world: Keepaway, runtime: Runtime, n: int) -> Episodes:
         keys = _start_keys(done, world)
         kth = np.partition(np.concatenate([keys, running]), n - 1)[n - 1]
         if running.min() > kth:
-            return _select(done, keys <= kth)
+            return done.select(keys <= kth)
 
 
 def _start_keys(done: Episodes, world: Keepaway) -> IntArray:
@@ -76,10 +88,6 @@ def _start_keys(done: Episodes, world: Keepaway) -> IntArray:
     cycles = np.rint(done.seconds / world.params.cycle_seconds).astype(np.intp)
     out: IntArray = (done.ended_at - cycles) * world.n_fields + done.field
     return out
-
-
-def _select(e: Episodes, keep: BoolArray) -> Episodes:
-    return Episodes(e.field[keep], e.seconds[keep], e.passes[keep], e.taken[keep], e.ended_at[keep])
 
 
 @dataclass(frozen=True)
@@ -148,7 +156,9 @@ class Summary:
         seconds_hw: its 95 % half-width.
         passes: mean completed passes per episode.
         passes_hw: its 95 % half-width.
-        taken: the fraction of episodes the takers ended (the others left the region).
+        taken: the fraction of episodes the takers ended (the others left the region or
+            were cut).
+        cut: the fraction cut at a length cap (:func:`run_episodes`).
     """
 
     n: int
@@ -157,6 +167,7 @@ class Summary:
     passes: float
     passes_hw: float
     taken: float
+    cut: float = 0.0
 
 
 def _half_width(x: FloatArray | IntArray) -> float:
@@ -179,14 +190,103 @@ def summarise(episodes: Episodes) -> Summary:
         passes=float(np.mean(episodes.passes)),
         passes_hw=_half_width(episodes.passes),
         taken=float(np.mean(episodes.taken)),
+        cut=float(np.mean(episodes.cut)),
     )
 
 
+NOISE = ("all", "actions", "none")
+"""How much of the server's noise a world has: all of it (the default), only the actions'
+(players see the true state: :meth:`ServerParams.exact_senses`), none (:meth:`ServerParams.
+quiet`)."""
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How test worlds are set up, besides their seed, fields and takers' speed: the
+    :class:`Keepaway` options (their defaults are the headline's; the others are ablations).
+
+    Attributes:
+        pass_end_speed: decomposition A's ``pass`` (0: the framework's zero-end-speed kick).
+        pass_and_yell_end_speed: decomposition B's ``pass-and-yell`` (the framework's 1.2).
+        noise: one of :data:`NOISE`.
+        ball_collisions: the server's ball-player collisions.
+        held_ball_at_rest: the framework's world model's rule for a ball an opponent holds.
+    """
+
+    pass_end_speed: float = ZERO_END_SPEED
+    pass_and_yell_end_speed: float = PASS_END_SPEED
+    noise: str = "all"
+    ball_collisions: bool = False
+    held_ball_at_rest: bool = True
+
+    def __post_init__(self) -> None:
+        if self.noise not in NOISE:
+            raise HitabError(f"noise must be one of {NOISE}, got {self.noise!r}")
+
+    def params(self) -> ServerParams:
+        """The server's parameters these settings give."""
+        p = ServerParams()
+        return {"all": p, "actions": p.exact_senses(), "none": p.quiet()}[self.noise]
+
+    def world(self, n_agents: int, seed: int, taker_speed: float) -> Keepaway:
+        """A world with these settings."""
+        return Keepaway(
+            n_agents,
+            seed,
+            taker_speed=taker_speed,
+            params=self.params(),
+            pass_end_speed=self.pass_end_speed,
+            pass_and_yell_end_speed=self.pass_and_yell_end_speed,
+            ball_collisions=self.ball_collisions,
+            held_ball_at_rest=self.held_ball_at_rest,
+        )
+
+    def label(self) -> str:
+        """What differs from the defaults, in words ("" for none)."""
+        default = Settings()
+        words = []
+        if self.pass_end_speed != default.pass_end_speed:
+            words.append(f"A's pass ending at {self.pass_end_speed:g} m/cycle")
+        if self.pass_and_yell_end_speed != default.pass_and_yell_end_speed:
+            words.append(f"B's pass ending at {self.pass_and_yell_end_speed:g} m/cycle")
+        if self.noise != default.noise:
+            words.append({"actions": "no sensor noise", "none": "no noise"}[self.noise])
+        if self.ball_collisions:
+            words.append("ball collisions")
+        if not self.held_ball_at_rest:
+            words.append("a held ball's path predicted")
+        return ", ".join(words)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able form (:meth:`from_dict` reads it back)."""
+        return {
+            "pass_end_speed": self.pass_end_speed,
+            "pass_and_yell_end_speed": self.pass_and_yell_end_speed,
+            "noise": self.noise,
+            "ball_collisions": self.ball_collisions,
+            "held_ball_at_rest": self.held_ball_at_rest,
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Settings:
+        """Read :meth:`to_dict`'s form."""
+        try:
+            return cls(**dict(d))
+        except TypeError as e:
+            raise HitabError(f"not keepaway settings: {e}") from None
+
+
 def _measure_one(
-    keepers: Keepers, fields: int, n: int, speed: float, seed: int, pass_end_speed: float
+    keepers: Keepers,
+    fields: int,
+    n: int,
+    speed: float,
+    seed: int,
+    settings: Settings,
+    max_seconds: float | None,
 ) -> Episodes:
-    world = Keepaway(fields * KEEPERS, seed, taker_speed=speed, pass_end_speed=pass_end_speed)
-    return run_episodes(world, keepers.runtime(world), n)
+    world = settings.world(fields * KEEPERS, seed, speed)
+    return run_episodes(world, keepers.runtime(world), n, max_seconds)
 
 
 def measure(
@@ -197,7 +297,8 @@ def measure(
     taker_speed: float = 1.0,
     seed: int = 0,
     workers: int = 1,
-    pass_end_speed: float = PASS_END_SPEED,
+    settings: Settings | None = None,
+    max_seconds: float | None = None,
 ) -> Episodes:
     """Run keepers for ``episodes`` episodes (:func:`run_episodes`).
 
@@ -210,12 +311,14 @@ def measure(
         seed: seeds the worlds (worker ``i`` gets the ``i``-th seed spawned from it; one worker
             uses ``seed`` itself).
         workers: processes to run in.
-        pass_end_speed: the worlds' end speed of decomposition A's ``pass`` (an ablation).
+        settings: the worlds' settings (default: the headline's, :class:`Settings`).
+        max_seconds: cut episodes that last this long (:func:`run_episodes`); None: never.
 
     Returns:
         the episodes, worker by worker, each worker's in the order they ended (fields are
         numbered across workers).
     """
+    settings = settings if settings is not None else Settings()
     if workers < 1 or fields < workers or episodes < workers:
         raise HitabError(
             f"need 1 <= workers <= fields and workers <= episodes, got workers={workers}, "
@@ -227,7 +330,7 @@ def measure(
             f"unknown keepaway baseline {keepers.baseline!r}, expected one of {list(BASELINES)}"
         )
     if workers == 1:
-        return _measure_one(keepers, fields, episodes, taker_speed, seed, pass_end_speed)
+        return _measure_one(keepers, fields, episodes, taker_speed, seed, settings, max_seconds)
     seeds = [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(seed).spawn(workers)]
 
     def split(total: int) -> list[int]:
@@ -245,14 +348,8 @@ def measure(
                 split(episodes),
                 [taker_speed] * workers,
                 seeds,
-                [pass_end_speed] * workers,
+                [settings] * workers,
+                [max_seconds] * workers,
             )
         )
-    offset = np.cumsum([0, *shares[:-1]])
-    return Episodes(
-        field=np.concatenate([e.field + o for e, o in zip(parts, offset, strict=True)]),
-        seconds=np.concatenate([e.seconds for e in parts]),
-        passes=np.concatenate([e.passes for e in parts]),
-        taken=np.concatenate([e.taken for e in parts]),
-        ended_at=np.concatenate([e.ended_at for e in parts]),
-    )
+    return Episodes.concatenate(parts, [int(o) for o in np.cumsum([0, *shares[:-1]])])

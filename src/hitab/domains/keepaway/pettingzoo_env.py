@@ -126,7 +126,7 @@ class KeepawayParallelEnv(ParallelEnv):  # type: ignore[misc]  # ParallelEnv is 
             who = np.flatnonzero(kickable & (macro == code))
             if who.size:
                 behaviors[name].step(w, who, args)
-        fastest = np.arange(KEEPERS) == d.fastest[0]
+        fastest = np.arange(KEEPERS) == d.fastest[0, :KEEPERS]  # each keeper's own belief
         for name, mask in (("intercept", fastest), ("get-open", ~fastest)):
             who = np.flatnonzero(~kickable & mask)
             if who.size:

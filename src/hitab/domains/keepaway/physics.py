@@ -3,12 +3,14 @@ dashes, movement with noise, and collisions between players.
 
 Everything here follows rcssserver (the sources are cited per constant in
 :class:`ServerParams` and per model in each function; ``docs/keepaway.md`` has the table). The
-version followed is the server's current one (the constants of rcssserver 18, as in
+version followed is the server's current one (the constants of rcssserver 19, as in
 ``src/serverparam.cpp``): ball_speed_max 3.0 (since 12), player_speed_max 1.05 (since 13),
 movement noise drawn in polar form (since 12), kick noise kick_rand 0.1 (since 12). Dashes use the
 classic single-leg model (power in [-100, 100] along the body, no side dashes), which is the
 model every keepaway client of the benchmark was written for; stamina is off (the keepaway
-launch script sets stamina_inc_max 3500, so players never tire).
+launch script sets stamina_inc_max 3500, so players never tire). What the players see (the
+server's quantisation of seen distances and directions) is :mod:`hitab.domains.keepaway.senses`;
+its parameters are here with the others.
 
 Angles: bodies are in radians in [-pi, pi); commands carry the server's units (a turn's moment
 and a kick's direction in degrees relative to the body, powers in [-100, 100]).
@@ -17,12 +19,14 @@ and a kick's direction in degrees relative to the body, powers in [-100, 100]).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
+from hitab.errors import HitabError
 from hitab.model.features import FloatArray
+from hitab.runtime.jit import UNAVAILABLE
 
 NONE, DASH, TURN, KICK = 0, 1, 2, 3
 """Command kinds: one body command per player per cycle, as the server allows."""
@@ -37,7 +41,7 @@ BoolArray = NDArray[np.bool_]
 @dataclass(frozen=True)
 class ServerParams:
     """The soccer server's parameters that keepaway depends on (rcssserver ``src/serverparam.cpp``
-    unless stated). Tests pass zero noise to check updates by hand.
+    unless stated). Tests pass zero noise to check updates by hand (:meth:`quiet`).
 
     Attributes:
         ball_size: BALL_SIZE, m.
@@ -61,6 +65,14 @@ class ServerParams:
         region_width: KEEPAWAY_WIDTH, m.
         turnover_time: KeepawayRef::TURNOVER_TIME (``src/referee.cpp``), cycles.
         cycle_seconds: SIMULATOR_STEP_INTERVAL_MSEC / 1000.
+        quantize_step: DIST_QSTEP, the step of the logarithm of seen distances to moving
+            objects (``src/visualsenderplayer.cpp`` QuantizeObservation::calcDist; 0: exact).
+        direction_step: degrees; seen directions (and body directions) are whole degrees
+            (``src/visualsenderplayer.h`` Rad2IDegRound, protocol 7 on; 0: exact).
+        dist_change_step: the step of a seen object's distance change as a fraction of its
+            distance (``QuantizeObservation::calcVel``: Quantize(dist_chg / dist, 0.02); 0: exact).
+        dir_change_step: degrees per cycle, the step of its direction change (``src/player.h``
+            Player::dirQStep: 0.1 x the view width's noise term, 1.0; 0: exact).
     """
 
     ball_size: float = 0.085
@@ -84,21 +96,51 @@ class ServerParams:
     region_width: float = 20.0
     turnover_time: int = 4
     cycle_seconds: float = 0.1
+    quantize_step: float = 0.1
+    direction_step: float = 1.0
+    dist_change_step: float = 0.02
+    dir_change_step: float = 0.1
+
+    def __post_init__(self) -> None:
+        noise = (
+            "ball_rand",
+            "player_rand",
+            "kick_rand",
+            "quantize_step",
+            "direction_step",
+            "dist_change_step",
+            "dir_change_step",
+        )
+        for name in noise:
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise HitabError(f"ServerParams.{name} must be a number >= 0, got {value!r}")
 
     @property
     def kickable_area(self) -> float:
         """``Player::kickableArea``: player size + ball size + kickable margin (1.085 m)."""
         return self.player_size + self.ball_size + self.kickable_margin
 
+    @property
+    def senses_exact(self) -> bool:
+        """Whether players see the world exactly (every sensor step is 0)."""
+        return not (
+            self.quantize_step
+            or self.direction_step
+            or self.dist_change_step
+            or self.dir_change_step
+        )
+
     def quiet(self) -> ServerParams:
-        """The same parameters without any noise (for tests computed by hand)."""
-        return ServerParams(
-            **{
-                **self.__dict__,
-                "ball_rand": 0.0,
-                "player_rand": 0.0,
-                "kick_rand": 0.0,
-            }
+        """The same parameters without any noise, of actions or of sensors (for tests
+        computed by hand, and the experiment's ablation)."""
+        return replace(self.exact_senses(), ball_rand=0.0, player_rand=0.0, kick_rand=0.0)
+
+    def exact_senses(self) -> ServerParams:
+        """The same parameters with the sensors' quantisation removed (the actions' noise
+        kept): players see the true state."""
+        return replace(
+            self, quantize_step=0.0, direction_step=0.0, dist_change_step=0.0, dir_change_step=0.0
         )
 
 
@@ -283,57 +325,77 @@ def _pairs(k: int) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     return i.astype(np.intp), j.astype(np.intp)
 
 
-def collide_players(
-    pos: FloatArray, vel: FloatArray, size: float, u: FloatArray
+def collide(
+    pos: FloatArray, vel: FloatArray, sizes: FloatArray, u: FloatArray
 ) -> tuple[FloatArray, FloatArray, BoolArray]:
-    """``Stadium::collisions`` between players (the ball is never collided with, as in the
-    dissertation's setting): overlapping players are pushed apart, repeatedly.
+    """``Stadium::collisions``: overlapping objects (players, and the ball when it is among
+    them) are pushed apart, repeatedly.
 
-    For each overlapping pair, both move to the points at (size_a + size_b) / 2 + EPS from their
-    midpoint along the line through them (a random line when they coincide); a player in several
-    overlaps moves to the mean of its points. This repeats until nothing overlaps, at most 10
-    times; then every player that collided has its velocity multiplied by -0.1
-    (``MPObject::updateCollisionVel``).
+    For each overlapping pair (closer than the sum of their radii), both move to the points at
+    (size_a + size_b) / 2 + EPS from their midpoint along the line through them (a random line
+    when they coincide: ``calcCollisionPos``; the ball and a player are parted the same way in
+    play-on, ``calcBallCollisionPos``); an object in several overlaps moves to the mean of its
+    points (``MPObject::moveToCollisionPos``). This repeats until nothing overlaps, at most 10
+    times; then every object that collided has its velocity multiplied by -0.1
+    (``MPObject::updateCollisionVel``). Compiled when Numba can be used
+    (:func:`hitab.domains.keepaway.kernels.collide`: the same sums in the same order).
 
     Args:
-        pos: array of shape (F, k, 2), the players of each field.
+        pos: array of shape (F, k, 2), the objects of each field.
         vel: array of shape (F, k, 2).
-        size: the players' radius.
-        u: array of shape (F, k * (k - 1) / 2), uniforms for the pair lines of coinciding players.
+        sizes: array of shape (k,), their radii.
+        u: array of shape (F, k * (k - 1) / 2), uniforms for the pair lines of coinciding
+            objects.
 
     Returns:
-        the new positions and velocities, and which players collided (shape (F, k)).
+        the new positions and velocities, and which objects collided (shape (F, k)).
     """
+    pos, vel = np.array(pos, dtype=np.float64), np.array(vel, dtype=np.float64)
+    if UNAVAILABLE is None:
+        from hitab.domains.keepaway import kernels
+
+        hit = kernels.collide(
+            pos, vel, np.asarray(sizes, dtype=np.float64), u, EPS, COLLISION_LOOPS
+        )
+        return pos, vel, hit
+    return collide_numpy(pos, vel, sizes, u)
+
+
+def collide_numpy(
+    pos: FloatArray, vel: FloatArray, sizes: FloatArray, u: FloatArray
+) -> tuple[FloatArray, FloatArray, BoolArray]:
+    """:func:`collide` in numpy (the fields vectorised, the pairs in order)."""
     n_fields, k = pos.shape[:2]
     i, j = _pairs(k)
+    reach = (sizes[i] + sizes[j]) ** 2  # (P,)
+    part = (sizes[i] + sizes[j]) / 2.0 + EPS
     collided = np.zeros((n_fields, k), dtype=bool)
-    reach = (2.0 * size) ** 2
     pos = pos.copy()
     fields = np.arange(n_fields)
     for _ in range(COLLISION_LOOPS):
-        a, b = pos[fields][:, i], pos[fields][:, j]
-        half = (a - b) / 2.0
-        hit = (half[..., 0] ** 2 + half[..., 1] ** 2) * 4.0 < reach
+        here = pos[fields]
+        gap = here[:, i] - here[:, j]  # (m, P, 2)
+        hit = gap[..., 0] ** 2 + gap[..., 1] ** 2 < reach
         some = hit.any(axis=1)
         if not some.any():
             break
         # Only the fields with an overlap are pushed apart (and looked at again).
-        fields, a, b, half, hit = fields[some], a[some], b[some], half[some], hit[some]
-        mid = (a + b) / 2.0
-        r = norm(half)
-        random_line = polar(np.ones_like(r), (2.0 * u[fields] - 1.0) * math.pi)
-        unit = np.where((r < EPS)[..., None], random_line, half / np.maximum(r, EPS)[..., None])
-        offset = unit * (size + EPS)
-        hit3 = hit[..., None]
+        fields, here, gap, hit = fields[some], here[some], gap[some], hit[some]
+        mid = (here[:, i] + here[:, j]) / 2.0
+        r = np.sqrt(gap[..., 0] * gap[..., 0] + gap[..., 1] * gap[..., 1])
+        angle = (2.0 * u[fields] - 1.0) * math.pi
+        random_line = np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+        unit = np.where((r < EPS)[..., None], random_line, gap / np.maximum(r, EPS)[..., None])
+        offset = unit * part[None, :, None]
         total = np.zeros((len(fields), k, 2))
         count = np.zeros((len(fields), k))
-        for q in range(len(i)):  # at most 10 pairs for 5 players; the fields are vectorised
-            total[:, i[q]] += np.where(hit3[:, q], mid[:, q] + offset[:, q], 0.0)
-            total[:, j[q]] += np.where(hit3[:, q], mid[:, q] - offset[:, q], 0.0)
-            count[:, i[q]] += hit[:, q]
-            count[:, j[q]] += hit[:, q]
+        for q in range(len(i)):  # in the pairs' order, as the compiled form sums them
+            h = hit[:, q]
+            total[h, i[q]] += mid[h, q] + offset[h, q]
+            total[h, j[q]] += mid[h, q] - offset[h, q]
+            count[h, i[q]] += 1.0
+            count[h, j[q]] += 1.0
         moved = count > 0
-        here = pos[fields]
         pos[fields] = np.where(moved[..., None], total / np.maximum(count, 1.0)[..., None], here)
         collided[fields] |= moved
     vel = np.where(collided[..., None], vel * -0.1, vel)

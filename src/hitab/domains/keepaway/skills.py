@@ -4,9 +4,9 @@ Each skill follows the function of the same name in the UT Austin keepaway frame
 (tjpalmer/keepaway, ``player/BasicPlayer.cc`` and ``player/WorldModelPredict.cc`` /
 ``WorldModelHighLevel.cc``), computed for many players at once: every branch of the C++ is
 evaluated for all rows and the rows pick theirs with ``np.where``. A skill reads a
-:class:`Body` (the players' and their balls' state, as a player with 360-degree noise-free
-vision sees it) and returns :class:`Commands`, one body command per row. Simplifications are
-named where they are made; ``docs/keepaway.md`` lists them.
+:class:`Body` (the players' own state and their balls' as each sees it:
+:mod:`hitab.domains.keepaway.senses`) and returns :class:`Commands`, one body command per row.
+Simplifications are named where they are made; ``docs/keepaway.md`` lists them.
 """
 
 from __future__ import annotations
@@ -38,7 +38,11 @@ WHEN_TO_KICK = 0.85
 INTERCEPT_HORIZON = 30
 """``PlayerSettings::iPlayerWhenToIntercept``: cycles of ball prediction an intercept considers."""
 PASS_END_SPEED = 1.2
-"""``PlayerSettings::dPassEndSpeed``: the speed a pass has when it reaches the receiver."""
+"""``PlayerSettings::dPassEndSpeed``: the speed a pass has when it reaches the receiver (the
+framework's launch script reads no client configuration, so this default is what its keepers
+use; ``player/player.conf``'s 1.7 is not loaded)."""
+ZERO_SPEED = 0.0001
+"""``getKickSpeedToTravel``: an end speed below this is taken as zero (the infinite series)."""
 CLOSE_KICK_RATIO = 0.16
 """``kickBallCloseToBody``'s default: the ball goes this fraction of the margin from the body."""
 CHUNKS = ((0, 6), (6, 14), (14, 1 << 30))
@@ -60,8 +64,8 @@ class Body:
         vel: array of shape (n, 2), velocities.
         body: array of shape (n,), body angles (radians).
         rate: array of shape (n,), dash power rates (a slowed taker's is smaller).
-        ball: array of shape (n, 2), the ball of each player's field.
-        ball_vel: array of shape (n, 2).
+        ball: array of shape (n, 2), the ball of each player's field (where he sees it).
+        ball_vel: array of shape (n, 2) (as his world model has it).
         mirror: array of shape (n,), 0 for keepers and pi for takers: the framework works in
             each team's own frame, where the opponents' goal is at +x; a taker's frame is the
             keepers' turned by half a turn, which matters where the framework mixes frames.
@@ -292,12 +296,21 @@ def kick_ball_close_to_body(
 
 
 def kick_speed_to_travel(dist: FloatArray, end_speed: float, p: ServerParams) -> FloatArray:
-    """``getKickSpeedToTravel``: the speed that brings the ball ``dist`` with ``end_speed`` left
-    (a whole number of cycles of decay, as the framework rounds them)."""
+    """``getKickSpeedToTravel``: the speed that brings the ball ``dist`` with ``end_speed`` left.
+
+    For an end speed of (nearly) zero the framework takes the infinite series: the ball covers
+    v / (1 - ball_decay) in all, so the speed is ``dist x (1 - ball_decay)``, proportional to the
+    distance, and the ball comes to rest at the target (``Geometry::getFirstInfGeomSeries``).
+    Otherwise it counts the cycles of decay from the end speed back, rounded to a whole number,
+    and returns ``end_speed / ball_decay ** cycles``.
+    """
+    if end_speed < ZERO_SPEED:
+        out: FloatArray = np.asarray(dist, dtype=np.float64) * (1.0 - p.ball_decay)
+        return out
     r = 1.0 / p.ball_decay
     temp = dist * (r - 1.0) / end_speed + 1.0
     steps = np.where(temp > 0, np.log(np.maximum(temp, 1e-300)) / math.log(r), -1.0)
-    out: FloatArray = end_speed * r ** np.rint(steps)
+    out = end_speed * r ** np.rint(steps)
     return out
 
 
@@ -320,7 +333,16 @@ def kick_to(
         p: the server's parameters.
     """
     traj = target - me.ball
-    vel_des = polar(kick_speed_to_travel(norm(traj), end_speed, p), direction(traj))
+    heading = direction(traj)
+    speed = kick_speed_to_travel(norm(traj), end_speed, p)
+    size = p.ball_size + p.player_size
+    hits = norm(me.pos + me.vel - (me.ball + polar(speed, heading))) < size
+    unit = polar(np.ones(me.n), heading)
+    rel = me.pos - me.ball
+    # The ball's distance to the point of its line nearest the kicker.
+    to_proj = np.abs(rel[:, 0] * unit[:, 0] + rel[:, 1] * unit[:, 1])
+    speed = np.where(hits, np.where(speed < to_proj, to_proj - size, to_proj + size), speed)
+    vel_des = polar(speed, heading)
     rate = kick_power_rate(me, p)
     shoot = accelerate_ball_to_velocity(me, vel_des, p)
     close = kick_ball_close_to_body(me, np.zeros(me.n), p)

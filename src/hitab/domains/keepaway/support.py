@@ -25,6 +25,7 @@ from hitab.domains.keepaway.skills import (
     turn_body_to_point,
 )
 from hitab.model.features import FloatArray, IntArray
+from hitab.runtime.jit import UNAVAILABLE
 
 if TYPE_CHECKING:  # the world imports the skills; these helpers only read a world
     from hitab.domains.keepaway.world import Keepaway
@@ -68,8 +69,53 @@ def _in_cone(start: FloatArray, end: FloatArray, obj: FloatArray) -> BoolArray:
     return out
 
 
+def open_point(players: FloatArray, own: IntArray, start: FloatArray, grid: FloatArray) -> IntArray:
+    """GetOpen's grid point for each row, -1 if every point's pass line is blocked; compiled
+    when Numba can be used (:func:`hitab.domains.keepaway.kernels.open_points`, the same
+    arithmetic).
+
+    Args:
+        players: array of shape (n, 5, 2), where each row's agent sees the players.
+        own: array of shape (n,), each row's own slot.
+        start: array of shape (n, 2), where the pass would come from.
+        grid: array of shape (P, 2), the candidate points (:func:`grid_points`).
+    """
+    if UNAVAILABLE is None:
+        from hitab.domains.keepaway import kernels
+
+        out = np.empty(len(players), dtype=np.intp)
+        kernels.open_points(
+            np.ascontiguousarray(players, dtype=np.float64),
+            np.ascontiguousarray(own, dtype=np.intp),
+            np.ascontiguousarray(start, dtype=np.float64),
+            grid,
+            CONE,
+            out,
+        )
+        return out
+    return open_point_numpy(players, own, start, grid)
+
+
+def open_point_numpy(
+    players: FloatArray, own: IntArray, start: FloatArray, grid: FloatArray
+) -> IntArray:
+    """:func:`open_point` in numpy."""
+    n = np.arange(len(players))
+    gap = norm(players[:, None, :, :] - grid[None, :, None, :])  # (n, P, 5)
+    share = np.where(gap > 0, 1.0 / np.maximum(gap, 1e-12), 0.0)
+    congestion = share.sum(axis=2) - share[n, :, own]
+    takers = players[:, None, 3:, :]
+    cone = _in_cone(start[:, None, None, :], grid[None, :, None, :], takers)
+    blocked: BoolArray = np.any(cone, axis=2)
+    congestion = np.where(blocked, np.inf, congestion)
+    best = np.argmin(congestion, axis=1)
+    out: IntArray = np.where(np.isfinite(congestion[n, best]), best, -1)
+    return out
+
+
 def get_open(world: Keepaway, idx: IntArray) -> Commands:
-    """The framework's GetOpen for agents ``idx`` (see the module docstring).
+    """The framework's GetOpen for agents ``idx`` (see the module docstring), from what each
+    agent sees.
 
     The pass is expected from where the ball will be when the fastest keeper reaches it
     (``keeperSupport``: the ball's predicted position after that keeper's intercept cycles).
@@ -78,23 +124,12 @@ def get_open(world: Keepaway, idx: IntArray) -> Commands:
     d = world.derived()
     me = world.keepers(idx)
     p = world.params
-    # Congestion and blocked pass lines are the same for every keeper of a field but for his
-    # own share of the congestion: computed once per field.
-    fields, row = np.unique(f, return_inverse=True)
-    when = np.minimum(d.reach[fields, d.fastest[fields]], INTERCEPT_HORIZON)
-    start = d.path[fields, when]
+    when = np.minimum(d.seen_reach[f, s, d.fastest[f, s]], INTERCEPT_HORIZON)
+    start = d.path[f, s, when]  # (n, 2)
     grid = grid_points(p.region_length, p.region_width)
-    players = world.pos[fields]  # (m, 5, 2)
-    gap = norm(players[:, None, :, :] - grid[None, :, None, :])  # (m, 25, 5)
-    share = np.where(gap > 0, 1.0 / np.maximum(gap, 1e-12), 0.0)
-    congestion = share.sum(axis=2)[row] - share[row, :, s]
-    takers = players[:, None, 3:, :]
-    cone = _in_cone(start[:, None, None, :], grid[None, :, None, :], takers)
-    blocked: BoolArray = np.any(cone, axis=2)
-    congestion = np.where(blocked[row], np.inf, congestion)
-    best = np.argmin(congestion, axis=1)
-    valid = np.isfinite(congestion[np.arange(len(idx)), best])
-    target = np.where(valid[:, None], grid[best], 0.0)  # no valid point: the centre
+    players = world.seen(idx)  # (n, 5, 2)
+    best = open_point(players, s, start, grid)
+    target = np.where((best >= 0)[:, None], grid[np.maximum(best, 0)], 0.0)  # none: the centre
     face = turn_body_to_point(me, me.ball, p)
     return face.where(norm(me.pos - target) < BUFFER, move_to_pos(me, target, p))
 
@@ -106,7 +141,7 @@ def get_open_field(world: Keepaway, idx: IntArray) -> Commands:
     f, s = world.field_and_slot(idx)
     me = world.keepers(idx)
     d = world.derived()
-    mates = world.pos[f[:, None], d.mates[f, s]]  # (n, 2, 2)
+    mates = _mates(world, idx, d.mates[f, s])  # (n, 2, 2)
     away = me.pos[:, None, :] - mates
     dist2 = np.maximum(away[..., 0] ** 2 + away[..., 1] ** 2, 1e-6)
     force = (away / dist2[..., None]).sum(axis=1)
@@ -120,10 +155,16 @@ def get_open_field(world: Keepaway, idx: IntArray) -> Commands:
     return face.where(norm(aim - me.pos) < BUFFER, move_to_pos(me, aim, world.params))
 
 
+def _mates(world: Keepaway, idx: IntArray, slots: IntArray) -> FloatArray:
+    """Where agents ``idx`` see the players of ``slots`` (shape (n, k)): shape (n, k, 2)."""
+    out: FloatArray = np.take_along_axis(world.seen(idx), slots[:, :, None], axis=1)
+    return out
+
+
 def min_taker_distance(world: Keepaway, idx: IntArray, at: FloatArray) -> FloatArray:
-    """For agents ``idx``: the distance from ``at`` (shape (n, 2)) to the nearer taker."""
-    f, _ = world.field_and_slot(idx)
-    out: FloatArray = norm(world.pos[f, 3:] - at[:, None, :]).min(axis=1)
+    """For agents ``idx``: the distance from ``at`` (shape (n, 2)) to the nearer taker, as the
+    agents see the takers."""
+    out: FloatArray = norm(world.seen(idx)[:, 3:] - at[:, None, :]).min(axis=1)
     return out
 
 
@@ -133,7 +174,7 @@ def min_taker_angle(world: Keepaway, idx: IntArray, at: FloatArray) -> FloatArra
     f, s = world.field_and_slot(idx)
     me = world.pos[f, s]
     to = direction(at - me)[:, None]
-    takers = direction(world.pos[f, 3:] - me[:, None, :])
+    takers = direction(world.seen(idx)[:, 3:] - me[:, None, :])
     out: FloatArray = np.degrees(np.abs(wrap(takers - to))).min(axis=1)
     return out
 
@@ -149,7 +190,7 @@ def subtended(world: Keepaway, idx: IntArray, at: FloatArray) -> FloatArray:
     and the taker closest to the passer, degrees."""
     f, s = world.field_and_slot(idx)
     me = world.pos[f, s]
-    closest = world.pos[f, world.derived().takers[f, s, 0]]
+    closest = _mates(world, idx, world.derived().takers[f, s, :1])[:, 0]
     out: FloatArray = np.degrees(np.abs(wrap(direction(closest - me) - direction(at - me))))
     return out
 
@@ -184,8 +225,8 @@ def state_variables(world: Keepaway, idx: IntArray) -> FloatArray:
     f, s = world.field_and_slot(idx)
     d = world.derived()
     me = world.pos[f, s]
-    mates = world.pos[f[:, None], d.mates[f, s]]  # (n, 2, 2)
-    takers = world.pos[f[:, None], d.takers[f, s]]
+    mates = _mates(world, idx, d.mates[f, s])  # (n, 2, 2)
+    takers = _mates(world, idx, d.takers[f, s])
     cols = [
         norm(me)[:, None],
         norm(mates - me[:, None]),

@@ -1,29 +1,28 @@
 """The takers: the keepaway framework's hand-coded opponents, run by the world itself.
 
-``KeepawayPlayer::taker`` (tjpalmer/keepaway ``player/KeepawayPlayer.cc``) for two takers, with
-perfect 360-degree vision:
+``KeepawayPlayer::taker`` (tjpalmer/keepaway ``player/KeepawayPlayer.cc``) for two takers, each
+acting on what he sees (:mod:`hitab.domains.keepaway.senses`):
 
 1. the taker closest to the ball holds it (``holdBall(0.3)``) when it is within his kickable
    distance;
 2. a taker whose fellow taker is the player closest to the ball, with the ball within that
    fellow's kickable distance, turns his body to the ball;
-3. otherwise he intercepts the ball.
+3. otherwise he intercepts the ball (``BasicPlayer::intercept``): he runs to the first point of
+   the ball's predicted path he can reach (``WorldModel::predictCommandToInterceptBall``,
+   :func:`hitab.domains.keepaway.skills.intercept`), the path predicted from the ball's
+   position and velocity as his world model has them.
 
 (The framework's third case, marking the most open keeper, applies only to a third taker.)
 
-One departure: while a keeper has the ball within kickable distance, a taker intercepts the
-ball where it is rather than where its free path would take it. The framework predicts the
-free path even then; with its ``holdBall`` swinging the ball from one side of the keeper to the
-other, that prediction jumps from side to side each cycle, and our takers then turned back and
-forth without closing in (Always Hold episodes lasted minutes instead of seconds). On the real
-server the takers' noisy, delayed view of the ball's velocity presumably damps this; we did not
-model vision, so we made the takers go for the ball, as the dissertation describes them
-(line 1391: "go towards the ball as fast as possible").
+While a keeper has the ball within kickable distance, the takers' world model sets the ball's
+velocity to zero (``WorldModel::calculateStateBall``: an opponent within kickable distance of
+the ball, the observer not), so the predicted path is the ball where it is and the takers run
+at it. The framework's preference for an interception point near the one chosen in the previous
+cycle (``posOldIntercept``, used only for a ball faster than 0.6 m per cycle) is not modelled.
 
-The
-speed factor of the dissertation's first experiment (takers at 1/4 speed, line 1420) scales the
-takers' dash power rate, so their top speed scales by the same factor; the dissertation does not
-say how the takers were slowed.
+The speed factor of the dissertation's first experiment (takers at 1/4 speed, line 1420) scales
+the takers' dash power rate, so their top speed scales by the same factor; the dissertation does
+not say how the takers were slowed.
 """
 
 from __future__ import annotations
@@ -47,31 +46,33 @@ TAKER_HOLD = 0.3
 
 
 def taker_commands(world: Keepaway) -> Commands:
-    """Every taker's command this cycle, from the world as it stands.
+    """Every taker's command this cycle, from what each sees.
 
     Returns:
         commands for the takers in field order: rows ``2 f`` and ``2 f + 1`` are field ``f``'s
         takers (slots 3 and 4).
     """
     d = world.derived()
+    v = d.view
     n_fields = world.n_fields
-    rows = (np.arange(n_fields)[:, None] * 5 + np.array([3, 4])[None, :]).ravel()
+    slot = np.array([3, 4])
+    rows = (np.arange(n_fields)[:, None] * 5 + slot[None, :]).ravel()
     me = world.bodies(rows)
     p = world.params
-    dist = d.dist_ball[:, 3:]
-    mine = np.argmin(dist, axis=1)  # the taker closest to the ball (the first on ties)
-    holds = (d.kickable[:, 3:] & (np.arange(2)[None, :] == mine[:, None])).ravel()
-    nearest = np.argmin(d.dist_ball, axis=1)
-    fellow = np.where(np.arange(2)[None, :] == 0, 4, 3)  # the other taker's slot
-    defer = (
-        (nearest[:, None] == fellow) & (d.dist_ball.min(axis=1)[:, None] < p.kickable_area)
-    ).ravel()
-    keeper = np.argmin(d.dist_ball[:, :3], axis=1)  # the opponent closest to the ball
+    near = d.near[:, slot]  # (F, 2 takers, 5 players): as each taker sees them
+    mine = np.argmin(near[:, :, 3:], axis=2) == np.arange(2)[None, :]  # closest of the takers
+    holds = (d.kickable[:, slot] & mine).ravel()
+    nearest = np.argmin(near, axis=2)  # the player closest to the ball
+    fellow = slot[::-1][None, :]
+    defer = ((nearest == fellow) & (near.min(axis=2) < p.kickable_area)).ravel()
+    keeper = np.argmin(near[:, :, :3], axis=2)  # the opponent closest to the ball
     f = np.repeat(np.arange(n_fields), 2)
-    opp = world.pos[f, keeper[f]]
-    opp_body = world.body[f, keeper[f]]
-    opp_dist = d.dist_ball[f, keeper[f]]
+    t = np.tile(slot, n_fields)
+    k = keeper.ravel()
+    opp = v.pos[f, t, k]
+    opp_body = v.body[f, t, k]
+    opp_dist = near.reshape(-1, 5)[np.arange(2 * n_fields), k]
     hold = hold_ball(me, TAKER_HOLD, opp, opp_body, opp_dist, p)
     face = turn_body_to_point(me, me.ball + me.ball_vel, p)
-    chase = intercept(me, d.chase.reshape(2 * n_fields, -1, 2), d.reach[:, 3:].ravel(), p)
+    chase = intercept(me, d.path[:, slot].reshape(2 * n_fields, -1, 2), d.reach[:, slot].ravel(), p)
     return hold.where(holds, face.where(defer, chase))

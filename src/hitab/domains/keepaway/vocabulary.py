@@ -26,14 +26,20 @@ kick fails then):
 
 - the framework's (decomposition B and the baselines): ``hold-ball``, ``pass-ball(X)`` (kick the
   ball to X, a teammate in the baselines, arriving at 1.2 m per cycle), ``pass-and-yell`` (to
-  the teammate with the best hand-coded score, yelling at him), ``get-open``, ``intercept``,
+  the teammate with the best hand-coded score, yelling at him; arriving at the world's
+  ``pass_and_yell_end_speed``, 1.2 m per cycle unless an ablation says otherwise), ``get-open``,
+  ``intercept``,
   ``receive`` (stop, then face the ball), ``go-to-ball``, ``freeze`` (one-shot: one kick on
   entry);
 - decomposition A's: ``go-fast``, ``go-medium``, ``go-slow`` (dash 100, 90, 75), ``stop``,
   ``pass`` (to the most open teammate by the passer's angle, yelling; the ball arrives at the
-  world's ``pass_end_speed``, the framework's 1.2 m per cycle unless an ablation says
-  otherwise), ``get-open-field``,
+  world's ``pass_end_speed``: 0 by default, the framework's kick speed for a ball that stops at
+  its target, proportional to the distance, lines 1396 and 1407), ``get-open-field``,
   ``turn-to-ball``.
+
+Every feature and behavior reads the world as the agent sees it (``Keepaway.derived``, the
+server's quantised view and the framework's world model: :mod:`hitab.domains.keepaway.senses`);
+its own position, velocity and body are exact.
 """
 
 from __future__ import annotations
@@ -135,25 +141,27 @@ def _kickable(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
     return _bool(w.derived().kickable[f, s])
 
 
-def _closest_keeper(w: Keepaway, f: IntArray) -> IntArray:
-    out: IntArray = np.argmin(w.derived().dist_ball[f, :KEEPERS], axis=1)
+def _near(w: Keepaway, f: IntArray, s: IntArray) -> FloatArray:
+    """Each player's distance to the ball as agents ``(f, s)`` see them: shape (n, 5)."""
+    out: FloatArray = w.derived().near[f, s]
     return out
 
 
 def _teammate_closer(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
     w, f, s = _at(world, idx)
-    d = w.derived().dist_ball
-    return _bool((d[f, :KEEPERS] < d[f, s][:, None]).any(axis=1))
+    d = _near(w, f, s)
+    mine = d[np.arange(len(idx)), s]
+    return _bool((d[:, :KEEPERS] < mine[:, None]).any(axis=1))
 
 
 def _closest_to_ball(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
     w, f, s = _at(world, idx)
-    return _bool(_closest_keeper(w, f) == s)
+    return _bool(np.argmin(_near(w, f, s)[:, :KEEPERS], axis=1) == s)
 
 
 def _fastest(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
     w, f, s = _at(world, idx)
-    return _bool(w.derived().fastest[f] == s)
+    return _bool(w.derived().fastest[f, s] == s)
 
 
 def _defender_close(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
@@ -163,9 +171,9 @@ def _defender_close(world: World, idx: IntArray, args: tuple[str, ...]) -> Float
 
 def _possess(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
     w, f, s = _at(world, idx)
-    d = w.derived()
-    mine = d.dist_ball[f, s]
-    return _bool(d.kickable[f, s] & (d.dist_ball[f, KEEPERS:].min(axis=1) >= mine))
+    d = _near(w, f, s)
+    mine = d[np.arange(len(idx)), s]
+    return _bool(w.derived().kickable[f, s] & (d[:, KEEPERS:].min(axis=1) >= mine))
 
 
 def _min_taker_distance(world: World, idx: IntArray, args: tuple[str, ...]) -> FloatArray:
@@ -204,11 +212,13 @@ def _with_ball(w: Keepaway, idx: IntArray) -> IntArray:
 
 
 def _ball_opponent(w: Keepaway, idx: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """The taker closest to each agent's ball: position, body angle and distance to the ball."""
-    f, _ = w.field_and_slot(idx)
-    d = w.derived().dist_ball[f, KEEPERS:]
+    """The taker closest to each agent's ball, as the agent sees them: position, body angle
+    and distance to the ball."""
+    f, s = w.field_and_slot(idx)
+    d = _near(w, f, s)[:, KEEPERS:]
     t = KEEPERS + np.argmin(d, axis=1)
-    return w.pos[f, t], w.body[f, t], d.min(axis=1)
+    v = w.derived().view
+    return v.pos[f, s, t], v.body[f, s, t], d.min(axis=1)
 
 
 def _kick_behavior(
@@ -233,8 +243,8 @@ def _hold(w: Keepaway, idx: IntArray) -> tuple[Commands, IntArray | None]:
 
 
 def _kick_to_slot(w: Keepaway, idx: IntArray, slot: IntArray, end_speed: float) -> Commands:
-    f, _ = w.field_and_slot(idx)
-    return _kick_at(w, idx, w.pos[f, slot], end_speed)
+    f, s = w.field_and_slot(idx)
+    return _kick_at(w, idx, w.derived().view.pos[f, s, slot], end_speed)
 
 
 def _kick_at(
@@ -261,7 +271,9 @@ def _scored_pass(
     def choose(w: Keepaway, idx: IntArray) -> tuple[Commands, IntArray | None]:
         f, s = w.field_and_slot(idx)
         mates = w.derived().mates[f, s]
-        scores = np.stack([score(w, idx, w.pos[f, mates[:, k]]) for k in range(2)], axis=1)
+        seen = w.seen(idx)
+        n = np.arange(len(idx))
+        scores = np.stack([score(w, idx, seen[n, mates[:, k]]) for k in range(2)], axis=1)
         to = pick_receiver(w, idx, scores)
         return _kick_to_slot(w, idx, to, end_speed(w)), to
 
@@ -285,7 +297,7 @@ def _moving(make: Callable[[Keepaway, IntArray], Commands]) -> Callable[..., Non
 def _intercept(w: Keepaway, idx: IntArray) -> Commands:
     f, s = w.field_and_slot(idx)
     d = w.derived()
-    return intercept(w.keepers(idx), d.path[f], d.reach[f, s], w.params)
+    return intercept(w.keepers(idx), d.path[f, s], d.reach[f, s], w.params)
 
 
 def _brake(w: Keepaway, idx: IntArray) -> Commands:
@@ -395,7 +407,7 @@ Keepaway.VOCABULARY = Vocabulary.build(
         ),
         FunctionBehavior(
             "pass-and-yell",
-            _kick_behavior(_scored_pass(openness)),
+            _kick_behavior(_scored_pass(openness, lambda w: w.pass_and_yell_end_speed)),
             doc="pass to the teammate with the best openness score, yelling at him",
         ),
         FunctionBehavior("get-open", _moving(get_open), doc="move to the least congested point"),

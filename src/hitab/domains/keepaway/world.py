@@ -10,13 +10,17 @@ lets any number of agents be asked for). The takers are the world's own, hand-co
 
 One cycle (:meth:`Keepaway.advance`) is one step of the soccer server (100 ms): the takers
 decide, every player's body command (dash, turn or kick: one per cycle, as the server allows)
-takes effect, the ball and players move with the server's noise, overlapping players are pushed
-apart (:mod:`hitab.domains.keepaway.physics`), and each field's keepaway referee
-(``KeepawayRef::analyse`` in rcssserver ``src/referee.cpp``) ends the episode when the ball
-leaves the region or the takers have had it for 4 cycles, and resets the field.
+takes effect, the ball and players move with the server's noise, overlapping players (and, as
+an option, the ball and a player) are pushed apart (:mod:`hitab.domains.keepaway.physics`),
+and each field's keepaway referee (``KeepawayRef::analyse`` in rcssserver ``src/referee.cpp``)
+ends the episode when the ball leaves the region or the takers have had it for 4 cycles, and
+resets the field.
 
-Behaviors only write commands (and yells) into their own agents' rows; the physics happens in
-:meth:`advance`, so every feature of a step reads the world as it stood when the step began.
+Every player acts on what he sees (:meth:`Keepaway.derived`, :mod:`hitab.domains.keepaway.
+senses`): the server's quantised view of the ball and the other players, read by the keepaway
+framework's world model; his own state exactly. Behaviors only write commands (and yells) into
+their own agents' rows; the physics happens in :meth:`advance`, so every feature of a step
+reads the world as it stood when the step began.
 
 Episodes: every ended episode is recorded (:meth:`Keepaway.episodes`: its field, length in
 seconds, completed passes, how it ended). :attr:`Keepaway.restarted` marks the agents whose
@@ -37,7 +41,8 @@ from numpy.typing import NDArray
 
 from hitab.domains.keepaway import physics
 from hitab.domains.keepaway.physics import DASH, KICK, TURN, ServerParams, norm
-from hitab.domains.keepaway.skills import PASS_END_SPEED, Body, ball_path, reach_cycles
+from hitab.domains.keepaway.senses import Derived, View, derive, view
+from hitab.domains.keepaway.skills import PASS_END_SPEED, Body
 from hitab.domains.keepaway.takers import taker_commands
 from hitab.errors import HitabError
 from hitab.model.features import FloatArray, IntArray
@@ -56,36 +61,11 @@ CLOSEST_KEEPER, SECOND_KEEPER = "closest-keeper", "second-keeper"
 CLOSEST_TAKER, SECOND_TAKER = "closest-taker", "second-taker"
 TARGETS = (BALL, CLOSEST_KEEPER, SECOND_KEEPER, CLOSEST_TAKER, SECOND_TAKER, CENTRE)
 """The targets behaviors and features can be bound to (see :meth:`Keepaway.resolve`)."""
-_NOISE_COLUMNS = 5 + 10 + 2 + 10 + 10  # turns, kicks, ball, players, collision pairs
+_NOISE_COLUMNS = 5 + 10 + 2 + 10 + 15  # turns, kicks, ball, players, collision pairs
+ZERO_END_SPEED = 0.0
+"""Decomposition A's pass: ``getKickSpeedToTravel``'s branch for an end speed of zero, a kick
+speed proportional to the distance (dissertation lines 1396 and 1407)."""
 BoolArray = NDArray[np.bool_]
-
-
-@dataclass(frozen=True)
-class Derived:
-    """What players and features compute from one cycle's state, once (all arrays per field).
-
-    Attributes:
-        dist_ball: array of shape (F, 5), each player's distance to the ball.
-        kickable: array of shape (F, 5), the ball within the player's kickable distance
-            (``WorldModel::isBallKickable``: strictly closer than 1.085 m).
-        path: array of shape (F, K + 1, 2), the ball's predicted positions.
-        chase: array of shape (F, 2, K + 1, 2), where each taker expects the ball: its path,
-            or where it is while a keeper has it within kickable distance.
-        reach: array of shape (F, 5), cycles each player needs to reach the ball (for takers,
-            along ``chase``).
-        fastest: array of shape (F,), the keeper slot fastest to the ball (first on ties).
-        mates: array of shape (F, 3, 2), for each keeper the other keepers' slots, nearest first.
-        takers: array of shape (F, 3, 2), for each keeper the takers' slots (3, 4), nearest first.
-    """
-
-    dist_ball: FloatArray
-    kickable: BoolArray
-    path: FloatArray
-    chase: FloatArray
-    reach: IntArray
-    fastest: IntArray
-    mates: IntArray
-    takers: IntArray
 
 
 @dataclass(frozen=True)
@@ -97,8 +77,11 @@ class Episodes:
         seconds: array of shape (m,), its length (cycles x 0.1 s, as the referee's log).
         passes: array of shape (m,), passes completed (the ball, last kicked by a keeper,
             came within another keeper's kickable distance).
-        taken: array of shape (m,), True if the takers took the ball, False if it went out.
+        taken: array of shape (m,), True if the takers took the ball, False if it went out (or
+            the episode was cut).
         ended_at: array of shape (m,), the world's time when it ended.
+        cut: array of shape (m,), True if a measurement cut it at a length cap
+            (:meth:`Keepaway.cut_episodes`; the referee never does).
     """
 
     field: IntArray
@@ -106,9 +89,43 @@ class Episodes:
     passes: IntArray
     taken: BoolArray
     ended_at: IntArray
+    cut: BoolArray
 
     def __len__(self) -> int:
         return len(self.field)
+
+    def select(self, keep: BoolArray | IntArray | slice) -> Episodes:
+        """The episodes ``keep`` picks (a mask, indices or a slice)."""
+        return Episodes(
+            self.field[keep],
+            self.seconds[keep],
+            self.passes[keep],
+            self.taken[keep],
+            self.ended_at[keep],
+            self.cut[keep],
+        )
+
+    @classmethod
+    def empty(cls) -> Episodes:
+        """No episodes."""
+        i = np.zeros(0, dtype=np.intp)
+        b = np.zeros(0, dtype=bool)
+        return cls(i, np.zeros(0), i, b, i, b)
+
+    @classmethod
+    def concatenate(cls, parts: Sequence[Episodes], offsets: Sequence[int]) -> Episodes:
+        """Episodes of several worlds one after the other, each world's fields numbered from
+        its offset."""
+        if not parts:
+            return cls.empty()
+        return cls(
+            np.concatenate([e.field + o for e, o in zip(parts, offsets, strict=True)]),
+            np.concatenate([e.seconds for e in parts]),
+            np.concatenate([e.passes for e in parts]),
+            np.concatenate([e.taken for e in parts]),
+            np.concatenate([e.ended_at for e in parts]),
+            np.concatenate([e.cut for e in parts]),
+        )
 
 
 class Keepaway(World):
@@ -119,10 +136,25 @@ class Keepaway(World):
         seed: seed of the world's generator (placements and all noise).
         taker_speed: the takers' speed factor (1 for the framework's takers, 0.25 for the
             dissertation's first experiment).
-        params: the soccer server's parameters (:meth:`ServerParams.quiet` removes the noise).
-        pass_end_speed: how fast decomposition A's ``pass`` brings the ball to its receiver, m
-            per cycle (default: the framework's pass end speed, 1.2; lower values are an
-            ablation of the experiment, :mod:`hitab.experiments.keepaway`).
+        params: the soccer server's parameters, the noise of actions and of sensors included
+            (:meth:`ServerParams.quiet` removes all of it, :meth:`ServerParams.exact_senses`
+            the sensors').
+        pass_end_speed: the speed decomposition A's ``pass`` leaves the ball with at its
+            receiver, m per cycle, in [0, 3]. The default, 0, is the framework's
+            ``getKickSpeedToTravel`` for an end speed of zero: the kick speed is the distance x
+            (1 - ball_decay), proportional to the distance with friction accounted for, as the
+            dissertation describes A's pass (lines 1396 and 1407), and the ball comes to rest at
+            the receiver. The framework's own passes end at 1.2 (:data:`PASS_END_SPEED`): an
+            ablation of the experiment (:mod:`hitab.experiments.keepaway`).
+        pass_and_yell_end_speed: the same for ``pass-and-yell`` (decomposition B's PassAndYell,
+            the framework's pass: 1.2 by default; 0, the ball stopping at the receiver as line
+            1442 words it, is an ablation).
+        ball_collisions: whether the ball collides with players as the server's does
+            (:func:`physics.collide`). Off by default: the dissertation's agents "cannot collide
+            with the ball" (line 1387).
+        held_ball_at_rest: the framework's world model's rule that a ball an opponent has
+            within kickable distance is at rest (:func:`senses.view`); False (the ball's true
+            path predicted even then) is an ablation of the experiment.
 
     Attributes:
         pos: array of shape (F, 5, 2), players' positions (keepers 0-2, takers 3-4).
@@ -155,14 +187,30 @@ class Keepaway(World):
         *,
         taker_speed: float = 1.0,
         params: ServerParams | None = None,
-        pass_end_speed: float = PASS_END_SPEED,
+        pass_end_speed: float = ZERO_END_SPEED,
+        pass_and_yell_end_speed: float = PASS_END_SPEED,
+        ball_collisions: bool = False,
+        held_ball_at_rest: bool = True,
     ) -> None:
         super().__init__(n_agents, seed)
         if not (isinstance(taker_speed, (int, float)) and 0 < taker_speed <= 1):
             raise HitabError(f"taker_speed must be in (0, 1], got {taker_speed!r}")
-        if not (isinstance(pass_end_speed, (int, float)) and 0 < pass_end_speed <= 3):
-            raise HitabError(f"pass_end_speed must be in (0, 3], got {pass_end_speed!r}")
+        for name, value in (
+            ("pass_end_speed", pass_end_speed),
+            ("pass_and_yell_end_speed", pass_and_yell_end_speed),
+        ):
+            if not (isinstance(value, (int, float)) and 0 <= value <= 3):
+                raise HitabError(f"{name} must be in [0, 3], got {value!r}")
+        for name, flag in (
+            ("ball_collisions", ball_collisions),
+            ("held_ball_at_rest", held_ball_at_rest),
+        ):
+            if not isinstance(flag, bool):
+                raise HitabError(f"{name} must be a bool, got {flag!r}")
+        self.held_ball_at_rest = held_ball_at_rest
         self.pass_end_speed = float(pass_end_speed)
+        self.pass_and_yell_end_speed = float(pass_and_yell_end_speed)
+        self.ball_collisions = ball_collisions
         self.params = params if params is not None else ServerParams()
         self.taker_speed = float(taker_speed)
         f = self.n_fields = math.ceil(self.n_agents / KEEPERS)
@@ -186,9 +234,17 @@ class Keepaway(World):
         rate[KEEPERS:] *= self.taker_speed
         self._rate = np.tile(rate, f)  # per flat player row
         self._mirror = np.tile(np.array([0.0] * KEEPERS + [math.pi] * TAKERS), f)
-        self._log: list[tuple[IntArray, IntArray, IntArray, BoolArray, int]] = []
+        self._rate_by_slot = rate
+        self._mirror_by_slot = self._mirror[:PLAYERS].copy()
+        self._sizes = np.array([self.params.player_size] * PLAYERS + [self.params.ball_size])
+        self._log: list[tuple[IntArray, IntArray, IntArray, BoolArray, int, bool]] = []
+        self._episodes: Episodes | None = None  # episodes() of the first entries of the log
+        self._episodes_logged = 0
         self._derived: tuple[int, Derived] | None = None
         self._version = 0  # bumped whenever the physical state changes
+        # Each observer's prediction of the ball's velocity for this cycle (his world model's
+        # estimate of the last cycle, decayed), NaN where there is none (senses.view).
+        self._prior: FloatArray = np.full((f, PLAYERS, 2), np.nan)
         self._reset(np.ones(f, dtype=bool))
 
     # -- reading the state ------------------------------------------------------------------
@@ -199,55 +255,55 @@ class Keepaway(World):
         return idx // KEEPERS, idx % KEEPERS
 
     def bodies(self, rows: IntArray) -> Body:
-        """The skills' view of players by flat row ``5 field + slot``: shape (len(rows),)."""
-        f = rows // PLAYERS
+        """The skills' view of players by flat row ``5 field + slot``: shape (len(rows),).
+
+        Each player's own state is exact; the ball is where he sees it, with the velocity his
+        world model has (:mod:`hitab.domains.keepaway.senses`).
+        """
+        v = self.derived().view
         return Body(
             pos=self.pos.reshape(-1, 2)[rows],
             vel=self.vel.reshape(-1, 2)[rows],
             body=self.body.reshape(-1)[rows],
             rate=self._rate[rows],
-            ball=self.ball_pos[f],
-            ball_vel=self.ball_vel[f],
+            ball=v.ball.reshape(-1, 2)[rows],
+            ball_vel=v.ball_vel.reshape(-1, 2)[rows],
             mirror=self._mirror[rows],
         )
+
+    def seen(self, idx: IntArray) -> FloatArray:
+        """Where agents ``idx`` see the five players of their field (themselves exactly):
+        array of shape (len(idx), 5, 2)."""
+        f, s = self.field_and_slot(idx)
+        out: FloatArray = self.derived().view.pos[f, s]
+        return out
 
     def keepers(self, idx: IntArray) -> Body:
         """The skills' view of agents ``idx`` (keepers)."""
         f, s = self.field_and_slot(idx)
         return self.bodies(f * PLAYERS + s)
 
+    def view(self) -> View:
+        """What every player sees this cycle (:func:`hitab.domains.keepaway.senses.view`)."""
+        return self.derived().view
+
     def derived(self) -> Derived:
-        """This cycle's derived quantities (computed once per state; see :class:`Derived`)."""
+        """This cycle's derived quantities, from what every player sees (computed once per
+        state; see :class:`~hitab.domains.keepaway.senses.Derived`)."""
         if self._derived is not None and self._derived[0] == self._version:
             return self._derived[1]
         p = self.params
-        f = self.n_fields
-        dist_ball = norm(self.pos - self.ball_pos[:, None, :])
-        path = ball_path(self.ball_pos, self.ball_vel, p)
-        rows = np.arange(f * PLAYERS)
-        paths = np.repeat(path, PLAYERS, axis=0).reshape(f, PLAYERS, -1, 2)
-        # While a keeper controls the ball the takers go for where it is (see takers.py).
-        controlled = (dist_ball[:, :KEEPERS] < p.kickable_area).any(axis=1)
-        paths[controlled, KEEPERS:] = self.ball_pos[controlled, None, None, :]
-        reach = reach_cycles(self.bodies(rows), paths.reshape(f * PLAYERS, -1, 2), p)
-        reach = reach.reshape(f, PLAYERS)
-        kp = self.pos[:, :KEEPERS]
-        gap = norm(kp[:, :, None, :] - self.pos[:, None, :, :])  # (F, 3, 5)
-        others = np.array([[1, 2], [0, 2], [0, 1]])
-        mate_gap = np.take_along_axis(gap[:, :, :KEEPERS], others[None], axis=2)
-        order = np.argsort(mate_gap, axis=2, kind="stable")
-        mates = np.take_along_axis(np.broadcast_to(others, (f, 3, 2)), order, axis=2)
-        takers = np.argsort(gap[:, :, KEEPERS:], axis=2, kind="stable") + KEEPERS
-        d = Derived(
-            dist_ball=dist_ball,
-            kickable=dist_ball < p.kickable_area,
-            path=path,
-            chase=paths[:, KEEPERS:],
-            reach=reach,
-            fastest=np.argmin(reach[:, :KEEPERS], axis=1).astype(np.intp),
-            mates=mates.astype(np.intp),
-            takers=takers.astype(np.intp),
+        v = view(
+            self.pos,
+            self.vel,
+            self.body,
+            self.ball_pos,
+            self.ball_vel,
+            self._prior,
+            p,
+            self.held_ball_at_rest,
         )
+        d = derive(v, self._rate_by_slot, self._mirror_by_slot, p)
         self._derived = (self._version, d)
         return d
 
@@ -270,19 +326,52 @@ class Keepaway(World):
         return out
 
     def episodes(self) -> Episodes:
-        """Every episode completed so far, in the order they ended."""
-        if not self._log:
-            empty_i = np.zeros(0, dtype=np.intp)
-            return Episodes(empty_i, np.zeros(0), empty_i, np.zeros(0, dtype=bool), empty_i)
-        field = np.concatenate([e[0] for e in self._log])
-        cycles = np.concatenate([e[1] for e in self._log])
-        return Episodes(
-            field=field,
-            seconds=cycles * self.params.cycle_seconds,
-            passes=np.concatenate([e[2] for e in self._log]),
-            taken=np.concatenate([e[3] for e in self._log]),
-            ended_at=np.concatenate([np.full(len(e[0]), e[4], dtype=np.intp) for e in self._log]),
+        """Every episode completed so far, in the order they ended (kept between calls:
+        only the episodes ended since the last call are added)."""
+        if self._episodes is not None and self._episodes_logged == len(self._log):
+            return self._episodes
+        done = self._episodes_logged if self._episodes is not None else 0
+        new = [
+            Episodes(
+                e[0],
+                np.asarray(e[1] * self.params.cycle_seconds, dtype=np.float64),
+                e[2],
+                e[3],
+                np.full(len(e[0]), e[4], dtype=np.intp),
+                np.full(len(e[0]), e[5], dtype=bool),
+            )
+            for e in self._log[done:]
+        ]
+        parts = ([self._episodes] if self._episodes is not None else []) + new
+        self._episodes = Episodes.concatenate(parts, [0] * len(parts))
+        self._episodes_logged = len(self._log)
+        return self._episodes
+
+    def cut_episodes(self, fields: IntArray) -> None:
+        """End the current episodes of ``fields`` now, logged as cut (a measurement's length
+        cap: :func:`hitab.domains.keepaway.evaluation.run_episodes`), and reset those fields
+        as the referee would; their keepers are handed to the runtime
+        (:meth:`episode_restarts`) and marked in :attr:`restarted`."""
+        ended = np.unique(np.asarray(fields, dtype=np.intp))
+        if not ended.size:
+            return
+        self._log.append(
+            (
+                ended,
+                self.cycles[ended].copy(),
+                self.passes[ended].copy(),
+                np.zeros(ended.size, dtype=bool),
+                self.t,
+                True,
+            )
         )
+        mask = np.zeros(self.n_fields, dtype=bool)
+        mask[ended] = True
+        self._reset(mask)
+        agents = (ended[:, None] * KEEPERS + np.arange(KEEPERS)[None, :]).ravel()
+        agents = agents[agents < self.n_agents]
+        self.restarted[agents] = True
+        self._pending[agents] = True
 
     # -- the cycle ---------------------------------------------------------------------------
 
@@ -297,8 +386,11 @@ class Keepaway(World):
         takers = taker_commands(self)
         for q, cmd in enumerate((self.cmd, self.cmd_a, self.cmd_b)):
             cmd[:, KEEPERS:] = (takers.kind, takers.a, takers.b)[q].reshape(self.n_fields, 2)
+        # Each world model predicts the ball's velocity for the next cycle from this one's.
+        prior = self.derived().view.ball_vel * p.ball_decay
         u = self.rng.random((self.n_fields, _NOISE_COLUMNS))
-        self._act(u)
+        kicked = self._act(u)
+        prior[kicked] = np.nan  # a kick: no prediction to average with
         flat_pos, flat_vel = self.pos.reshape(-1, 2), self.vel.reshape(-1, 2)
         accel = np.zeros_like(flat_pos)
         dash = (self.cmd == DASH).ravel()
@@ -318,12 +410,21 @@ class Keepaway(World):
             u_r=u[:, 17:22].ravel(),
             u_th=u[:, 22:27].ravel(),
         )
-        self.pos, self.vel, _ = physics.collide_players(
-            new_pos.reshape(self.pos.shape),
-            new_vel.reshape(self.vel.shape),
-            p.player_size,
-            u[:, 27:37],
-        )
+        new_pos, new_vel = new_pos.reshape(self.pos.shape), new_vel.reshape(self.vel.shape)
+        if self.ball_collisions:
+            objects, speeds, _ = physics.collide(
+                np.concatenate([new_pos, self.ball_pos[:, None]], axis=1),
+                np.concatenate([new_vel, self.ball_vel[:, None]], axis=1),
+                self._sizes,
+                u[:, 27:42],
+            )
+            self.pos, self.ball_pos = objects[:, :PLAYERS], objects[:, PLAYERS]
+            self.vel, self.ball_vel = speeds[:, :PLAYERS], speeds[:, PLAYERS]
+        else:
+            self.pos, self.vel, _ = physics.collide(
+                new_pos, new_vel, self._sizes[:PLAYERS], u[:, 27:37]
+            )
+        self._prior = prior
         self._referee()
         self.cmd[:] = physics.NONE
         self.cmd_a[:] = 0.0
@@ -332,10 +433,11 @@ class Keepaway(World):
         self.t += 1
         self._version += 1
 
-    def _act(self, u: FloatArray) -> None:
+    def _act(self, u: FloatArray) -> BoolArray:
         """Turns and kicks take effect (turns change bodies, kicks push the ball), then the
-        ball moves."""
+        ball moves. Returns which fields had a successful kick (shape (F,))."""
         p = self.params
+        kicked = np.zeros(self.n_fields, dtype=bool)
         turning = self.cmd == TURN
         if turning.any():
             fi, si = np.nonzero(turning)
@@ -359,6 +461,7 @@ class Keepaway(World):
             )
             np.add.at(accel, fi, push)
             fi, si = fi[ok], si[ok]
+            kicked[fi] = True
             self.last_kicker[fi] = si
             self.yelled_at[fi] = False
             keeper = si < KEEPERS
@@ -376,6 +479,7 @@ class Keepaway(World):
             u_r=u[:, 15],
             u_th=u[:, 16],
         )
+        return kicked
 
     def _referee(self) -> None:
         """``KeepawayRef::analyse`` per field, after the cycle's movement, and pass counting."""
@@ -411,6 +515,7 @@ class Keepaway(World):
                     self.passes[ended].copy(),
                     ~out[ended],
                     self.t + 1,
+                    False,
                 )
             )
             self._reset(end)
@@ -444,12 +549,13 @@ class Keepaway(World):
         self.passes[idx] = 0
         self.last_kicker[idx] = -1
         self.yelled_at[idx] = False
+        self._prior[idx] = np.nan
         self._version += 1
 
     # -- the World interface -----------------------------------------------------------------
 
     def resolve(self, target: str, idx: IntArray) -> FloatArray:
-        """Where ``target`` is for agents ``idx``: array of shape (len(idx), 2).
+        """Where ``target`` is for agents ``idx``, as each sees it: array of shape (len(idx), 2).
 
         Targets: ``ball``; ``closest-keeper`` and ``second-keeper`` (the agent's teammates by
         distance, the framework's K2 and K3); ``closest-taker`` and ``second-taker``;
@@ -457,11 +563,12 @@ class Keepaway(World):
         """
         idx = np.asarray(idx, dtype=np.intp)
         f, s = self.field_and_slot(idx)
-        if target == BALL:
-            return self.ball_pos[f]
         if target == CENTRE:
             return np.zeros((len(idx), 2))
         d = self.derived()
+        if target == BALL:
+            ball: FloatArray = d.view.ball[f, s]
+            return ball
         for name, table, k in (
             (CLOSEST_KEEPER, d.mates, 0),
             (SECOND_KEEPER, d.mates, 1),
@@ -469,7 +576,7 @@ class Keepaway(World):
             (SECOND_TAKER, d.takers, 1),
         ):
             if target == name:
-                out: FloatArray = self.pos[f, table[f, s, k]]
+                out: FloatArray = d.view.pos[f, s, table[f, s, k]]
                 return out
         raise HitabError(f"world 'keepaway' has no target {target!r}, expected one of {TARGETS}")
 
@@ -545,6 +652,7 @@ class Keepaway(World):
         if ball is not None:
             self.ball_pos[field] = ball
             self.ball_vel[field] = ball_vel
+        self._prior[field] = np.nan  # the players' world models start afresh
         self._version += 1
 
     def snapshot(self) -> dict[str, Any]:
