@@ -14,13 +14,15 @@ from typer.testing import CliRunner
 from hitab.cli import app
 from hitab.experiments.keepaway import Behaviors, plan, train_all
 from hitab.experiments.keepaway.design import (
-    FULL,
+    CHUNK,
+    FRAMEWORK_PASS_A,
     MAIN,
-    PASS_SPEEDS,
     PUBLISHED_A,
-    QUARTER,
     SPEEDS,
+    ZERO_PASS_B,
 )
+from hitab.experiments.keepaway.run import chunks_of
+from hitab.experiments.runstore import code_digest
 from hitab.training.library import Library
 from hitab.training.storage import Database
 
@@ -37,57 +39,106 @@ def behaviors_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_the_plan_covers_every_treatment_at_both_speeds(behaviors_file: Path) -> None:
     behaviors = Behaviors.from_dict(json.loads(behaviors_file.read_text()))
-    cells = [c for c, _ in plan(behaviors, long=SPEEDS)]
+    cells = [c for c, _ in plan(behaviors)]
     keys = [c.key for c in cells]
     assert len(keys) == len(set(keys))
-    for group in ("main", "long"):
-        got = {(c.treatment.key, c.speed) for c in cells if c.group == group}
-        assert got == {(t.key, s) for t in MAIN for s in SPEEDS}
-    assert {c.pass_end_speed for c in cells if c.group == "pass-speed"} == set(PASS_SPEEDS[1:])
+    main = {(c.treatment.key, c.variant, c.speed) for c in cells if c.group == "main"}
+    want = {(t.key, "", s) for t in MAIN if t.kind == "baseline" for s in SPEEDS}
+    want |= {(d, f"seed {k}", s) for d in ("A", "B") for k in (0, 1) for s in SPEEDS}
+    assert main == want
+    passes = {(c.treatment.key, c.settings) for c in cells if c.group == "pass"}
+    assert ("A", FRAMEWORK_PASS_A) in passes
+    assert ("B", ZERO_PASS_B) in passes
+    for group in ("noise", "takers", "collisions", "rules", "one-touch", "freeze"):
+        assert {c.speed for c in cells if c.group == group} == set(SPEEDS), group
     rounds = [c for c in cells if c.group == "rounds"]
     assert {c.treatment.key for c in rounds} == {"A-round0", "A-round1", "A-round2"} | {
         "B-round0",
         "B-round1",
     }
-    assert {c.variant for c in cells if c.group == "seeds"} == {"seed 1"}
+
+
+def test_a_cell_is_whole_chunks() -> None:
+    assert chunks_of(200) == [(200, 100)]
+    assert chunks_of(3) == [(3, 1)]
+    assert chunks_of(3 * CHUNK) == [(CHUNK, 100)] * 3
+    with pytest.raises(ValueError, match="whole chunks"):
+        chunks_of(CHUNK + 1)
+
+
+def _run(behaviors_file: Path, tmp_path: Path, *extra: str) -> tuple[str, str]:
+    out = tmp_path / "results"
+    args = ["experiment", "keepaway", "--episodes", "3", "--ablation-episodes", "2"]
+    args += ["--seeds", "2", "--workers", "1", "--behaviors", str(behaviors_file)]
+    args += ["--store", str(tmp_path / "runs.jsonl"), "--out", str(out), *extra]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    return (out / "keepaway.md").read_text(), result.output
 
 
 def test_the_command_writes_the_report_and_its_data(behaviors_file: Path, tmp_path: Path) -> None:
+    report, output = _run(behaviors_file, tmp_path)
     out = tmp_path / "results"
-    args = ["experiment", "keepaway", "--episodes", "2", "--long", "3", "--long-quarter", "4"]
-    args += ["--seeds", "2", "--workers", "1", "--behaviors", str(behaviors_file)]
-    args += ["--out", str(out)]
-    result = CliRunner().invoke(app, args)
-    assert result.exit_code == 0, result.output
-    report = (out / "keepaway.md").read_text()
     for heading in (
-        "## Sample counts (beside Tables 6.1 and 6.2)",
-        "## Possession and passes",
+        "## Size of this run",
+        "## What changed since the last report",
+        "## Sample counts and bootstrapping rounds (beside Tables 6.1 and 6.2)",
+        "## Possession and passes (Tables 6.1 and 6.2's decompositions)",
         "## Beside the dissertation",
         "## Welch tests",
-        "## The long version",
+        "## The hand-coded keepers beside the framework's published figures",
         "## Bootstrapping, measured",
-        "## Findings, and the measurements behind them",
+        "## Findings: every reading of an open choice, measured",
+        "### The passes' end speed",
+        "### The server's noise",
+        "### The takers' view of a held ball",
+        "### Ball-player collisions",
         "## How much depends on the training seed",
     ):
         assert heading in report
+    assert "this report is labelled with that size: the full size is 10,000" in report
     assert f"{PUBLISHED_A['seconds']} ± {PUBLISHED_A['half_width']} s" in report
     assert '"clearly superior"' in report
-    assert "hitab experiment keepaway --episodes 2" in report
+    assert "hitab experiment keepaway --episodes 3" in report
+    assert "from the store" not in output
     summary = json.loads((out / "keepaway" / "summary.json").read_text())
     assert len(summary["tests"]) == 14
     cells = summary["cells"]
-    long = {(c["taker_speed"], c["n"]) for c in cells if c["group"] == "long"}
-    assert long == {(FULL, 3), (QUARTER, 4)}
-    assert "3 episodes per treatment at full speed, 4 episodes per treatment at 1/4" in report
-    assert {c["n"] for c in cells if c["group"] != "long"} == {2}
-    assert summary["counts"]["A"]["keepaway-a"]["total"] > 0
+    assert {c["n"] for c in cells if c["group"] == "main"} == {3}
+    assert {c["n"] for c in cells if c["group"] != "main"} == {2}
+    assert summary["counts"]["A"]["seed 0"]["keepaway-a"]["total"] > 0
     with gzip.open(out / "keepaway" / "episodes.csv.gz", "rt") as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == sum(c["n"] for c in cells)
     assert (out / "keepaway" / "episode-lengths.png").stat().st_size > 0
     again = Behaviors.from_dict(json.loads((out / "keepaway" / "behaviors.json").read_text()))
     assert again.to_dict() == json.loads(behaviors_file.read_text())
+
+    # Run again: every chunk comes from the run store, and the report's figures are the same.
+    second, output = _run(behaviors_file, tmp_path)
+    assert output.count("from the store") == len(cells)
+    assert f"{len(cells)} of them read from the store" in second
+
+    def main_table(text: str) -> str:
+        return text.split("## Possession and passes")[1].split("## Bootstrapping")[0]
+
+    assert main_table(second) == main_table(report)
+
+    # A report of the chunks another version of the code stored: nothing runs.
+    third, output = _run(behaviors_file, tmp_path, "--code", code_digest())
+    assert output.count("from the store") == len(cells)
+    assert main_table(third) == main_table(report)
+    bad = CliRunner().invoke(
+        app,
+        [
+            *("experiment", "keepaway", "--episodes", "3", "--ablation-episodes", "2"),
+            *("--seeds", "2", "--behaviors", str(behaviors_file)),
+            *("--store", str(tmp_path / "runs.jsonl"), "--code", "0" * 64),
+            *("--out", str(tmp_path / "other")),
+        ],
+    )
+    assert bad.exit_code != 0
+    assert "is not in" in str(bad.exception or bad.output)
 
 
 def test_bad_behaviors_file_is_one_line(tmp_path: Path) -> None:
@@ -110,21 +161,3 @@ def test_train_keepaway_stores_the_decomposition_in_the_library(tmp_path: Path) 
 
         names = {e.name for e in Library(database, Keepaway).entries()}
     assert names == {"approach-ball", "goto-ball", "control-ball", "keepaway-a"}
-
-
-def test_the_long_version_can_leave_out_the_slow_takers(
-    behaviors_file: Path, tmp_path: Path
-) -> None:
-    out = tmp_path / "results"
-    args = ["experiment", "keepaway", "--episodes", "2", "--long", "3", "--long-quarter", "0"]
-    args += ["--seeds", "1", "--workers", "1", "--behaviors", str(behaviors_file)]
-    result = CliRunner().invoke(app, [*args, "--out", str(out)])
-    assert result.exit_code == 0, result.output
-    report = (out / "keepaway.md").read_text()
-    long = report.split("## The long version")[1].split("## ")[0]
-    assert "Not run with the takers at 1/4 speed" in long
-    assert "1/4 speed: possession" not in long
-    assert "full speed: possession" in long
-    summary = json.loads((out / "keepaway" / "summary.json").read_text())
-    assert {c["taker_speed"] for c in summary["cells"] if c["group"] == "long"} == {FULL}
-    assert "--long-quarter 0" in summary["settings"]["command"]

@@ -17,25 +17,32 @@ from hitab.cli import OutOption, _needs, err, experiment_app
 
 @experiment_app.command("keepaway")
 def experiment_keepaway(
-    episodes: Annotated[int, typer.Option(help="test episodes per treatment", min=2)] = 200,
-    long_episodes: Annotated[
+    episodes: Annotated[
         int,
-        typer.Option("--long", help="episodes per treatment of the long version (0: none)", min=0),
-    ] = 10_000,
-    long_quarter: Annotated[
-        int | None,
         typer.Option(
-            help="episodes per treatment of the long version with the takers at 1/4 speed "
-            "(default: --long; 0: none)",
-            min=0,
+            help="test episodes per cell of the main table (up to 1,000, or whole thousands)",
+            min=2,
         ),
-    ] = None,
-    seeds: Annotated[int, typer.Option(help="training seeds (the spread is reported)", min=1)] = 5,
+    ] = 10_000,
+    ablation_episodes: Annotated[
+        int, typer.Option(help="test episodes per cell of the ablations and rounds", min=2)
+    ] = 1_000,
+    seeds: Annotated[int, typer.Option(help="training seeds, each in the main table", min=1)] = 5,
     train_seed: Annotated[int, typer.Option(help="training seed of the main results", min=0)] = 0,
     test_seed: Annotated[int, typer.Option(help="seed of the test worlds", min=0)] = 421,
-    workers: Annotated[int, typer.Option(help="worker processes per measurement", min=1)] = 2,
+    workers: Annotated[int, typer.Option(help="worker processes per chunk", min=1)] = 1,
     behaviors: Annotated[
         Path | None, typer.Option(help="trained behaviors of an earlier run (no training)")
+    ] = None,
+    store: Annotated[
+        Path, typer.Option(help="the run store: finished chunks, reused when resuming")
+    ] = Path("keepaway-runs.jsonl"),
+    resume: Annotated[
+        bool, typer.Option(help="reuse the chunks the run store holds (same code)")
+    ] = True,
+    code: Annotated[
+        str | None,
+        typer.Option(help="code digest of the version that ran the chunks: report them only"),
     ] = None,
     out_dir: OutOption = Path("hitab-results/keepaway"),
 ) -> None:
@@ -45,20 +52,24 @@ def experiment_keepaway(
 
     run_experiment(
         episodes=episodes,
-        long_episodes=long_episodes,
-        long_quarter=long_quarter,
+        ablation_episodes=ablation_episodes,
         seeds=seeds,
         train_seed=train_seed,
         test_seed=test_seed,
         workers=workers,
         behaviors=behaviors,
+        store=store,
+        resume=resume,
+        code=code,
         out_dir=out_dir,
         command=(
-            f"hitab experiment keepaway --episodes {episodes} --long {long_episodes}"
-            + (f" --long-quarter {long_quarter}" if long_quarter is not None else "")
-            + f" --seeds {seeds} --train-seed {train_seed} --test-seed {test_seed} "
-            f"--workers {workers}"
+            f"hitab experiment keepaway --episodes {episodes} --ablation-episodes "
+            f"{ablation_episodes} --seeds {seeds} --train-seed {train_seed} --test-seed "
+            f"{test_seed} --workers {workers}"
             + (f" --behaviors {behaviors}" if behaviors is not None else "")
+            + f" --store {store}"
+            + ("" if resume else " --no-resume")
+            + (f" --code {code}" if code is not None else "")
             + f" --out {out_dir}"
         ),
         console=err,

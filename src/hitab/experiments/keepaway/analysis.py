@@ -3,7 +3,6 @@ Bonferroni's correction, and the spread over training seeds (:mod:`hitab.experim
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -11,7 +10,7 @@ import numpy as np
 from hitab.domains.keepaway.evaluation import Summary
 from hitab.errors import HitabError
 from hitab.experiments import stats
-from hitab.experiments.keepaway.design import COMPARISONS, PUBLISHED_A, QUARTER, SPEEDS
+from hitab.experiments.keepaway.design import COMPARISONS, PUBLISHED_A, QUARTER, SPEEDS, TRAINED
 from hitab.experiments.keepaway.run import Measured, Result
 
 Row = Summary
@@ -26,7 +25,15 @@ def row(m: Measured) -> Row:
         raise HitabError(f"cell {m.cell.key} has no episodes")
     seconds, seconds_hw = stats.mean_ci(e.seconds)
     passes, passes_hw = stats.mean_ci(e.passes)
-    return Summary(len(e), seconds, seconds_hw, passes, passes_hw, float(np.mean(e.taken)))
+    return Summary(
+        len(e),
+        seconds,
+        seconds_hw,
+        passes,
+        passes_hw,
+        float(np.mean(e.taken)),
+        float(np.mean(e.cut)),
+    )
 
 
 @dataclass(frozen=True)
@@ -62,28 +69,36 @@ class Test:
         return self.a if self.diff > 0 else self.b
 
 
-def welch_tests(result: Result, group: str = "main") -> list[Test]:
+def main_cell(result: Result, key: str, speed: float) -> Measured:
+    """A treatment's cell of the main table: a decomposition's with the training seed."""
+    if key in TRAINED:
+        seed = result.settings["train_seed"]
+        return result.cell("main", key, speed, variant=f"seed {seed}")
+    return result.cell("main", key, speed)
+
+
+def welch_tests(result: Result) -> list[Test]:
     """The comparisons of :data:`~hitab.experiments.keepaway.design.COMPARISONS` at every
-    speed, Bonferroni-corrected over all of them."""
+    speed in the main table, Bonferroni-corrected over all of them."""
     m = len(COMPARISONS) * len(SPEEDS)
     out = []
     for speed in SPEEDS:
         for a, b in COMPARISONS:
-            xa = result.cell(group, a, speed).episodes.seconds
-            xb = result.cell(group, b, speed).episodes.seconds
+            xa = main_cell(result, a, speed).episodes.seconds
+            xb = main_cell(result, b, speed).episodes.seconds
             t, p = stats.welch(xa, xb)
             diff = float(np.mean(xa) - np.mean(xb))
             out.append(Test(a, b, speed, diff, t, p, stats.bonferroni(p, m)))
     return out
 
 
-def against_published(result: Result, group: str = "main") -> tuple[Row, float]:
+def against_published(result: Result) -> tuple[Row, float]:
     """Decomposition A at 1/4 speed beside line 1420: its row, and the two-sided p-value of a
     one-sample t-test that its mean possession is 14.6 s (the published interval's spread is
     unknown, so the published mean is taken as exact)."""
     from scipy import stats as sps
 
-    m = result.cell(group, "A", QUARTER)
+    m = main_cell(result, "A", QUARTER)
     x = m.episodes.seconds
     p = float(sps.ttest_1samp(x, PUBLISHED_A["seconds"]).pvalue) if np.std(x) > 0 else 0.0
     return row(m), p
@@ -106,11 +121,26 @@ class Spread:
     half_width: float
 
 
-def spread(main: Measured, others: Sequence[Measured], seeds: Sequence[int]) -> Spread:
-    """The seed spread of one decomposition at one speed (``main`` is the training seed's)."""
-    means = tuple(float(np.mean(m.episodes.seconds)) for m in [main, *others])
+def spread(result: Result, decomposition: str, speed: float) -> Spread:
+    """The seed spread of one decomposition at one speed in the main table."""
+    cells = [
+        m
+        for m in result.group("main")
+        if m.cell.treatment.key == decomposition and m.cell.speed == speed
+    ]
+    seeds = tuple(int(m.cell.variant.split()[-1]) for m in cells)
+    means = tuple(float(np.mean(m.episodes.seconds)) for m in cells)
     mean, hw = stats.mean_ci(means)
-    return Spread(tuple(seeds), means, mean, hw)
+    return Spread(seeds, means, mean, hw)
 
 
-__all__ = ["Row", "Spread", "Test", "against_published", "row", "spread", "welch_tests"]
+__all__ = [
+    "Row",
+    "Spread",
+    "Test",
+    "against_published",
+    "main_cell",
+    "row",
+    "spread",
+    "welch_tests",
+]
