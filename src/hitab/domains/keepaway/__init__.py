@@ -5,9 +5,10 @@ their training with behavior bootstrapping (``docs/keepaway.md``)."""
 import math
 
 from hitab.domains.keepaway import vocabulary as _vocabulary  # noqa: F401  (sets VOCABULARY)
+from hitab.domains.keepaway.episodes import Episodes
 from hitab.domains.keepaway.physics import ServerParams
 from hitab.domains.keepaway.training import CURRICULUM
-from hitab.domains.keepaway.world import KEEPERS, Episodes, Keepaway
+from hitab.domains.keepaway.world import KEEPERS, Keepaway
 from hitab.domains.spec import DomainSpec
 from hitab.model.automaton import Automaton, State, StateKind
 from hitab.model.refs import Ref

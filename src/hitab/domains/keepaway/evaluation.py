@@ -20,10 +20,11 @@ from typing import Any
 import numpy as np
 
 from hitab.domains.keepaway.baselines import BASELINES
+from hitab.domains.keepaway.episodes import Episodes
 from hitab.domains.keepaway.physics import ServerParams
 from hitab.domains.keepaway.skills import PASS_END_SPEED
 from hitab.domains.keepaway.teachers import Thresholds, scripts
-from hitab.domains.keepaway.world import KEEPERS, ZERO_END_SPEED, Episodes, Keepaway
+from hitab.domains.keepaway.world import KEEPERS, ZERO_END_SPEED, Keepaway
 from hitab.errors import HitabError
 from hitab.learn.fitting import check_spec
 from hitab.model.automaton import Catalog

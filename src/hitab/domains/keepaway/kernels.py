@@ -6,7 +6,7 @@ asks, then full dashes in closed form), stopping at the first reachable cycle: t
 evaluates every cycle of a chunk of the horizon for every row at once, this one only the
 cycles up to the answer, which is what makes it cheaper (the prediction is most of a cycle's
 cost: every player's own, and each keeper's view of his teammates', every cycle). The world
-uses it when Numba can be imported (:data:`hitab.runtime.jit.UNAVAILABLE`), the numpy form
+uses it when Numba can be used (:func:`hitab.runtime.jit.unavailable`), the numpy form
 otherwise; the tests check that both give the same cycles. Written by hand for Numba (no
 library predicts a soccer server player's reach).
 """

@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from hitab.errors import HitabError
 from hitab.model.features import FloatArray
-from hitab.runtime.jit import UNAVAILABLE
+from hitab.runtime.jit import unavailable
 
 NONE, DASH, TURN, KICK = 0, 1, 2, 3
 """Command kinds: one body command per player per cycle, as the server allows."""
@@ -351,7 +351,7 @@ def collide(
         the new positions and velocities, and which objects collided (shape (F, k)).
     """
     pos, vel = np.array(pos, dtype=np.float64), np.array(vel, dtype=np.float64)
-    if UNAVAILABLE is None:
+    if unavailable() is None:
         from hitab.domains.keepaway import kernels
 
         hit = kernels.collide(

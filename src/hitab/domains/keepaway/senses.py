@@ -59,7 +59,7 @@ from hitab.domains.keepaway.physics import (
 )
 from hitab.domains.keepaway.skills import Body, ball_path, reach_cycles
 from hitab.model.features import FloatArray, IntArray
-from hitab.runtime.jit import UNAVAILABLE
+from hitab.runtime.jit import unavailable
 
 KEEPERS, PLAYERS = 3, 5
 """Players per field: slots 0-2 are the keepers, 3-4 the takers."""
@@ -233,7 +233,7 @@ def view(
 def reach_of(me: Body, path: FloatArray, p: ServerParams) -> IntArray:
     """:func:`~hitab.domains.keepaway.skills.reach_cycles`, compiled when Numba can be used
     (:func:`hitab.domains.keepaway.kernels.reach`: the same cycles, row by row)."""
-    if UNAVAILABLE is not None:
+    if unavailable() is not None:
         return reach_cycles(me, path, p)
     from hitab.domains.keepaway import kernels
 

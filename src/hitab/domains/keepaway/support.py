@@ -25,7 +25,7 @@ from hitab.domains.keepaway.skills import (
     turn_body_to_point,
 )
 from hitab.model.features import FloatArray, IntArray
-from hitab.runtime.jit import UNAVAILABLE
+from hitab.runtime.jit import unavailable
 
 if TYPE_CHECKING:  # the world imports the skills; these helpers only read a world
     from hitab.domains.keepaway.world import Keepaway
@@ -80,7 +80,7 @@ def open_point(players: FloatArray, own: IntArray, start: FloatArray, grid: Floa
         start: array of shape (n, 2), where the pass would come from.
         grid: array of shape (P, 2), the candidate points (:func:`grid_points`).
     """
-    if UNAVAILABLE is None:
+    if unavailable() is None:
         from hitab.domains.keepaway import kernels
 
         out = np.empty(len(players), dtype=np.intp)

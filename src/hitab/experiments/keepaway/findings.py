@@ -14,11 +14,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from hitab.domains.keepaway.episodes import Episodes
 from hitab.domains.keepaway.evaluation import Settings, Summary
 from hitab.domains.keepaway.skills import PASS_END_SPEED
 from hitab.domains.keepaway.teachers import Thresholds
 from hitab.domains.keepaway.training import CONTROL_EPISODES, RELEVANT, TRAIN_SPEED, Trained
-from hitab.domains.keepaway.world import Episodes
 from hitab.experiments import stats
 from hitab.experiments.keepaway.analysis import main_cell, row
 from hitab.experiments.keepaway.design import (

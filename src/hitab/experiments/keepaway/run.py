@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from hitab.domains.keepaway.episodes import Episodes
 from hitab.domains.keepaway.evaluation import Keepers, measure
 from hitab.domains.keepaway.teachers import LITERAL_B, Thresholds
 from hitab.domains.keepaway.training import (
@@ -33,7 +34,6 @@ from hitab.domains.keepaway.training import (
     train,
     train_without_bootstrap,
 )
-from hitab.domains.keepaway.world import Episodes
 from hitab.errors import HitabError
 from hitab.experiments.keepaway.design import (
     CHUNK,
