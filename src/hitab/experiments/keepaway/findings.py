@@ -166,9 +166,24 @@ def pass_section(result: Result) -> list[str]:
     ]
     b_out = [1 - row(result.cell("pass", "B", s, settings=ZERO_PASS_B)).taken for s in SPEEDS]
     b_head = [1 - summary_of(_headline(result, "B", s)).taken for s in SPEEDS]
+    better = []
+    for s in SPEEDS:
+        x = result.cell("pass", "B", s, settings=ZERO_PASS_B).episodes.seconds
+        y = _headline(result, "B", s).seconds
+        _, p = stats.welch(x, y)
+        better.append(p < 1 - stats.CONFIDENCE and float(np.mean(x)) > float(np.mean(y)))
+    verdict = (
+        "B's receiver, who intercepts the ball and freezes it (`get-ball`, `hold-and-pass`), "
+        + (
+            "keeps it significantly longer with passes that stop by themselves at "
+            + " and ".join(speed_name(s) for s, b in zip(SPEEDS, better, strict=True) if b)
+            if any(better)
+            else "does not keep it significantly longer with passes that stop by themselves"
+        )
+    )
     lines += [
-        "B's receiver intercepts the ball and freezes it (`get-ball`, `hold-and-pass`), so it "
-        "does not need a ball that stops by itself: with B's passes ending at 1.2 m per cycle "
+        verdict
+        + ": with B's passes ending at 1.2 m per cycle "
         + ", ".join(
             f"{o:.0%} of B's episodes end with the ball out at {speed_name(s)}"
             for o, s in zip(b_head, SPEEDS, strict=True)
