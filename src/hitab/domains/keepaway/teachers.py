@@ -108,10 +108,6 @@ def _signed(angle: np.ndarray) -> np.ndarray:
     return np.asarray(np.where(a > math.pi, a - 2 * math.pi, a))
 
 
-def _every(f: Features, name: str) -> np.ndarray:
-    return np.ones(len(np.asarray(f[name])), dtype=bool)
-
-
 # -- decomposition A --------------------------------------------------------------------------
 
 

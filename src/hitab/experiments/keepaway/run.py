@@ -9,9 +9,10 @@ smaller): chunk ``c`` plays :data:`~hitab.experiments.keepaway.design.CHUNK` epi
 fields, its worlds seeded from the test seed and ``c`` (the same for every cell, so treatments
 meet the same placements). A chunk is a pure function of its keepers, settings, size and seed,
 so it is kept in a run store (:mod:`hitab.experiments.runstore`) as soon as it ends and reused
-when an interrupted experiment runs again with the same code; chunks are run in rounds (every
-cell's chunk 0, then every cell's chunk 1, ...), so a store that holds ``k`` rounds gives a
-report of ``k`` chunks per main cell.
+when an interrupted experiment runs again with the same code. The main table's cells come first,
+in rounds (every main cell's chunk 0, then every main cell's chunk 1, ...), then every other
+cell, in rounds too: a store that holds ``k`` rounds of the main table has ``k`` chunks of every
+main cell, and the headline is complete before any ablation is measured.
 """
 
 from __future__ import annotations
@@ -312,6 +313,17 @@ def _stored_chunk(stored: Mapping[str, Any], size: tuple[int, int]) -> Chunk:
     return c
 
 
+def _schedule(groups: Sequence[str], counts: Sequence[int]) -> list[tuple[int, int]]:
+    """The order the chunks are measured in, as (cell index, chunk index): the main cells'
+    chunks in rounds, then the other cells' in rounds (a cell's chunks in their order)."""
+    order = []
+    for main in (True, False):
+        cells = [i for i, g in enumerate(groups) if (g == "main") == main]
+        for round_ in range(max((counts[i] for i in cells), default=0)):
+            order += [(i, round_) for i in cells if round_ < counts[i]]
+    return order
+
+
 def measure_all(
     cells: Sequence[tuple[Cell, Keepers]],
     *,
@@ -345,51 +357,47 @@ def measure_all(
     sizes = [chunks_of(episodes.get(c.group, episodes["other"])) for c, _ in cells]
     parts: list[list[Chunk]] = [[] for _ in cells]
     loaded = [0] * len(cells)
-    for round_ in range(max(len(s) for s in sizes)):
-        for i, ((cell, keepers), chunks) in enumerate(zip(cells, sizes, strict=True)):
-            if round_ >= len(chunks):
-                continue
-            size = chunks[round_]
-            s = chunk_seed(seed, round_)
-            key = chunk_key(keepers, cell, size, s, workers, code)
-            got = (
-                store.load(key, functools.partial(_stored_chunk, size=size))
-                if resume or code
-                else None
+    for i, round_ in _schedule([c.group for c, _ in cells], [len(s) for s in sizes]):
+        (cell, keepers), chunks = cells[i], sizes[i]
+        size = chunks[round_]
+        s = chunk_seed(seed, round_)
+        key = chunk_key(keepers, cell, size, s, workers, code)
+        got = (
+            store.load(key, functools.partial(_stored_chunk, size=size)) if resume or code else None
+        )
+        from_store = got is not None
+        if got is None:
+            if code is not None:
+                raise HitabError(
+                    f"chunk {round_} of cell {cell.key} is not in {store.path} for code "
+                    f"{code[:12]}: a report of stored runs needs all"
+                )
+            t0 = time.perf_counter()
+            e = measure(
+                keepers,
+                episodes=size[0],
+                fields=size[1],
+                taker_speed=cell.speed,
+                seed=s,
+                workers=min(workers, size[1]),
+                settings=cell.settings,
+                max_seconds=ROUND_CAP if cell.group in CAPPED else None,
             )
-            from_store = got is not None
-            if got is None:
-                if code is not None:
-                    raise HitabError(
-                        f"chunk {round_} of cell {cell.key} is not in {store.path} for code "
-                        f"{code[:12]}: a report of stored runs needs all"
-                    )
-                t0 = time.perf_counter()
-                e = measure(
-                    keepers,
-                    episodes=size[0],
-                    fields=size[1],
-                    taker_speed=cell.speed,
-                    seed=s,
-                    workers=min(workers, size[1]),
-                    settings=cell.settings,
-                    max_seconds=ROUND_CAP if cell.group in CAPPED else None,
-                )
-                got = Chunk(
-                    e.field.tolist(),
-                    e.seconds.tolist(),
-                    e.passes.tolist(),
-                    e.taken.tolist(),
-                    e.ended_at.tolist(),
-                    e.cut.tolist(),
-                    time.perf_counter() - t0,
-                )
-                store.put(key, asdict(got))
-            else:
-                loaded[i] += 1
-            parts[i].append(got)
-            if done is not None:
-                done(cell, round_, len(chunks), got.wall_s, from_store)
+            got = Chunk(
+                e.field.tolist(),
+                e.seconds.tolist(),
+                e.passes.tolist(),
+                e.taken.tolist(),
+                e.ended_at.tolist(),
+                e.cut.tolist(),
+                time.perf_counter() - t0,
+            )
+            store.put(key, asdict(got))
+        else:
+            loaded[i] += 1
+        parts[i].append(got)
+        if done is not None:
+            done(cell, round_, len(chunks), got.wall_s, from_store)
     out = []
     for i, (cell, _) in enumerate(cells):
         fields = [sz[1] for sz in sizes[i]]
