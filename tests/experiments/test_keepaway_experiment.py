@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import gzip
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -161,3 +162,68 @@ def test_train_keepaway_stores_the_decomposition_in_the_library(tmp_path: Path) 
 
         names = {e.name for e in Library(database, Keepaway).entries()}
     assert names == {"approach-ball", "goto-ball", "control-ball", "keepaway-a"}
+
+
+def test_a_report_of_a_run_under_way_says_each_cells_episodes(
+    behaviors_file: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import hitab.experiments.keepaway.run as run
+
+    monkeypatch.setattr(run, "CHUNK", 2)
+    monkeypatch.setattr(run, "CHUNK_FIELDS", 1)
+    behaviors = Behaviors.from_dict(json.loads(behaviors_file.read_text()))
+    cells = run.plan(behaviors)
+    complete, _ = _run(behaviors_file, tmp_path, "--episodes", "2")
+    assert "partial report" not in complete
+    # Keep only the main cells' first chunk: the ablations are not measured yet.
+    store = tmp_path / "runs.jsonl"
+    drop = {
+        run.chunk_key(k, c, (2, 1), run.chunk_seed(421, 0), 1)
+        for c, k in cells
+        if c.group != "main"
+    }
+    lines = [x for x in store.read_text().splitlines() if json.loads(x)["key"] not in drop]
+    store.write_text("\n".join(lines) + "\n")
+
+    report, output = _run(behaviors_file, tmp_path, "--episodes", "4", "--stored-only")
+    main = [c for c, _ in cells if c.group == "main"]
+    others = [c for c, _ in cells if c.group != "main"]
+    assert output.count("from the store") == len(main)
+    assert not re.search(r"chunk \d+ of \d+ in ", output)
+    assert "**This is a partial report of a run under way**" in report
+    assert (
+        f"Of the main table's {len(main)} cells {len(main)} are measured, with 2 episodes each "
+        f"(0 of them at the planned 4), and 0 are not measured yet; of the other {len(others)} "
+        "cells 0 are measured."
+    ) in report
+    for c in main:
+        assert f"| `{c.key}` | 2 | 4 | partial |" in report
+    for c in others:
+        assert f"| `{c.key}` | 0 | 2 | not measured yet |" in report
+    noise = report.split("### The server's noise")[1].split("###")[0]
+    assert "Not measured yet in this partial report" in noise
+    bootstrap = report.split("## Bootstrapping, measured")[1].split("##")[0]
+    assert "Not measured yet in this partial report" in bootstrap
+    assert "A, the demonstrator's rules run directly (not measured yet)" in report
+    summary = json.loads((tmp_path / "results" / "keepaway" / "summary.json").read_text())
+    assert sorted(summary["not_measured"]) == sorted(c.key for c in others)
+    assert {c["n"] for c in summary["cells"]} == {2}
+    assert {c["episodes_planned"] for c in summary["cells"]} == {4}
+
+    # A main cell with no chunk yet: its rows say so, the tests that need it are left out.
+    first = run.chunk_key(cells[0][1], cells[0][0], (2, 1), run.chunk_seed(421, 0), 1)
+    assert cells[0][0].key == "main/A/seed 0/1"
+    lines = [x for x in lines if json.loads(x)["key"] != first]
+    store.write_text("\n".join(lines) + "\n")
+    report, _ = _run(behaviors_file, tmp_path, "--episodes", "4", "--stored-only")
+    assert "| `main/A/seed 0/1` | 0 | 4 | not measured yet |" in report
+    assert "| decomposition A (trained) | not measured yet |" in report
+    assert "- **Decomposition B against A, takers at full speed**: not measured yet." in report
+    assert "In this partial report 10 of them have both cells measured." in report
+    # No main cell at all: nothing to report.
+    store.write_text("")
+    args = ["experiment", "keepaway", "--episodes", "4", "--ablation-episodes", "2"]
+    args += ["--seeds", "2", "--behaviors", str(behaviors_file), "--store", str(store)]
+    bad = CliRunner().invoke(app, [*args, "--stored-only", "--out", str(tmp_path / "other")])
+    assert bad.exit_code != 0
+    assert "no chunk of a main cell" in str(bad.exception or bad.output)

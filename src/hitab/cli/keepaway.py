@@ -44,6 +44,13 @@ def experiment_keepaway(
         str | None,
         typer.Option(help="code digest of the version that ran the chunks: report them only"),
     ] = None,
+    stored_only: Annotated[
+        bool,
+        typer.Option(
+            help="run nothing: report the chunks the store holds (a run under way; the report "
+            "says each cell's episodes)"
+        ),
+    ] = False,
     out_dir: OutOption = Path("hitab-results/keepaway"),
 ) -> None:
     """Keepaway with behavior bootstrapping (chapter 6): train, measure, write the report."""
@@ -61,6 +68,7 @@ def experiment_keepaway(
         store=store,
         resume=resume,
         code=code,
+        stored_only=stored_only,
         out_dir=out_dir,
         command=(
             f"hitab experiment keepaway --episodes {episodes} --ablation-episodes "
@@ -70,6 +78,7 @@ def experiment_keepaway(
             + f" --store {store}"
             + ("" if resume else " --no-resume")
             + (f" --code {code}" if code is not None else "")
+            + (" --stored-only" if stored_only else "")
             + f" --out {out_dir}"
         ),
         console=err,

@@ -10,7 +10,8 @@ measured round by round against the same number of examples recorded without it,
 ablations that measure every reading of a choice the text leaves open.
 
 Every chunk of episodes is kept in a run store as it ends (:mod:`hitab.experiments.runstore`),
-so an interrupted experiment resumes where it stopped.
+so an interrupted experiment resumes where it stopped; a report of what the store holds can be
+written while the run is under way (``stored_only``: it says how many episodes each cell has).
 
 The package, by job: :mod:`~hitab.experiments.keepaway.design` (the cells, as data),
 :mod:`~hitab.experiments.keepaway.run` (training and measuring),
@@ -52,6 +53,7 @@ def run_experiment(
     store: Path | None = None,
     resume: bool = True,
     code: str | None = None,
+    stored_only: bool = False,
     out_dir: Path = Path("hitab-results"),
     command: str = "hitab experiment keepaway",
     console: Any = None,
@@ -75,6 +77,10 @@ def run_experiment(
         resume: reuse the chunks the store holds.
         code: the code digest of the version that ran the chunks: load them all from the
             store and run none (a report of a run made with other code).
+        stored_only: run nothing; report the chunks the store holds (with ``code``, those of
+            that version), each cell from its first chunk up to the first missing one (at
+            least one main cell needs one). The report says which cells are partial and which
+            are not measured yet.
         out_dir: the report's folder (``keepaway.md`` and ``keepaway/``).
         command: the command line, for the report.
         console: a rich console for progress lines (default: a new one on stderr).
@@ -99,7 +105,7 @@ def run_experiment(
             raise HitabError(f"cannot read keepaway behaviors {behaviors}: {e}") from None
         con.print(f"loaded the trained behaviors from {behaviors}", markup=False)
     run_store = RunStore(store if store is not None else Path("keepaway-runs.jsonl"))
-    if code is None:
+    if code is None and not stored_only:
         run_store.touch()
     if behaviors is None:
         con.print(f"training (seeds {train_seed}-{train_seed + seeds - 1}) ...", markup=False)
@@ -129,8 +135,13 @@ def run_experiment(
         seed=test_seed,
         resume=resume,
         code=code,
+        stored_only=stored_only,
         done=done,
     )
+    have = {m.cell.key for m in measured}
+    missing = tuple(c for c, _ in cells if c.key not in have)
+    if not any(m.cell.group == "main" for m in measured):
+        raise HitabError(f"no chunk of a main cell is in {run_store.path} yet: nothing to report")
     if run_store.refused:
         con.print(f"{run_store.refused} stored chunks refused and run again", markup=False)
     settings = {
@@ -144,8 +155,9 @@ def run_experiment(
         "behaviors": str(behaviors) if behaviors is not None else None,
         "store": str(run_store.path),
         "code": code,
+        "stored_only": stored_only,
     }
-    result = Result(settings, trained, tuple(measured), time.perf_counter() - t0)
+    result = Result(settings, trained, tuple(measured), time.perf_counter() - t0, missing)
     written = write_report(result, out_dir)
     for path in written:
         con.print(f"wrote {path}", markup=False)

@@ -11,7 +11,7 @@ from hitab.domains.keepaway.evaluation import Summary
 from hitab.errors import HitabError
 from hitab.experiments import stats
 from hitab.experiments.keepaway.design import COMPARISONS, PUBLISHED_A, QUARTER, SPEEDS, TRAINED
-from hitab.experiments.keepaway.run import Measured, Result
+from hitab.experiments.keepaway.run import Measured, MissingCellError, Result
 
 Row = Summary
 """One cell summarised: episodes, mean possession and passes with 95 % half-widths, and the
@@ -79,13 +79,19 @@ def main_cell(result: Result, key: str, speed: float) -> Measured:
 
 def welch_tests(result: Result) -> list[Test]:
     """The comparisons of :data:`~hitab.experiments.keepaway.design.COMPARISONS` at every
-    speed in the main table, Bonferroni-corrected over all of them."""
+    speed in the main table, Bonferroni-corrected over all of them (in a report of a run under
+    way, those whose cells are both measured, corrected over all that are planned)."""
     m = len(COMPARISONS) * len(SPEEDS)
     out = []
     for speed in SPEEDS:
         for a, b in COMPARISONS:
-            xa = main_cell(result, a, speed).episodes.seconds
-            xb = main_cell(result, b, speed).episodes.seconds
+            try:
+                xa = main_cell(result, a, speed).episodes.seconds
+                xb = main_cell(result, b, speed).episodes.seconds
+            except MissingCellError:
+                if not result.missing:
+                    raise
+                continue
             t, p = stats.welch(xa, xb)
             diff = float(np.mean(xa) - np.mean(xb))
             out.append(Test(a, b, speed, diff, t, p, stats.bonferroni(p, m)))

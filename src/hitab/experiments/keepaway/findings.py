@@ -10,7 +10,7 @@ figures.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -32,7 +32,7 @@ from hitab.experiments.keepaway.design import (
     SPEEDS,
     ZERO_PASS_B,
 )
-from hitab.experiments.keepaway.run import ROUND_CAP, Measured, Result
+from hitab.experiments.keepaway.run import ROUND_CAP, Measured, MissingCellError, Result
 
 
 def speed_name(speed: float) -> str:
@@ -55,6 +55,19 @@ def p_text(p: float) -> str:
 def cells_text(r: Summary) -> str:
     """Possession, passes and the share taken, as three table cells."""
     return f"{ci(r.seconds, r.seconds_hw)} | {ci(r.passes, r.passes_hw)} | {r.taken:.0%}"
+
+
+def measured_or_not(
+    title: str, section: Callable[[Result], list[str]], result: Result
+) -> list[str]:
+    """``section``'s lines, or, in a report of a run under way whose cells it needs are not
+    measured yet, its ``title`` and a line saying so."""
+    try:
+        return section(result)
+    except MissingCellError as e:
+        if not result.missing:
+            raise
+        return [title, "", f"Not measured yet in this partial report: {e}.", ""]
 
 
 def first_chunk(m: Measured) -> Episodes:
@@ -442,11 +455,11 @@ def findings(result: Result) -> list[str]:
         f"varies; with {CHUNK:,} episodes both are played on the same worlds (the same seed and "
         "fields, so the same placements).",
         "",
-        *pass_section(result),
-        *noise_section(result),
-        *takers_section(result),
-        *collisions_section(result),
-        *choices_section(result),
+        *measured_or_not("### The passes' end speed", pass_section, result),
+        *measured_or_not("### The server's noise", noise_section, result),
+        *measured_or_not("### The takers' view of a held ball", takers_section, result),
+        *measured_or_not("### Ball-player collisions", collisions_section, result),
+        *measured_or_not("### Decomposition A passing at once", choices_section, result),
     ]
 
 
@@ -456,6 +469,7 @@ __all__ = [
     "ci",
     "findings",
     "first_chunk",
+    "measured_or_not",
     "p_text",
     "speed_name",
     "summary_of",

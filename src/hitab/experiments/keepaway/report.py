@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from hitab.experiments.keepaway.analysis import (
+    Row,
     Test,
     against_published,
     main_cell,
@@ -47,26 +48,99 @@ from hitab.experiments.keepaway.findings import (
     cells_text,
     ci,
     findings,
+    measured_or_not,
     p_text,
     speed_name,
 )
-from hitab.experiments.keepaway.run import Measured, Result
+from hitab.experiments.keepaway.run import Measured, MissingCellError, Result
 
 LABEL = {t.key: t.label for t in (*MAIN, *RULES.values())}
+
+
+NOT_YET = "not measured yet"
+
+
+def _seeds(n: int) -> str:
+    return f"{n} seed" + ("" if n == 1 else "s")
+
+
+def _main_row(result: Result, key: str, speed: float) -> Row | None:
+    """A main cell's summary, or None in a report of a run under way that lacks it."""
+    try:
+        return row(main_cell(result, key, speed))
+    except MissingCellError:
+        if not result.missing:
+            raise
+        return None
+
+
+def _cells_or_not(r: Row | None) -> str:
+    """:func:`cells_text`, or three cells saying the cell is not measured yet."""
+    return cells_text(r) if r is not None else f"{NOT_YET} | | "
+
+
+def _main_size(result: Result) -> str:
+    """Episodes per main cell: one number, or the range of a run under way."""
+    sizes = sorted({len(m.episodes) for m in result.group("main")})
+    if len(sizes) == 1:
+        return f"{sizes[0]:,}"
+    return f"{sizes[0]:,} to {sizes[-1]:,}"
+
+
+def _partial_lines(result: Result) -> list[str]:
+    """In a report of a run under way: what is measured, cell by cell."""
+    if not result.partial:
+        return []
+    main = result.group("main")
+    full = sum(not m.partial for m in main)
+    n_main = len(main) + sum(c.group == "main" for c in result.missing)
+    others = len(result.measured) - len(main)
+    n_others = len(result.measured) + len(result.missing) - n_main
+    return [
+        "**This is a partial report of a run under way** (`--stored-only`: the chunks its run "
+        f"store held when it was written). Of the main table's {n_main} cells {len(main)} are "
+        f"measured, with {_main_size(result)} episodes each ({full} of them at the planned "
+        f"{result.settings['episodes']:,}), and {n_main - len(main)} are not measured yet; of "
+        f"the other {n_others} cells {others} are measured. Every figure below is of the "
+        "episodes its cell has (the table under 'Size of this run' gives each cell's count), "
+        "and each section whose cells are not measured yet says so.",
+        "",
+    ]
+
+
+def _cells_table(result: Result) -> list[str]:
+    """Every planned cell with the episodes it has, in a report of a run under way."""
+    if not result.partial:
+        return []
+    lines = [
+        "| cell | episodes measured | planned | state |",
+        "| --- | ---: | ---: | --- |",
+    ]
+    for m in result.measured:
+        planned = max(m.planned, len(m.episodes))
+        state = "partial" if m.partial else "complete"
+        lines.append(f"| `{m.cell.key}` | {len(m.episodes):,} | {planned:,} | {state} |")
+    for c in result.missing:
+        n = result.settings["episodes" if c.group == "main" else "ablation_episodes"]
+        lines.append(f"| `{c.key}` | 0 | {n:,} | not measured yet |")
+    lines.append("")
+    return lines
 
 
 def _size_section(result: Result) -> list[str]:
     """What size was run, what it cost, and what the run store held."""
     s = result.settings
     main = result.group("main")
-    n = len(main[0].episodes)
+    n = min(len(m.episodes) for m in main)
     cost = {v: sum(m.seconds for m in main if m.cell.speed == v) for v in SPEEDS}
     chunks = sum(m.chunks for m in result.measured)
     stored = sum(m.stored for m in result.measured)
     lines = [
         "## Size of this run",
         "",
-        f"{n:,} test episodes per cell of the main table"
+        f"{_main_size(result)} test episodes per "
+        + ("measured " if result.partial else "")
+        + "cell of the main table"
         + (
             ""
             if n >= EPISODES
@@ -81,6 +155,7 @@ def _size_section(result: Result) -> list[str]:
         f"clock at 1/4 speed and {cost[1.0]:,.0f} s at full speed on {s['workers']} worker(s) "
         "(when they were run).",
         "",
+        *_cells_table(result),
     ]
     return lines
 
@@ -106,7 +181,7 @@ def _changes_section(result: Result) -> list[str]:
         "- **Ball-player collisions** can be switched on (the server's model; off in the "
         "headline, line 1387); the framework's check that a kick would hit the kicker is "
         "now kept.",
-        f"- **Size**: {len(result.group('main')[0].episodes):,} episodes per main cell and "
+        f"- **Size**: {_main_size(result)} episodes per main cell and "
         f"{result.settings['seeds']} training seeds, against 200 episodes and seed 0 in the "
         "last report's main table.",
         "",
@@ -117,11 +192,10 @@ def _changes_section(result: Result) -> list[str]:
     ]
     for t in MAIN:
         for s in SPEEDS:
-            now = row(main_cell(result, t.key, s)).seconds
+            r = _main_row(result, t.key, s)
             was = PREVIOUS[(t.key, s)]
-            lines.append(
-                f"| {t.label} | {speed_name(s)} | {was:.2f} | {now:.2f} | {now - was:+.2f} |"
-            )
+            now = f"{r.seconds:.2f} | {r.seconds - was:+.2f}" if r is not None else f"{NOT_YET} |"
+            lines.append(f"| {t.label} | {speed_name(s)} | {was:.2f} | {now} |")
     lines.append("")
     return lines
 
@@ -212,11 +286,16 @@ def _counts_section(result: Result) -> list[str]:
 
 
 def _main_table(result: Result) -> list[str]:
-    n = len(result.group("main")[0].episodes)
     lines = [
         "## Possession and passes (Tables 6.1 and 6.2's decompositions)",
         "",
-        f"{n:,} episodes per cell (the first to start in each chunk, so long episodes are not "
+        f"{_main_size(result)} episodes per cell"
+        + (
+            " (a run under way: each cell's count is under 'Size of this run')"
+            if result.partial
+            else ""
+        )
+        + " (the first to start in each chunk, so long episodes are not "
         "left out); mean possession time (the episode's length) and completed passes per "
         "episode with 95 % Student-t intervals, and the share of episodes the takers ended "
         "(the others ended with the ball out of the region). The decompositions' rows are "
@@ -238,26 +317,39 @@ def _main_table(result: Result) -> list[str]:
         "B": "'clearly superior' to A (no figure)",
     }
     for t in MAIN:
-        cells = [row(main_cell(result, t.key, s)) for s in SPEEDS]
+        cells = [_main_row(result, t.key, s) for s in SPEEDS]
         lines.append(
             f"| {t.label} | "
-            + " | ".join(cells_text(c) for c in cells)
+            + " | ".join(_cells_or_not(c) for c in cells)
             + f" | {published.get(t.key, '')} |"
         )
         if t.key in TRAINED and len(result.behaviors.seeds(t.key)) > 1:
             sp = [spread(result, t.key, s) for s in SPEEDS]
-            values = [v for x in sp for v in (ci(x.mean, x.half_width), "", "")]
+            values = [
+                v
+                for x in sp
+                for v in (
+                    ci(x.mean, x.half_width)
+                    + (f" ({_seeds(len(x.seeds))})" if result.partial else "")
+                    if x.seeds
+                    else NOT_YET,
+                    "",
+                    "",
+                )
+            ]
             lines.append(
-                f"| {t.key}, over {len(sp[0].seeds)} training seeds | "
+                f"| {t.key}, over {len(result.behaviors.seeds(t.key))} training seeds | "
                 + " | ".join(values)
                 + " | |"
             )
     for key in ("A-rules", "B-rules"):
-        cells = [row(result.cell("rules", key, s)) for s in SPEEDS]
-        n_rules = cells[0].n
+        if any(c.group == "rules" and c.treatment.key == key for c in result.missing):
+            lines.append(f"| {LABEL[key]} ({NOT_YET}) |" + " |" * (3 * len(SPEEDS) + 1))
+            continue
+        rules = [row(result.cell("rules", key, s)) for s in SPEEDS]
         lines.append(
-            f"| {LABEL[key]} ({n_rules:,} episodes) | "
-            + " | ".join(cells_text(c) for c in cells)
+            f"| {LABEL[key]} ({rules[0].n:,} episodes) | "
+            + " | ".join(cells_text(c) for c in rules)
             + " | |"
         )
     lines.append("")
@@ -265,23 +357,19 @@ def _main_table(result: Result) -> list[str]:
 
 
 def _beside(result: Result, ts: Sequence[Test]) -> list[str]:
-    a, p = against_published(result)
-    pub = PUBLISHED_A
-    rel = "below" if a.seconds < pub["seconds"] else "above"
     by_speed = {(t.a, t.b, t.speed): t for t in ts}
-    inside = abs(a.seconds - pub["seconds"]) <= a.seconds_hw + pub["half_width"]
-    lines = [
-        "## Beside the dissertation",
-        "",
-        f"- **Decomposition A, takers at 1/4 speed** (line 1420: {pub['seconds']} ± "
-        f"{pub['half_width']} s, {pub['passes']} passes per episode): ours held the ball "
-        f"{ci(a.seconds, a.seconds_hw)} s with {ci(a.passes, a.passes_hw)} passes, "
-        f"{abs(a.seconds - pub['seconds']):.1f} s {rel} the published mean (one-sample t-test "
-        f"against {pub['seconds']} s: p = {p_text(p)}); the two intervals "
-        + ("overlap." if inside else "do not overlap."),
-    ]
+    lines = ["## Beside the dissertation", ""]
+    if _main_row(result, "A", QUARTER) is None:
+        lines.append(f"- **Decomposition A, takers at 1/4 speed**: {NOT_YET}.")
+    else:
+        lines += _beside_a(result)
     for speed in SPEEDS:
-        t = by_speed[("A", "B", speed)]
+        t = by_speed.get(("A", "B", speed))
+        if t is None:
+            lines.append(
+                f"- **Decomposition B against A, takers at {speed_name(speed)}**: {NOT_YET}."
+            )
+            continue
         ra, rb = (row(main_cell(result, k, speed)) for k in ("A", "B"))
         verdict = "significantly" if t.significant else "not significantly"
         lines.append(
@@ -294,13 +382,35 @@ def _beside(result: Result, ts: Sequence[Test]) -> list[str]:
     return lines
 
 
+def _beside_a(result: Result) -> list[str]:
+    """Decomposition A at 1/4 speed against line 1420."""
+    a, p = against_published(result)
+    pub = PUBLISHED_A
+    rel = "below" if a.seconds < pub["seconds"] else "above"
+    inside = abs(a.seconds - pub["seconds"]) <= a.seconds_hw + pub["half_width"]
+    return [
+        f"- **Decomposition A, takers at 1/4 speed** (line 1420: {pub['seconds']} ± "
+        f"{pub['half_width']} s, {pub['passes']} passes per episode): ours held the ball "
+        f"{ci(a.seconds, a.seconds_hw)} s with {ci(a.passes, a.passes_hw)} passes, "
+        f"{abs(a.seconds - pub['seconds']):.1f} s {rel} the published mean (one-sample t-test "
+        f"against {pub['seconds']} s: p = {p_text(p)}); the two intervals "
+        + ("overlap." if inside else "do not overlap."),
+    ]
+
+
 def _tests_table(ts: Sequence[Test]) -> list[str]:
     lines = [
         "## Welch tests",
         "",
-        f"Two-sided Welch t-tests on possession time, {len(ts)} comparisons "
-        f"({len(COMPARISONS)} at each speed, the decompositions with the training seed), "
-        "Bonferroni-corrected over all of them; significant means a corrected p below 0.05.",
+        f"Two-sided Welch t-tests on possession time, {len(COMPARISONS) * len(SPEEDS)} "
+        f"comparisons ({len(COMPARISONS)} at each speed, the decompositions with the training "
+        "seed), Bonferroni-corrected over all of them; significant means a corrected p below "
+        "0.05."
+        + (
+            f" In this partial report {len(ts)} of them have both cells measured."
+            if len(ts) < len(COMPARISONS) * len(SPEEDS)
+            else ""
+        ),
         "",
         "| takers | comparison | difference (s) | t | p (corrected) | better | significant |",
         "| --- | --- | ---: | ---: | ---: | --- | --- |",
@@ -353,6 +463,9 @@ def _seeds_section(result: Result) -> list[str]:
     for d in ("A", "B"):
         for s in SPEEDS:
             sp = spread(result, d, s)
+            if not sp.seeds:
+                lines.append(f"| {d} | {speed_name(s)} | {NOT_YET} | | |")
+                continue
             lines.append(
                 f"| {d} | {speed_name(s)} | {', '.join(map(str, sp.seeds))} | "
                 f"{', '.join(f'{v:.2f}' for v in sp.means)} | {ci(sp.mean, sp.half_width)} |"
@@ -395,10 +508,15 @@ def report_markdown(result: Result) -> str:
     lines = [
         "# Keepaway with behavior bootstrapping (dissertation chapter 6)",
         "",
-        f"Generated by `{s['command']}` (`hitab.experiments.keepaway`) in "
-        f"{result.seconds / 60:.0f} minutes on {s['workers']} worker process(es); every number "
-        f"below is measured by that code (training seed {s['train_seed']}, test seed "
-        f"{s['test_seed']}).",
+        f"Generated by `{s['command']}` (`hitab.experiments.keepaway`) "
+        + (
+            "from the chunks in its run store, running none"
+            + (f" (measured by the code of digest `{s['code'][:12]}`)" if s.get("code") else "")
+            if s.get("stored_only")
+            else f"in {result.seconds / 60:.0f} minutes on {s['workers']} worker process(es)"
+        )
+        + f"; every number below is measured by that code (training seed {s['train_seed']}, "
+        f"test seed {s['test_seed']}).",
         "",
         "Three keepers keep the ball from two takers in a 20 x 20 m region of a 2-D simulation "
         "of the RoboCup soccer server's keepaway mode, with the server's noise of actions and "
@@ -408,14 +526,19 @@ def report_markdown(result: Result) -> str:
         "the dissertation's order; the baselines are the keepaway framework's Random, Always "
         "Hold and hand-coded keepers.",
         "",
+        *_partial_lines(result),
         *_size_section(result),
         *_changes_section(result),
         *_counts_section(result),
         *_main_table(result),
         *_beside(result, ts),
         *_tests_table(ts),
-        *_framework_section(result),
-        *bootstrap_section(result),
+        *measured_or_not(
+            "## The hand-coded keepers beside the framework's published figures",
+            _framework_section,
+            result,
+        ),
+        *measured_or_not("## Bootstrapping, measured", bootstrap_section, result),
         *findings(result),
         *_seeds_section(result),
         "## Episode lengths",
@@ -445,19 +568,23 @@ def _histogram(result: Result, path: Path) -> None:
 
     fig, axes = plt.subplots(1, 2, figsize=(10.0, 4.0), sharey=True)
     for ax, speed in zip(axes, SPEEDS, strict=True):
-        cells = [main_cell(result, t.key, speed) for t in MAIN]
+        have = [t for t in MAIN if _main_row(result, t.key, speed) is not None]
+        cells = [main_cell(result, t.key, speed) for t in have]
+        if not cells:
+            ax.set_title(f"takers at {speed_name(speed)}: {NOT_YET}", fontsize=9)
+            continue
         top = max(float(m.episodes.seconds.max()) for m in cells)
         bins = np.geomspace(0.5, max(top, 1.0) * 1.05, 40)
-        for t, m in zip(MAIN, cells, strict=True):
+        for t, m in zip(have, cells, strict=True):
             x = m.episodes.seconds
             ax.hist(
                 x, bins=bins, histtype="step", weights=np.full(len(x), 1 / len(x)), label=t.label
             )
         ax.set_xscale("log")
         ax.set_xlabel("episode length (s, log scale)")
-        ax.set_title(
-            f"takers at {speed_name(speed)}, {len(cells[0].episodes)} episodes each", fontsize=9
-        )
+        sizes = sorted({len(m.episodes) for m in cells})
+        each = f"{sizes[0]:,}" if len(sizes) == 1 else f"{sizes[0]:,} to {sizes[-1]:,}"
+        ax.set_title(f"takers at {speed_name(speed)}, {each} episodes each", fontsize=9)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("fraction of episodes")
     axes[1].legend(fontsize=7)
@@ -493,11 +620,13 @@ def _summary(result: Result) -> dict[str, Any]:
                 "settings": m.cell.settings.to_dict(),
                 "measured_in_s": m.seconds,
                 "chunks": m.chunks,
+                "episodes_planned": max(m.planned, len(m.episodes)),
                 "chunks_from_store": m.stored,
                 **asdict(row(m)),
             }
             for m in result.measured
         ],
+        "not_measured": [c.key for c in result.missing],
         "tests": [{**asdict(t), "significant": t.significant} for t in ts],
         "counts": {
             d: {

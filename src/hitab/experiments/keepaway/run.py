@@ -203,6 +203,8 @@ class Measured:
         seconds: wall-clock time the measurement took (for stored chunks, when they were run).
         stored: chunks loaded from the run store.
         chunks: chunks in all.
+        planned: the episodes the cell's size needs (more than it has in a report of a run
+            under way, :func:`measure_all`'s ``stored_only``; 0: what it has).
     """
 
     cell: Cell
@@ -210,6 +212,12 @@ class Measured:
     seconds: float
     stored: int = 0
     chunks: int = 1
+    planned: int = 0
+
+    @property
+    def partial(self) -> bool:
+        """Whether the cell has fewer episodes than its size needs."""
+        return len(self.episodes) < self.planned
 
 
 @dataclass(frozen=True)
@@ -333,6 +341,7 @@ def measure_all(
     seed: int = TEST_SEED,
     resume: bool = True,
     code: str | None = None,
+    stored_only: bool = False,
     done: Callable[[Cell, int, int, float, bool], None] | None = None,
 ) -> list[Measured]:
     """Measure every cell, chunk by chunk, keeping each chunk in ``store`` as it ends.
@@ -345,28 +354,40 @@ def measure_all(
         seed: the test seed.
         resume: reuse the chunks the store holds (same keepers, settings, size, seed, code).
         code: the code digest of another version: load its stored chunks and run nothing
-            (every chunk must be in the store).
+            (every chunk must be in the store, unless ``stored_only``).
+        stored_only: run nothing and take what the store holds: each cell's stored chunks
+            from its first up to the first missing one (a report of a run under way; a cell
+            with none is left out, the others say how many they have).
         done: called after each chunk with its cell, index, the cell's chunk count, its
             wall-clock seconds and whether it came from the store.
 
     Returns:
-        the measured cells, in the order of ``cells``.
+        the measured cells, in the order of ``cells`` (without the cells ``stored_only``
+        found no chunk of).
     """
     if code is not None and (len(code) != 64 or any(c not in "0123456789abcdef" for c in code)):
         raise HitabError(f"a code digest is 64 hexadecimal digits, got {code!r}")
     sizes = [chunks_of(episodes.get(c.group, episodes["other"])) for c, _ in cells]
     parts: list[list[Chunk]] = [[] for _ in cells]
     loaded = [0] * len(cells)
+    gap = [False] * len(cells)
     for i, round_ in _schedule([c.group for c, _ in cells], [len(s) for s in sizes]):
         (cell, keepers), chunks = cells[i], sizes[i]
+        if gap[i]:
+            continue
         size = chunks[round_]
         s = chunk_seed(seed, round_)
         key = chunk_key(keepers, cell, size, s, workers, code)
         got = (
-            store.load(key, functools.partial(_stored_chunk, size=size)) if resume or code else None
+            store.load(key, functools.partial(_stored_chunk, size=size))
+            if resume or code or stored_only
+            else None
         )
         from_store = got is not None
         if got is None:
+            if stored_only:
+                gap[i] = True
+                continue
             if code is not None:
                 raise HitabError(
                     f"chunk {round_} of cell {cell.key} is not in {store.path} for code "
@@ -400,12 +421,19 @@ def measure_all(
             done(cell, round_, len(chunks), got.wall_s, from_store)
     out = []
     for i, (cell, _) in enumerate(cells):
-        fields = [sz[1] for sz in sizes[i]]
+        if not parts[i]:
+            continue
+        fields = [sz[1] for sz in sizes[i][: len(parts[i])]]
         offsets = [int(o) for o in np.cumsum([0, *fields[:-1]])]
         merged = Episodes.concatenate([c.episodes() for c in parts[i]], offsets)
         wall = float(sum(c.wall_s for c in parts[i]))
-        out.append(Measured(cell, merged, wall, loaded[i], len(parts[i])))
+        planned = sum(sz[0] for sz in sizes[i])
+        out.append(Measured(cell, merged, wall, loaded[i], len(parts[i]), planned))
     return out
+
+
+class MissingCellError(HitabError):
+    """A cell the report asks for is not measured (a report of a run under way)."""
 
 
 @dataclass(frozen=True)
@@ -417,19 +445,26 @@ class Result:
         behaviors: the trained behaviors.
         measured: every cell, in plan order.
         seconds: wall-clock time of the whole experiment.
+        missing: the planned cells with no episode yet (a report of a run under way).
     """
 
     settings: Mapping[str, Any]
     behaviors: Behaviors
     measured: tuple[Measured, ...]
     seconds: float
+    missing: tuple[Cell, ...] = ()
+
+    @property
+    def partial(self) -> bool:
+        """Whether a planned cell is missing or has fewer episodes than its size needs."""
+        return bool(self.missing) or any(m.partial for m in self.measured)
 
     def cell(self, group: str, key: str, speed: float, **kw: Any) -> Measured:
         """The measured cell of ``group`` whose treatment key is ``key`` at ``speed`` (and
         whose other attributes, e.g. ``variant`` or ``settings``, are ``kw``).
 
         Raises:
-            HitabError: no such cell.
+            MissingCellError: no such cell (a planned one not yet measured, or none planned).
         """
         for m in self.measured:
             c = m.cell
@@ -437,7 +472,10 @@ class Result:
                 getattr(c, k) == v for k, v in kw.items()
             ):
                 return m
-        raise HitabError(f"no measured cell {group}/{key} at speed {speed} {kw}")
+        what = "".join(
+            f", {v.label()}" if hasattr(v, "label") else f", {k} {v}" for k, v in kw.items()
+        )
+        raise MissingCellError(f"no measured cell {group}/{key} at taker speed {speed:g}{what}")
 
     def group(self, group: str) -> list[Measured]:
         """The measured cells of a group, in plan order."""
@@ -451,6 +489,7 @@ __all__ = [
     "Behaviors",
     "Chunk",
     "Measured",
+    "MissingCellError",
     "Result",
     "chunk_key",
     "chunk_seed",
