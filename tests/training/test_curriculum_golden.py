@@ -15,7 +15,12 @@ its tests use (0.1); servo and keepaway have no effort to reduce. The foraging c
 digests (and the foraging document's) were recorded again by the old code at commit b05c1c0,
 after the controllers gained a statistic (``agents-done``) that every controller example
 records: their sample counts did not move, and the old and the new code give the same digests
-there.
+there. The keepaway entries were recorded again at commit f6594c8, by the curriculum, after the
+keepaway world itself changed (what the players sense, the passes' end speed, the takers'
+interception): on that world, too, the old and the new training code had been checked to give the
+same documents before the old code went. From here on the file guards the trainings against any
+change nobody meant: a change that alters what a world does records its entries again and says so
+here.
 
 A digest is the SHA-256 of an automaton's ``hitab.automaton/1`` object (its states, features,
 classifier and every example with every feature value) as canonical JSON, each float rounded to
