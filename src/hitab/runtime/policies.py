@@ -17,12 +17,13 @@ the trained one sees.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from hitab.errors import DefinitionError, HitabError
 from hitab.model.automaton import Automaton, StateKind
@@ -52,6 +53,13 @@ RuleFn = Callable[[str, Features], Decision]
 """``rule(state, features) -> Decision``: the next state of rows that are in ``state``."""
 CompiledRule = Callable[[int, FloatArray], int]
 """``compiled(state, x) -> next state``: a rule for one row, by state index (a Numba kernel)."""
+
+
+def signed_angle(angle: ArrayLike) -> FloatArray:
+    """A toroidal angle (radians, any value) as one in (-pi, pi]: what a rule compares with a
+    turning threshold when it reads a bearing feature of period 2 pi."""
+    a = np.asarray(angle, dtype=np.float64) % (2 * math.pi)
+    return np.asarray(np.where(a > math.pi, a - 2 * math.pi, a), dtype=np.float64)
 
 
 @dataclass(frozen=True)

@@ -50,7 +50,7 @@ from hitab.model.features import BOOLEAN, FeatureSpec, FloatArray, IntArray
 from hitab.model.refs import Ref
 from hitab.model.world import SUPERIOR_TARGET, World
 from hitab.runtime.jit import kernel
-from hitab.runtime.policies import Decision, Features, Script
+from hitab.runtime.policies import Decision, Features, Script, signed_angle
 from hitab.teams import statistics
 from hitab.teams.hierarchy import ControllerSpec
 
@@ -75,11 +75,6 @@ ENOUGH = "enough-at-the-box"
 """The controllers' feature of ``until=enough``."""
 WAITED = "someone-waited"
 """The controllers' feature of ``until=T`` (a timeout)."""
-
-
-def _signed(angle: FloatArray) -> FloatArray:
-    """An angle in [0, 2 pi) as one in (-pi, pi]."""
-    return np.where(angle > math.pi, angle - 2 * math.pi, angle)
 
 
 def _on(f: Features, name: str) -> np.ndarray:
@@ -143,7 +138,7 @@ def goto_draft() -> Automaton:
 def goto_rule(state: str, f: Features) -> Decision:
     """Done when close; forward when X is ahead; otherwise turn toward X."""
     d = f["distance-to(X)"]
-    a = _signed(f["direction-to(X)"])
+    a = signed_angle(f["direction-to(X)"])
     return Decision(((d < ARRIVE, "done"), (np.abs(a) <= AIM, "forward"), (a > 0, "left")), "right")
 
 

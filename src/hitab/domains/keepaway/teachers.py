@@ -56,7 +56,7 @@ from hitab.domains.keepaway.world import BALL, CLOSEST_TAKER
 from hitab.errors import HitabError
 from hitab.model.automaton import Automaton, State, StateKind
 from hitab.model.refs import Ref
-from hitab.runtime.policies import Decision, Features, Script
+from hitab.runtime.policies import Decision, Features, Script, signed_angle
 from hitab.training.teacher import Teacher, View
 
 S, B, A, F = StateKind.START, StateKind.BEHAVIOR, StateKind.AUTOMATON, StateKind.FLAG
@@ -100,12 +100,6 @@ class Thresholds:
 
 def _on(f: Features, name: str) -> np.ndarray:
     return np.asarray(f[name] > 0.5)
-
-
-def _signed(angle: np.ndarray) -> np.ndarray:
-    """A toroidal angle in [0, 2 pi) as one in (-pi, pi]."""
-    a = np.asarray(angle) % (2 * math.pi)
-    return np.asarray(np.where(a > math.pi, a - 2 * math.pi, a))
 
 
 # -- decomposition A --------------------------------------------------------------------------
@@ -160,7 +154,7 @@ def goto_ball_rule(th: Thresholds) -> Callable[[str, Features], Decision]:
     """Turn when the ball is off the body by more than ``turn_beyond``, else approach."""
 
     def rule(state: str, f: Features) -> Decision:
-        off = np.abs(_signed(np.asarray(f[DIR_BALL]))) > th.turn_beyond
+        off = np.abs(signed_angle(np.asarray(f[DIR_BALL]))) > th.turn_beyond
         return Decision(((off, "turn"),), "approach")
 
     return rule
