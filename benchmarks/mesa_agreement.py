@@ -30,7 +30,7 @@ from hitab.domains.foraging.design import LEGACY
 from hitab.domains.foraging.teams import build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import Foraging
 from hitab.experiments.foraging import SETUPS
-from hitab.experiments.stats import half_width
+from hitab.stats import half_width
 from hitab.teams.hierarchy import parse_structure
 from mesa_foraging import ForagingModel
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from hitab.experiments.servo import Result, run, write_report
-from hitab.experiments.stats import mean_ci
+from hitab.stats import mean_ci
 
 
 @pytest.fixture(scope="module")

@@ -23,9 +23,9 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from hitab import stats
 from hitab.data import load_glass
 from hitab.errors import HitabError
-from hitab.experiments import stats
 from hitab.learn import C45, KNN, SVM
 from hitab.model.features import Column, Domain
 

@@ -10,7 +10,6 @@ split over worker processes (one world each, seeds spawned from the given one), 
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -19,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from hitab import stats
 from hitab.domains.keepaway.baselines import BASELINES
 from hitab.domains.keepaway.episodes import Episodes
 from hitab.domains.keepaway.physics import ServerParams
@@ -29,7 +29,7 @@ from hitab.errors import HitabError
 from hitab.learn.fitting import check_spec
 from hitab.model.automaton import Catalog
 from hitab.model.document import parse
-from hitab.model.features import FloatArray, IntArray
+from hitab.model.features import IntArray
 from hitab.runtime.base import Runtime
 from hitab.runtime.policies import install_hand_coded
 from hitab.runtime.vectorised import VectorisedRuntime
@@ -171,25 +171,18 @@ class Summary:
     cut: float = 0.0
 
 
-def _half_width(x: FloatArray | IntArray) -> float:
-    n = len(x)
-    if n < 2:
-        return math.nan
-    from scipy import stats  # loaded when an interval is asked for, not with hitab
-
-    return float(stats.t.ppf(0.975, n - 1) * np.std(x, ddof=1) / math.sqrt(n))
-
-
 def summarise(episodes: Episodes) -> Summary:
-    """Means and 95 % intervals of ``episodes``."""
+    """Means and 95 % intervals of ``episodes`` (:func:`hitab.stats.mean_ci`, as every report)."""
     if not len(episodes):
         raise HitabError("no episodes to summarise")
+    seconds, seconds_hw = stats.mean_ci(episodes.seconds)
+    passes, passes_hw = stats.mean_ci(episodes.passes)
     return Summary(
         n=len(episodes),
-        seconds=float(np.mean(episodes.seconds)),
-        seconds_hw=_half_width(episodes.seconds),
-        passes=float(np.mean(episodes.passes)),
-        passes_hw=_half_width(episodes.passes),
+        seconds=seconds,
+        seconds_hw=seconds_hw,
+        passes=passes,
+        passes_hw=passes_hw,
         taken=float(np.mean(episodes.taken)),
         cut=float(np.mean(episodes.cut)),
     )

@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from hitab import stats
 from hitab.errors import HitabError
-from hitab.experiments import stats
 from hitab.experiments.foraging.runs import RunResult
 from hitab.experiments.foraging.setups import SETUPS, Setup
 

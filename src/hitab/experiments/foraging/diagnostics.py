@@ -33,12 +33,12 @@ from typing import Any
 
 import numpy as np
 
+from hitab import stats
 from hitab.domains.foraging.rules import Rules
 from hitab.domains.foraging.teachers import control_forage_name
 from hitab.domains.foraging.teams import AGENT_ORDER, build_hierarchy, hand_coded_behaviors
 from hitab.domains.foraging.world import Foraging
 from hitab.errors import HitabError
-from hitab.experiments import stats
 from hitab.experiments.foraging.occupancy import (
     HAND_CODED,
     TRAINED,

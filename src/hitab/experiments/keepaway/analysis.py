@@ -1,5 +1,5 @@
 """The keepaway experiment's statistics: means with 95 % intervals, Welch's t-tests with
-Bonferroni's correction, and the spread over training seeds (:mod:`hitab.experiments.stats`)."""
+Bonferroni's correction, and the spread over training seeds (:mod:`hitab.stats`)."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hitab.domains.keepaway.evaluation import Summary
+from hitab import stats
+from hitab.domains.keepaway.evaluation import Summary, summarise
 from hitab.errors import HitabError
-from hitab.experiments import stats
 from hitab.experiments.keepaway.design import COMPARISONS, PUBLISHED_A, QUARTER, SPEEDS, TRAINED
 from hitab.experiments.keepaway.run import Measured, MissingCellError, Result
 
@@ -19,21 +19,10 @@ share of episodes the takers ended (:class:`~hitab.domains.keepaway.evaluation.S
 
 
 def row(m: Measured) -> Row:
-    """A cell's summary, its intervals from :func:`hitab.experiments.stats.mean_ci`."""
-    e = m.episodes
-    if not len(e):
+    """A cell's summary (:func:`~hitab.domains.keepaway.evaluation.summarise`)."""
+    if not len(m.episodes):
         raise HitabError(f"cell {m.cell.key} has no episodes")
-    seconds, seconds_hw = stats.mean_ci(e.seconds)
-    passes, passes_hw = stats.mean_ci(e.passes)
-    return Summary(
-        len(e),
-        seconds,
-        seconds_hw,
-        passes,
-        passes_hw,
-        float(np.mean(e.taken)),
-        float(np.mean(e.cut)),
-    )
+    return summarise(m.episodes)
 
 
 @dataclass(frozen=True)

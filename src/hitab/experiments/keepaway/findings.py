@@ -14,12 +14,12 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from hitab import stats
 from hitab.domains.keepaway.episodes import Episodes
-from hitab.domains.keepaway.evaluation import Settings, Summary
+from hitab.domains.keepaway.evaluation import Settings, Summary, summarise
 from hitab.domains.keepaway.skills import PASS_END_SPEED
 from hitab.domains.keepaway.teachers import Thresholds
 from hitab.domains.keepaway.training import CONTROL_EPISODES, RELEVANT, TRAIN_SPEED, Trained
-from hitab.experiments import stats
 from hitab.experiments.keepaway.analysis import main_cell, row
 from hitab.experiments.keepaway.design import (
     CHUNK,
@@ -75,15 +75,6 @@ def first_chunk(m: Measured) -> Episodes:
     return m.episodes.select(slice(0, min(len(m.episodes), CHUNK)))
 
 
-def summary_of(e: Episodes) -> Summary:
-    """Means and 95 % intervals of some episodes."""
-    seconds, shw = stats.mean_ci(e.seconds)
-    passes, phw = stats.mean_ci(e.passes)
-    return Summary(
-        len(e), seconds, shw, passes, phw, float(np.mean(e.taken)), float(np.mean(e.cut))
-    )
-
-
 def versus(x: Episodes, y: Episodes) -> str:
     """``x`` against ``y`` in words: the difference in mean possession and Welch's test."""
     _, p = stats.welch(x.seconds, y.seconds)
@@ -116,7 +107,7 @@ def _variant_table(
         cells = []
         for s in SPEEDS:
             if settings is None:
-                cells.append(summary_of(_headline(result, key, s)))
+                cells.append(summarise(_headline(result, key, s)))
             else:
                 cells.append(row(result.cell(group, key, s, settings=settings)))
         what = "headline" if settings is None else settings.label()
@@ -139,7 +130,7 @@ def _against(result: Result, group: str, key: str, settings: Settings) -> list[s
 
 def pass_section(result: Result) -> list[str]:
     """The passes' end speed: A's and B's readings."""
-    a0 = summary_of(_headline(result, "A", QUARTER))
+    a0 = summarise(_headline(result, "A", QUARTER))
     a12 = row(result.cell("pass", "A", QUARTER, settings=FRAMEWORK_PASS_A))
     lines = [
         "### The passes' end speed",
@@ -178,7 +169,7 @@ def pass_section(result: Result) -> list[str]:
         "",
     ]
     b_out = [1 - row(result.cell("pass", "B", s, settings=ZERO_PASS_B)).taken for s in SPEEDS]
-    b_head = [1 - summary_of(_headline(result, "B", s)).taken for s in SPEEDS]
+    b_head = [1 - summarise(_headline(result, "B", s)).taken for s in SPEEDS]
     better = []
     for s in SPEEDS:
         x = result.cell("pass", "B", s, settings=ZERO_PASS_B).episodes.seconds
@@ -472,6 +463,5 @@ __all__ = [
     "measured_or_not",
     "p_text",
     "speed_name",
-    "summary_of",
     "versus",
 ]

@@ -27,8 +27,8 @@ from numpy.typing import NDArray
 
 from hitab.errors import HitabError
 from hitab.experiments.prior import Options
-from hitab.experiments.stats import welch
 from hitab.prior.cto import Planner, Setup, simulate
+from hitab.stats import welch
 
 UPDATE_RATES = (5, 10, 20)
 RANGES = (5.0, 10.0, 15.0, 20.0, 25.0)

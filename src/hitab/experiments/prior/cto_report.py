@@ -30,8 +30,8 @@ from hitab.experiments.prior.cto import (
     grid,
     published,
 )
-from hitab.experiments.stats import half_width, welch
 from hitab.prior.cto import Planner, Setup
+from hitab.stats import half_width, welch
 
 SHOW = {">": "≫", "<": "≪", "=": "≃"}
 NAMES = {Planner.KMEANS: "K-means", Planner.HILL: "hill-climbing", Planner.COMBINED: "combination"}

@@ -26,8 +26,8 @@ from numpy.typing import NDArray
 
 from hitab.errors import HitabError
 from hitab.experiments.prior import Options
-from hitab.experiments.stats import bonferroni, welch
 from hitab.prior.favors import FavorRuns, FavorSetup, simulate
+from hitab.stats import bonferroni, welch
 
 RUNS = 50
 """Runs per configuration (line 553)."""

@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from hitab import stats
 from hitab.errors import HitabError
-from hitab.experiments import stats
 from hitab.experiments.prior import lenience_published as pub
 from hitab.experiments.prior.sections import Claim, Section, fmt_p
 from hitab.prior.ccea import (

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from hitab import stats
 from hitab.domains.servo.world import START_POSES
-from hitab.experiments import stats
 from hitab.experiments.servo.design import EVAL_SEED, TASKS
 from hitab.experiments.servo.run import Result
 

@@ -9,10 +9,10 @@ from typing import Any
 
 import numpy as np
 
+from hitab import stats
 from hitab.domains.servo.training import CURRICULUM
 from hitab.domains.servo.world import REACH, STEP_SECONDS, Servo
 from hitab.errors import HitabError
-from hitab.experiments import stats
 from hitab.experiments.servo.design import (
     EVAL_SEED,
     HOLD_STEPS,

@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from hitab import stats
 from hitab.errors import HitabError
-from hitab.experiments import stats
 from hitab.experiments.unlearning.design import (
     COMPARISONS,
     DELETION,
